@@ -7,7 +7,6 @@ from pathlib import Path
 from xml.sax.saxutils import escape
 
 ROOT = Path(__file__).resolve().parent.parent
-CXX_DIRS = ["turbine_matching", "turbine_sim", "trajectory_gen", "camera_trigger", "firmware"]
 SKIP_PARTS = {"build", "devel", "install"}
 
 
@@ -27,7 +26,8 @@ def main() -> int:
                        str(pkg)])
         cases.append((f"catkin_lint.{pkg.name}", rc == 0, out))
     sources = []
-    for d in CXX_DIRS:
+    # Every package's C/C++ plus the firmware (which is not a catkin package).
+    for d in [p.name for p in packages] + ["firmware"]:
         for ext in ("*.h", "*.hpp", "*.cpp", "*.c", "*.ino"):
             sources += [p for p in (ROOT / d).rglob(ext) if not SKIP_PARTS & set(p.parts)]
     for src in sorted(sources):
