@@ -15,3 +15,13 @@ uint32 clusters_total            # clusters found in this evaluation
 uint32 stable_count              # consecutive evaluations this match has been consistent
 bool accepted                    # true once the match passed every acceptance check (TF published)
 string status                    # human-readable reason (why not accepted yet)
+# Match state (docs/CONTRACTS.md section 8.2). accepted is true exactly in TRACKING and STALE.
+uint8 SEARCHING=0                # no candidate
+uint8 CANDIDATE=1                # a candidate passes the checks, not yet stable
+uint8 TRACKING=2                 # accepted, evidence fresh
+uint8 STALE=3                    # accepted, no supporting scan for more than stale_after_s (TF still valid)
+uint8 LOST=4                     # TF withdrawn, the whole map is searched again
+uint8 state
+string state_name                # the state as text (SEARCHING, CANDIDATE, TRACKING, STALE, LOST)
+time evidence_stamp              # stamp of the newest scan that supports the pose (= the TF stamp)
+float64 evidence_age_s           # (stamp of the newest scan in the map) - evidence_stamp at publication [s]
