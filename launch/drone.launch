@@ -2,15 +2,19 @@
   <!-- The real inspection flight on the UAV: LiDAR driver topic -> turbine matching (one nodelet
        manager, launch/matching.launch) -> TF world -> turbine -> trajectory_gen -> the tracker;
        the trigger board on a serial port (camera_trigger's trigger_bridge) and the image tagger on
-       the camera topic. The drivers (Ouster / Velodyne, odometry, camera, gimbal) are started
-       separately.
-         roslaunch launch/drone.launch lidar:=velodyne port:=/dev/ttyACM0 image_topic:=/camera/image_raw -->
-  <arg name="lidar" default="ouster" doc="ouster (organized /os_cloud_node/points) or velodyne (/velodyne_points)"/>
-  <arg name="points" default="$(eval '/velodyne_points' if arg('lidar') == 'velodyne' else '/os_cloud_node/points')"
-       doc="sensor_msgs/PointCloud2 topic of the LiDAR driver (default chosen by lidar)"/>
-  <arg name="world_frame" default="world" doc="odometry / map frame (TF world -> base_link from the autopilot)"/>
-  <arg name="base_frame" default="base_link" doc="UAV body frame"/>
-  <arg name="turbine_frame" default="turbine" doc="frame broadcast once the match is accepted"/>
+       the camera topic. The drivers (LiDAR, odometry, camera, gimbal) are started separately.
+         roslaunch launch/drone.launch lidar_driver:=velodyne port:=/dev/ttyACM0 image_topic:=/camera/image_raw
+         roslaunch launch/drone.launch lidar_driver:=livox_ros_driver2 ns:=red odom_topic:=/red/odometry
+       (tested command lines per driver: turbine_matching/README.md "LiDAR drivers") -->
+  <arg name="lidar_driver" default="auto"
+       doc="point-time convention and default topic of the LiDAR driver: auto (decided from each cloud; topic /os_cloud_node/points) | velodyne (/velodyne_points) | ouster_example1 (/os1_node/points) | ouster_example2 (/os_cloud_node/points) | ouster_ros (/ouster/points) | livox_ros_driver2 (/livox/lidar, PointCloud2: xfer_format 0) (docs/CONTRACTS.md 3, 8.3)"/>
+  <arg name="points" default="$(eval {'velodyne': '/velodyne_points', 'ouster_example1': '/os1_node/points', 'ouster_ros': '/ouster/points', 'livox_ros_driver2': '/livox/lidar'}.get(arg('lidar_driver'), '/os_cloud_node/points'))"
+       doc="sensor_msgs/PointCloud2 topic of the LiDAR driver (default chosen by lidar_driver)"/>
+  <arg name="ns" default="" doc="frame prefix of a namespaced UAV: ns:=red gives the frames red/map, red/base_link, red/turbine (topics keep their names)"/>
+  <arg name="world_frame" default="$(eval arg('ns') + '/map' if arg('ns') else 'world')" doc="odometry / map frame (TF world_frame -> base_frame from the autopilot or from odom_topic)"/>
+  <arg name="base_frame" default="$(eval arg('ns') + '/base_link' if arg('ns') else 'base_link')" doc="UAV body frame"/>
+  <arg name="turbine_frame" default="$(eval arg('ns') + '/turbine' if arg('ns') else 'turbine')" doc="frame broadcast once the match is accepted"/>
+  <arg name="odom_topic" default="" doc="nav_msgs/Odometry of the autopilot (e.g. /mavros/local_position/odom, /red/odometry): broadcast as TF world_frame -> base_frame by odometry_to_tf (covariance ignored); empty = the TF comes from the autopilot itself"/>
   <arg name="hub_height" default="45.0" doc="m, ground to hub centre"/>
   <arg name="rotor_radius" default="30.0" doc="m, hub centre to blade tip"/>
   <arg name="rotor_width" default="2.0" doc="m, thickness of the swept disc in the model"/>
@@ -25,9 +29,19 @@
   <arg name="tracker_topic" default="/tracker/input_trajectory" doc="MultiDOFJointTrajectory input of the trajectory tracker"/>
   <arg name="output" default="$(env HOME)/inspection" doc="output directory: trajectory/ CSVs and images/ with their sidecars"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
+  <arg name="use_sim_time" default="false" doc="true when replaying a bag with --clock (tests)"/>
+
+  <node if="$(eval arg('odom_topic') != '')" pkg="turbine_matching" type="odometry_to_tf" name="odometry_to_tf" output="screen">
+    <rosparam command="load" file="$(find turbine_matching)/config/odometry_to_tf.yaml"/>
+    <remap from="~odom_in" to="$(arg odom_topic)"/>
+    <param name="world_frame" value="$(arg world_frame)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+  </node>
 
   <include file="$(dirname)/matching.launch">
     <arg name="points" value="$(arg points)"/>
+    <arg name="lidar_driver" value="$(arg lidar_driver)"/>
+    <arg name="use_sim_time" value="$(arg use_sim_time)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
     <arg name="body_frame" value="$(arg base_frame)"/>

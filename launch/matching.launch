@@ -2,7 +2,8 @@
   <!-- The turbine matching pipeline: four nodelets in one manager. Subscribes to a LiDAR cloud,
        broadcasts TF world_frame -> turbine_frame once a match is accepted.
        roslaunch launch/matching.launch points:=/velodyne_points hub_height:=80 rotor_radius:=45 -->
-  <arg name="points" default="/os_cloud_node/points" doc="sensor_msgs/PointCloud2 topic of the LiDAR (Ouster organized or Velodyne unorganized), any frame connected by TF to world_frame"/>
+  <arg name="points" default="/os_cloud_node/points" doc="sensor_msgs/PointCloud2 topic of the LiDAR (any driver of docs/CONTRACTS.md 3), any frame connected by TF to world_frame"/>
+  <arg name="lidar_driver" default="auto" doc="point-time convention: auto (decided from each cloud's field name, type and values) | velodyne | ouster_example1 | ouster_example2 | ouster_ros | livox_ros_driver2 (docs/CONTRACTS.md 8.3)"/>
   <arg name="world_frame" default="world" doc="odometry / map frame the scans are registered in"/>
   <arg name="turbine_frame" default="turbine" doc="name of the broadcast turbine frame (origin at the tower foot, +x out of the rotor's front)"/>
   <arg name="body_frame" default="base_link" doc="UAV body frame, for the self-filter box"/>
@@ -33,6 +34,7 @@
       <remap from="~points_in" to="$(arg points)"/>
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="body_frame" value="$(arg body_frame)"/>
+      <param name="lidar_driver" value="$(arg lidar_driver)"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="ground_filter" args="load turbine_matching/GroundFilter $(arg manager)" output="screen">
       <remap from="~cloud_in" to="map_builder/map_out"/>

@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs param_loader pcl_conversions pcl_ros rosbag message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)
@@ -19,7 +19,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES turbine_matching_core
   CATKIN_DEPENDS roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs
-    diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_runtime
+    diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs param_loader pcl_conversions pcl_ros rosbag message_runtime
   DEPENDS EIGEN3 PCL)
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${PCL_INCLUDE_DIRS})
@@ -27,9 +27,12 @@ add_definitions(${PCL_DEFINITIONS})
 
 # ---- ROS-free core (Eigen + PCL only): the whole algorithm. Heavy PCL templates live in few TUs.
 add_library(turbine_matching_core
+  src/cloud_layout.cpp
   src/matching.cpp
+  src/odometry_tf.cpp
   src/pipeline.cpp
   src/segmentation.cpp
+  src/tower_fit.cpp
   src/turbine_model.cpp
   src/voxel_map.cpp)
 target_link_libraries(turbine_matching_core ${PCL_LIBRARIES})
@@ -38,6 +41,10 @@ target_link_libraries(turbine_matching_core ${PCL_LIBRARIES})
 add_library(turbine_matching_nodelets src/ros/nodelets.cpp)
 target_link_libraries(turbine_matching_nodelets turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES})
 add_dependencies(turbine_matching_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+
+# nav_msgs/Odometry -> TF world -> base_link (odometry as a topic)
+add_executable(odometry_to_tf nodes/odometry_to_tf.cpp)
+target_link_libraries(odometry_to_tf turbine_matching_core ${catkin_LIBRARIES})
 
 # ---- tools
 # Offline run of the pipeline (and the textbook baseline) on a bag, scored against the truth file.
@@ -50,7 +57,7 @@ set_source_files_properties(tools/match_bag.cpp PROPERTIES COMPILE_OPTIONS "-Wno
 add_executable(sample_model tools/sample_model.cpp)
 target_link_libraries(sample_model turbine_matching_core ${PCL_LIBRARIES})
 
-install(TARGETS match_bag turbine_matching_core turbine_matching_nodelets sample_model
+install(TARGETS match_bag odometry_to_tf turbine_matching_core turbine_matching_nodelets sample_model
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -62,6 +69,9 @@ install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(turbine_matching_test_core test/test_core.cpp)
   target_link_libraries(turbine_matching_test_core turbine_matching_core ${PCL_LIBRARIES})
+
+  catkin_add_gtest(test_cloud_layout test/test_cloud_layout.cpp)
+  target_link_libraries(test_cloud_layout turbine_matching_core ${PCL_LIBRARIES})
 
   catkin_add_gtest(test_turbine_model test/test_turbine_model.cpp)
   target_link_libraries(test_turbine_model turbine_matching_core ${PCL_LIBRARIES})
@@ -80,13 +90,23 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
   add_rostest(test/rostest/bad_input.test)
+  # de-skew per LiDAR driver profile (turning UAV, side by side with the still one and without
+  # de-skew), and drone.launch with namespaced frames and nav_msgs/Odometry input
+  add_rostest(test/rostest/deskew_profile.test ARGS driver:=ouster_example1 points:=/os1_node/points)
+  add_rostest(test/rostest/deskew_profile.test ARGS driver:=ouster_example2 points:=/os_cloud_node/points)
+  add_rostest(test/rostest/deskew_profile.test ARGS driver:=ouster_ros points:=/ouster/points)
+  add_rostest(test/rostest/deskew_profile.test ARGS driver:=velodyne points:=/velodyne_points)
+  add_rostest(test/rostest/deskew_profile.test ARGS driver:=livox_ros_driver2 points:=/livox/lidar)
+  add_rostest(test/rostest/drone_ns.test)
+  catkin_add_gtest(test_odometry_tf test/test_odometry_tf.cpp)
+  target_link_libraries(test_odometry_tf turbine_matching_core)
   # RVIZ with rviz/inspection.rviz under Xvfb on the paper bag: model (yellow) and match (red) overlap
   add_rostest(test/rviz/rviz_screenshot.test)
   # screenshot check core + launch/replay.launch and rviz/inspection.rviz loader checks
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

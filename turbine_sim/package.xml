@@ -18,6 +18,7 @@
   <depend>rosbag</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
   <depend>tf2_eigen</depend>
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>

@@ -5,7 +5,10 @@
 map_builder:
   world_frame: world         # frame the map is built in (odometry frame)
   body_frame: base_link      # frame of the UAV body, for the self-filter box ("" = sensor frame)
-  scan_duration_s: 0.1       # s, one LiDAR revolution; per-point times de-skew the scan (0 = off)
+  scan_duration_s: 0.1       # s, one LiDAR revolution / Livox frame: the scan window of the point times
+  lidar_driver: auto         # point-time convention: auto | velodyne | ouster_example1 | ouster_example2 | ouster_ros | livox_ros_driver2 (docs/CONTRACTS.md 8.3)
+  point_time_margin_s: 0.02  # s, point times outside [-scan_duration_s - margin, scan_duration_s + margin] from the stamp are dropped and counted
+  deskew: true               # false: every point at the pose of the stamp (for comparisons only)
   publish_period_s: 1.0      # s (scan time), how often the map goes to the next stages
   tf_timeout_s: 0.05         # s, wait at most this for the odometry TF of a scan
   time_jump_back_s: 1.0      # s, a stamp this much older than the previous one resets the map

@@ -77,14 +77,15 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
   if (scan.points == nullptr) return st;
   const auto& pts = *scan.points;
   st.input_points = pts.size();
-  const bool deskew = scan.scan_duration_s > 0.f && scan.point_time_s != nullptr &&
-                      scan.point_time_s->size() == pts.size();
+  const bool have_time = scan.point_time_s != nullptr && scan.point_time_s->size() == pts.size();
+  const float span = scan.time_end_s - scan.time_start_s;
+  const bool deskew = have_time && span > 0.f;
   const float min_r2 = float(f.min_range_m * f.min_range_m);
   const float max_r2 = float(f.max_range_m * f.max_range_m);
   const Eigen::Isometry3f T_sensor_body_inv = scan.T_body_sensor;  // body <- sensor
   // De-skewing: the pose is interpolated linearly in translation and by quaternion slerp over the
   // scan; done on a small table of time bins so the per-point cost stays a table lookup.
-  constexpr int kBins = 32;
+  constexpr int kBins = 64;
   Eigen::Isometry3f poses[kBins];
   if (deskew) {
     const Eigen::Quaternionf q0(scan.T_world_sensor_start.linear());
@@ -116,9 +117,17 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       continue;
     }
     Eigen::Vector3f pw;
+    if (have_time && !std::isfinite((*scan.point_time_s)[i])) {
+      ++st.time_rejected;  // outside the scan window (convertCloud): never clamped
+      continue;
+    }
     if (deskew) {
-      const float a = std::clamp((*scan.point_time_s)[i] / scan.scan_duration_s, 0.f, 0.9999f);
-      pw = poses[int(a * kBins)] * ps;
+      const float a = ((*scan.point_time_s)[i] - scan.time_start_s) / span;
+      if (!(a >= -1e-4f && a <= 1.0001f)) {
+        ++st.time_rejected;
+        continue;
+      }
+      pw = poses[std::min(kBins - 1, std::max(0, int(a * kBins)))] * ps;
     } else {
       pw = scan.T_world_sensor_start * ps;
     }

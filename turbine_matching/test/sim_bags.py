@@ -12,14 +12,17 @@ import yaml
 BAG_DIR = os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags")
 
 
-def make_bag(scenario, seed):
-    """Returns (bag path, truth dict) for `rosrun turbine_sim make_bag --scenario S --seed N`."""
+def make_bag(scenario, seed, duration_s=None, extra=()):
+    """Returns (bag path, truth dict) for `rosrun turbine_sim make_bag --scenario S --seed N
+    [--duration-s T] [extra...]` (the cache name says the duration and the extra arguments)."""
     os.makedirs(BAG_DIR, exist_ok=True)
-    bag = os.path.join(BAG_DIR, f"{scenario}_seed{seed}.bag")
+    tag = (f"_d{duration_s:g}" if duration_s else "") + "".join(
+        "_" + a.strip("-/").replace("/", "_") for a in extra)
+    bag = os.path.join(BAG_DIR, f"{scenario}_seed{seed}{tag}.bag")
     truth = bag[:-4] + ".truth.yaml"
     if not (os.path.exists(bag) and os.path.exists(truth)):
         cmd = ["rosrun", "turbine_sim", "make_bag", "--scenario", scenario, "--out", bag + ".tmp.bag",
-               "--seed", str(seed)]
+               "--seed", str(seed), *(["--duration-s", str(duration_s)] if duration_s else []), *extra]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         os.replace(bag + ".tmp.bag", bag)
         os.replace(bag + ".tmp.truth.yaml", truth)

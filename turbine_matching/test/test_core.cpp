@@ -325,7 +325,8 @@ TEST(VoxelMap, DeskewUsesPerPointTime) {
   in.points = &c;
   in.point_time_s = &t;
   in.T_world_sensor_end.translation() = Eigen::Vector3f(1, 0, 0);
-  in.scan_duration_s = 0.1f;
+  in.time_start_s = 0.0f;
+  in.time_end_s = 0.1f;
   map.insertScan(in, ScanFilterConfig());
   Cloud out;
   map.extract(&out);

@@ -5,6 +5,8 @@
 //   rosrun turbine_matching match_bag --bag FILE.bag [--truth FILE.truth.yaml] [--config
 //   matching.yaml]
 //       [--pipeline ours|baseline] [--json OUT.json] [--verbose] [--max-scans N]
+//       [--lidar-driver D] [--no-deskew] [--map-only]
+// --map-only registers the scans without matching (fast; for the tower fit of the map).
 #include <pcl/common/transforms.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/registration/icp.h>
@@ -23,10 +25,12 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "../src/ros/cloud_conversion.h"
 #include "turbine_matching/config_keys.h"
+#include "turbine_matching/tower_fit.h"
 
 using namespace turbine_matching;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -86,7 +90,8 @@ struct Truth {
 
 struct Args {
   std::string bag, truth, config, pipeline = "ours", json;
-  bool verbose = false;
+  bool verbose = false, no_deskew = false, map_only = false;
+  std::string lidar_driver;  // empty: the config's map_builder/lidar_driver
   long max_scans = -1;
 };
 
@@ -94,7 +99,8 @@ void usage() {
   std::cerr
       << "usage: match_bag --bag FILE.bag [--truth FILE.truth.yaml] [--config matching.yaml]\n"
          "                 [--pipeline ours|baseline] [--json OUT.json] [--verbose] [--max-scans "
-         "N]\n";
+         "N]\n"
+         "                 [--lidar-driver D] [--no-deskew] [--map-only]\n";
 }
 
 /// Errors of an estimate against the truth: horizontal, vertical [m], yaw [deg] (full circle).
@@ -243,6 +249,12 @@ int main(int argc, char** argv) {
       a.max_scans = std::stol(next());
     else if (k == "--verbose")
       a.verbose = true;
+    else if (k == "--lidar-driver")
+      a.lidar_driver = next();
+    else if (k == "--no-deskew")
+      a.no_deskew = true;
+    else if (k == "--map-only")
+      a.map_only = true;
     else {
       usage();
       return 2;
@@ -261,6 +273,9 @@ int main(int argc, char** argv) {
   // ---- configuration: config file sections, the turbine dimensions from the truth file
   PipelineConfig cfg;
   Truth truth;
+  ConvertOptions convert;
+  std::string driver_name = "auto";
+  bool deskew = true;
   try {
     if (!a.config.empty()) {
       const YAML::Node root = YAML::LoadFile(a.config);
@@ -272,6 +287,10 @@ int main(int argc, char** argv) {
       loadClustering(cl, &cfg.clustering);
       loadMatcher(ma, &cfg.matcher);
       mb.get("publish_period_s", &cfg.evaluation_period_s);
+      mb.get("scan_duration_s", &convert.scan_period_s);
+      mb.get("point_time_margin_s", &convert.time_margin_s);
+      mb.get("lidar_driver", &driver_name);
+      mb.get("deskew", &deskew);
       const std::string errs =
           mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str();
       if (!errs.empty()) {
@@ -321,6 +340,12 @@ int main(int argc, char** argv) {
     std::cerr << "match_bag: cannot read YAML: " << e.what() << "\n";
     return 1;
   }
+  if (!a.lidar_driver.empty()) driver_name = a.lidar_driver;
+  if (a.no_deskew) deskew = false;
+  if (!parseLidarDriver(driver_name, &convert.driver)) {
+    std::cerr << "match_bag: unknown lidar driver '" << driver_name << "'\n";
+    return 2;
+  }
   const std::string bad = validate(cfg);
   if (!bad.empty()) {
     std::cerr << "match_bag: invalid configuration: " << bad << "\n";
@@ -356,6 +381,10 @@ int main(int argc, char** argv) {
   const bool use_baseline = a.pipeline == "baseline";
   Cloud pts;
   std::vector<float> times;
+  std::set<std::string> notes;
+  std::size_t time_out_of_scan = 0;
+  long rejected = 0, not_deskewed = 0;
+  std::string time_field = "none";
   double cpu_ms = 0, cpu_max_scan = 0, cpu_eval_max = 0;
   long scans = 0, evaluations = 0, skipped_tf = 0, wrong_tf = 0;
   double first_accept = -1, last_eval_t = -1e300, max_err_h = 0, max_err_yaw = 0;
@@ -376,9 +405,16 @@ int main(int argc, char** argv) {
     if (!msg) continue;
     if (a.max_scans >= 0 && scans >= a.max_scans) break;
     const double t0 = threadCpuMs();
-    bool has_time = false;
-    std::string why;
-    if (!cloudFromMsg(*msg, &pts, &times, &has_time, &why)) continue;
+    const ConvertResult conv = convertMsg(*msg, convert, &pts, &times);
+    if (!conv.error.empty()) {
+      ++rejected;
+      continue;
+    }
+    if (!conv.profile_note.empty() && notes.insert(conv.profile_note).second)
+      std::cerr << "match_bag: point times: " << conv.profile_note << "\n";
+    time_out_of_scan += conv.time_out_of_scan;
+    time_field = conv.hasTime() ? conv.time_field + " (" + toString(conv.unit) + ")" : "none";
+    const bool has_time = conv.hasTime() && deskew && conv.time_max_s > conv.time_min_s;
     ScanInput in;
     try {
       in.T_world_sensor_start =
@@ -389,14 +425,21 @@ int main(int argc, char** argv) {
       continue;
     }
     in.T_world_sensor_end = in.T_world_sensor_start;
-    try {
-      in.T_world_sensor_end =
-          tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
-                                                    msg->header.stamp + ros::Duration(0.1)))
+    if (has_time) try {
+        // as the map builder: the poses at the first and the last point time (either sign)
+        const auto at = [&](double dt) {
+          return tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
+                                                           msg->header.stamp + ros::Duration(dt)))
               .cast<float>();
-      in.scan_duration_s = has_time ? 0.1f : 0.f;
-    } catch (const tf2::TransformException&) {
-    }
+        };
+        const Eigen::Isometry3f T0 = at(conv.time_min_s), T1 = at(conv.time_max_s);
+        in.T_world_sensor_start = T0;
+        in.T_world_sensor_end = T1;
+        in.time_start_s = float(conv.time_min_s);
+        in.time_end_s = float(conv.time_max_s);
+      } catch (const tf2::TransformException&) {
+        ++not_deskewed;
+      }
     try {
       in.T_body_sensor =
           tf2::transformToEigen(
@@ -405,10 +448,10 @@ int main(int argc, char** argv) {
     } catch (const tf2::TransformException&) {
     }
     in.points = &pts;
-    in.point_time_s = has_time ? &times : nullptr;
+    in.point_time_s = conv.hasTime() ? &times : nullptr;
     const double stamp = msg->header.stamp.toSec();
     ++scans;
-    bool eval_now = stamp - last_eval_t >= cfg.evaluation_period_s;
+    bool eval_now = !a.map_only && stamp - last_eval_t >= cfg.evaluation_period_s;
     Pose4D pose;
     double score = 0;
     bool acc = false;
@@ -467,6 +510,12 @@ int main(int argc, char** argv) {
   }
   rusage ru;
   getrusage(RUSAGE_SELF, &ru);
+  TowerFit tower;
+  if (truth.have && !use_baseline) {
+    Cloud map_now;
+    ours.map().extract(&map_now);
+    tower = fitTowerCircles(map_now, truth.apparent, cfg.matcher.turbine);
+  }
   const Errors e = accepted && truth.have ? errorsOf(final_pose, truth.apparent) : Errors();
   const Errors et = accepted && truth.have ? errorsOf(final_pose, truth.pose) : Errors();
   std::ostringstream out;
@@ -495,7 +544,11 @@ int main(int argc, char** argv) {
       << "\nyaw_error_vs_true_pose_deg: " << et.yaw_deg
       << "\nmax_horizontal_error_while_accepted_m: " << max_err_h
       << "\nmax_yaw_error_while_accepted_deg: " << max_err_yaw
-      << "\nwrong_tf_evaluations: " << wrong_tf << "\n";
+      << "\nwrong_tf_evaluations: " << wrong_tf << "\nlidar_driver: " << driver_name
+      << "\ndeskew: " << (deskew ? "true" : "false") << "\npoint_time_field: " << time_field
+      << "\npoint_times_out_of_scan: " << time_out_of_scan << "\nclouds_rejected: " << rejected
+      << "\nscans_not_deskewed: " << not_deskewed << "\ntower_fit_points: " << tower.points
+      << "\ntower_fit_slices: " << tower.slices << "\ntower_fit_rms_m: " << tower.rms_m << "\n";
   std::cout << out.str();
   if (!a.json.empty()) {
     std::ofstream j(a.json);

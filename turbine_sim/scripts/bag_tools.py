@@ -31,11 +31,19 @@ def cloud_to_array(msg):
     return np.frombuffer(msg.data, dtype=dtype, count=msg.width * msg.height)
 
 
-def point_times(msg, arr):
-    """Absolute time [s] of every point (Ouster `t` in ns, Velodyne `time` in s)."""
+def point_times(msg, arr, scan_period_s=0.1):
+    """Absolute time [s] of every point, as each driver defines it (docs/CONTRACTS.md 3 and 8.3):
+    Ouster `t` uint32 ns from the stamp (2019+) or float32 fraction of the scan (2018), Velodyne
+    `time` float32 s from the stamp (negative with the default last-packet stamp), Livox
+    `timestamp` float64 absolute ns."""
     t0 = msg.header.stamp.to_sec()
-    if "t" in arr.dtype.names:
+    names = arr.dtype.names
+    if "t" in names and arr.dtype["t"] == np.dtype("<f4"):
+        return t0 + arr["t"].astype(np.float64) * scan_period_s
+    if "t" in names:
         return t0 + arr["t"].astype(np.float64) * 1e-9
+    if "timestamp" in names:
+        return arr["timestamp"] * 1e-9
     return t0 + arr["time"].astype(np.float64)
 
 
@@ -67,6 +75,7 @@ def read_bag(bag_path, every_nth_scan=1, max_scans=None, odometry=False):
     times, pos, quat, clouds = [], [], [], []
     pose_topic = "/tf" if odometry else truth["true_pose_topic"]
     T_base_sensor = None
+    statics = {}  # child -> (parent, R, t)
     with rosbag.Bag(bag_path) as bag:
         k = 0
         for topic, msg, _ in bag.read_messages():
@@ -84,14 +93,27 @@ def read_bag(bag_path, every_nth_scan=1, max_scans=None, odometry=False):
                 quat.append([o.x, o.y, o.z, o.w])
             elif topic == "/tf_static":
                 from scipy.spatial.transform import Rotation
-                tr = msg.transforms[0].transform
-                T_base_sensor = (Rotation.from_quat([tr.rotation.x, tr.rotation.y, tr.rotation.z,
-                                                     tr.rotation.w]).as_matrix(),
-                                 np.array([tr.translation.x, tr.translation.y, tr.translation.z]))
+                for ts in msg.transforms:
+                    tr = ts.transform
+                    statics[ts.child_frame_id] = (
+                        ts.header.frame_id,
+                        Rotation.from_quat([tr.rotation.x, tr.rotation.y, tr.rotation.z,
+                                            tr.rotation.w]).as_matrix(),
+                        np.array([tr.translation.x, tr.translation.y, tr.translation.z]))
             elif topic == truth["points_topic"]:
                 if k % every_nth_scan == 0 and (max_scans is None or len(clouds) < max_scans):
                     clouds.append((msg, cloud_to_array(msg)))
                 k += 1
+    # base_link <- the cloud's frame, through every static frame between them (ouster_ros:
+    # base_link -> os_sensor -> os_lidar)
+    frame = truth["sensor_frame"]
+    R, t = np.eye(3), np.zeros(3)
+    while frame in statics and frame != truth.get("base_frame", "base_link"):
+        parent, R_p, t_p = statics[frame]
+        R, t = R_p @ R, R_p @ t + t_p
+        frame = parent
+    if frame == truth.get("base_frame", "base_link"):
+        T_base_sensor = (R, t)
     return truth, Trajectory(times, pos, quat), T_base_sensor, clouds
 
 

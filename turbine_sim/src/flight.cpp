@@ -100,7 +100,10 @@ Eigen::Isometry3d Flight::T_turbine_base(double t) const {
   const double roll = g * f_.tilt_wobble_deg * kDeg * std::sin(w * 0.27 * t + phase_[7]);
   const double pitch = g * f_.tilt_wobble_deg * kDeg * std::sin(w * 0.23 * t + phase_[8]);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw_face + g * wob, Eigen::Vector3d::UnitZ()) *
+  // Turning during the climb (scenario option), then holding the heading reached.
+  const double turn = f_.climb_yaw_rate_deg_s * kDeg *
+                      std::min(std::max(t - climb_start_, 0.0), climb_end_ - climb_start_);
+  T.linear() = (Eigen::AngleAxisd(yaw_face + g * wob + turn, Eigen::Vector3d::UnitZ()) *
                 Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();

@@ -45,10 +45,34 @@ LidarModel makeLidarModel(const std::string& name) {
     }
     m.azimuth_start_rad = M_PI;
     m.azimuth_sign = -1.0;
+  } else if (name == "mid360") {
+    m.frame_id = "livox_frame";
+    m.topic = "/livox/lidar";
+    m.organized = false;
+    m.beams = 4;
+    m.columns = 5000;  // 4 x 5000 = 20 000 points per 0.1 s frame = 200 000 points/s
+    m.scan_period_s = 0.1;
+    m.min_range_m = 0.1;
+    m.max_range_m = 70.0;  // Mid-360: 70 m at 80 % reflectivity
+    for (int l = 0; l < 4; ++l) {
+      m.elevation_rad.push_back(0.0);  // unused: livoxDirection
+      m.ring_dt_s.push_back(0.0);      // the 4 lines fire together
+    }
+    m.non_repetitive = true;
   } else {
-    throw ScenarioError("unknown LiDAR model '" + name + "' (os1-64, os1-32, vlp16)");
+    throw ScenarioError("unknown LiDAR model '" + name + "' (os1-64, os1-32, vlp16, mid360)");
   }
   return m;
+}
+
+Eigen::Vector3d livoxDirection(int line, double t) {
+  // 10 rev/s; the 4 lines 90 deg apart in azimuth; elevation sweeps [-7, 52] deg at ~1.37 kHz
+  // (not a multiple of the turn rate: the pattern drifts from frame to frame).
+  const double az = 2 * M_PI * (10.0 * t + 0.25 * line);
+  const double f_el = 1370.0 * (1.0 + 0.0137 * line) + 3.1415926;  // Hz
+  const double lo = -7.0 * kDeg, hi = 52.0 * kDeg;
+  const double el = 0.5 * (lo + hi) + 0.5 * (hi - lo) * std::sin(2 * M_PI * f_el * t + 1.3 * line);
+  return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
 void generateScan(const World& world, const LidarModel& lidar, const ScanNoise& noise,
@@ -79,7 +103,9 @@ void generateScan(const World& world, const LidarModel& lidar, const ScanNoise& 
     const double ca = std::cos(az), sa = std::sin(az);
     for (int r = 0; r < lidar.beams; ++r) {
       const double t_point = t_col + lidar.ring_dt_s[r];
-      const Eigen::Vector3d dir_s(cos_el[r] * ca, cos_el[r] * sa, sin_el[r]);
+      const Eigen::Vector3d dir_s =
+          lidar.non_repetitive ? livoxDirection(r, t_start_s + t_point)
+                               : Eigen::Vector3d(cos_el[r] * ca, cos_el[r] * sa, sin_el[r]);
       const Eigen::Vector3d dir = T.linear() * dir_s;
       const Hit hit = world.cast(origin, dir, frozen ? t_start_s : t_start_s + t_point,
                                  lidar.min_range_m, lidar.max_range_m);

@@ -229,6 +229,7 @@ Scenario fromNode(const YAML::Node& root, const std::string& origin) {
     {
       MapReader l(r.sub("lidar"), "lidar");
       l.str("model", &s.lidar.model);
+      l.str("driver", &s.lidar.driver);
       l.num("range_noise_m", &s.lidar.range_noise_m);
       l.num("dropout_prob", &s.lidar.dropout_prob);
       l.num("mount_x", &s.lidar.mount_x);
@@ -252,6 +253,7 @@ Scenario fromNode(const YAML::Node& root, const std::string& origin) {
       f.num("vertical_sway_m", &p.vertical_sway_m);
       f.num("yaw_wobble_deg", &p.yaw_wobble_deg);
       f.num("tilt_wobble_deg", &p.tilt_wobble_deg);
+      f.num("climb_yaw_rate_deg_s", &p.climb_yaw_rate_deg_s);
       f.finish();
     }
     {
@@ -326,6 +328,13 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& scenario
     throw ScenarioError(origin + " is not valid YAML: " + e.what());
   }
   return fromNode(resolveBase(node, scenario_dir, scenario_dir, origin, 0), origin);
+}
+
+std::string lidarDriver(const LidarParams& l) {
+  if (l.driver != "default") return l.driver;
+  if (l.model == "vlp16") return "velodyne";
+  if (l.model == "mid360") return "livox_ros_driver2";
+  return "ouster_example2";
 }
 
 void validateScenario(const Scenario& s) {
@@ -410,8 +419,18 @@ void validateScenario(const Scenario& s) {
   }
 
   const LidarParams& l = s.lidar;
-  require(l.model == "os1-64" || l.model == "os1-32" || l.model == "vlp16",
-          "lidar.model must be one of os1-64, os1-32, vlp16 (got '" + l.model + "')");
+  require(l.model == "os1-64" || l.model == "os1-32" || l.model == "vlp16" || l.model == "mid360",
+          "lidar.model must be one of os1-64, os1-32, vlp16, mid360 (got '" + l.model + "')");
+  {
+    const std::string d = lidarDriver(l);
+    const bool ouster = l.model == "os1-64" || l.model == "os1-32";
+    require((ouster && (d == "ouster_example1" || d == "ouster_example2" || d == "ouster_ros")) ||
+                (l.model == "vlp16" && d == "velodyne") ||
+                (l.model == "mid360" && d == "livox_ros_driver2"),
+            "lidar.driver '" + l.driver + "' does not publish a " + l.model +
+                " (os1-*: ouster_example1 | ouster_example2 | ouster_ros, vlp16: velodyne, "
+                "mid360: livox_ros_driver2, or default)");
+  }
   require(l.range_noise_m >= 0 && l.range_noise_m <= 1.0, "lidar.range_noise_m must be in [0, 1]");
   require(l.dropout_prob >= 0 && l.dropout_prob < 1, "lidar.dropout_prob must be in [0, 1)");
   require(std::fabs(l.mount_pitch_deg) <= 60, "lidar.mount_pitch_deg must be in [-60, 60]");
@@ -434,6 +453,8 @@ void validateScenario(const Scenario& s) {
   require(f.yaw_wobble_deg >= 0 && f.yaw_wobble_deg <= 30 && f.tilt_wobble_deg >= 0 &&
               f.tilt_wobble_deg <= 15,
           "flight.yaw_wobble_deg must be in [0, 30] and tilt_wobble_deg in [0, 15]");
+  require(std::fabs(f.climb_yaw_rate_deg_s) <= 180,
+          "flight.climb_yaw_rate_deg_s must be in [-180, 180] deg/s");
 
   const OdometryParams& o = s.odometry;
   require(o.rate_hz >= 1 && o.rate_hz <= 1000, "odometry.rate_hz must be in [1, 1000]");
@@ -490,6 +511,7 @@ std::string scenarioToYaml(const Scenario& s) {
   e << YAML::EndMap;
   e << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "model" << YAML::Value << s.lidar.model;
+  e << YAML::Key << "driver" << YAML::Value << lidarDriver(s.lidar);
   e << YAML::Key << "range_noise_m" << YAML::Value << s.lidar.range_noise_m;
   e << YAML::Key << "dropout_prob" << YAML::Value << s.lidar.dropout_prob;
   e << YAML::Key << "mount_x" << YAML::Value << s.lidar.mount_x;
@@ -511,6 +533,7 @@ std::string scenarioToYaml(const Scenario& s) {
   e << YAML::Key << "vertical_sway_m" << YAML::Value << f.vertical_sway_m;
   e << YAML::Key << "yaw_wobble_deg" << YAML::Value << f.yaw_wobble_deg;
   e << YAML::Key << "tilt_wobble_deg" << YAML::Value << f.tilt_wobble_deg;
+  e << YAML::Key << "climb_yaw_rate_deg_s" << YAML::Value << f.climb_yaw_rate_deg_s;
   e << YAML::EndMap;
   const OdometryParams& o = s.odometry;
   e << YAML::Key << "odometry" << YAML::Value << YAML::BeginMap;

@@ -50,12 +50,18 @@ class SimNode {
     }
     wall_start_ = ros::WallTime::now();
     base_time_ = cfg_.publish_clock ? sc.start_time : wall_start_.toSec();
-    geometry_msgs::TransformStamped st;
-    st.header.stamp = stamp(0);
-    st.header.frame_id = cfg_.base_frame;
-    st.child_frame_id = sim_.lidar().frame_id;
-    st.transform = transformMsg(sim_.T_base_sensor());
-    static_tf_.sendTransform(st);
+    driver_ = turbine_sim::lidarDriver(sc.lidar);
+    std::vector<geometry_msgs::TransformStamped> frames;
+    for (const auto& f :
+         turbine_sim::sensorFrames(driver_, cfg_.base_frame, sim_.T_base_sensor())) {
+      geometry_msgs::TransformStamped st;
+      st.header.stamp = stamp(0);
+      st.header.frame_id = f.parent;
+      st.child_frame_id = f.child;
+      st.transform = transformMsg(f.T_parent_child);
+      frames.push_back(st);
+    }
+    static_tf_.sendTransform(frames);
     const double period = 1.0 / sc.odometry.rate_hz;
     timer_ = nh.createWallTimer(ros::WallDuration(period), &SimNode::onTick, this);
     // Scans are generated on their own thread and queue so that /tf keeps its 50 Hz.
@@ -132,8 +138,7 @@ class SimNode {
       const double t0 = next_scan_ * period;
       sim_.scanWithPose(
           t0, [this](double tc) { return trueBase(tc); }, next_scan_, &scan_);
-      turbine_sim::packCloud(sim_.lidar(), scan_, &cloud_);
-      cloud_.header.stamp = stamp(t0);
+      turbine_sim::packCloud(sim_.lidar(), driver_, scan_, base_time_, &cloud_);  // driver's stamp
       cloud_.header.seq = static_cast<uint32_t>(next_scan_);
       points_pub_.publish(cloud_);
       ++next_scan_;
@@ -148,6 +153,7 @@ class SimNode {
 
   NodeConfig cfg_;
   turbine_sim::Simulation sim_;
+  std::string driver_;  // the driver profile the clouds follow (lidar.driver)
   ros::Publisher points_pub_, true_pose_pub_, clock_pub_;
   ros::Subscriber pose_sub_;
   ros::WallTimer timer_, scan_timer_;

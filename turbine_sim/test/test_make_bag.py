@@ -119,13 +119,13 @@ def test_bag_topics_types_latching_and_clock(bags):
 
 
 def test_ouster_cloud_layout(bags):
+    # the default profile of os1-*: ouster_example 2020 (ouster_ros::Point, 48 bytes)
     _, _, _, clouds = bag_tools.read_bag(bags["a"], every_nth_scan=7)
     for msg, arr in clouds:
-        assert (msg.height, msg.width, msg.point_step, msg.row_step) == (64, 1024, 32, 32 * 1024)
-        assert msg.header.frame_id == "os_sensor" and not msg.is_dense
+        assert (msg.height, msg.width, msg.point_step, msg.row_step) == (64, 1024, 48, 48 * 1024)
+        assert msg.header.frame_id == "os_sensor" and msg.is_dense and not msg.is_bigendian
         offs = {f.name: (f.offset, f.datatype) for f in msg.fields}
-        assert offs == {"x": (0, 7), "y": (4, 7), "z": (8, 7), "intensity": (16, 7),
-                        "t": (20, 6), "ring": (24, 4)}
+        assert offs == PROFILE_FIELDS["ouster_example2"]
         grid = arr.reshape(64, 1024)
         assert np.all(grid["ring"] == np.arange(64)[:, None])
         # t grows with the column over the 100 ms scan, equal within a column.
@@ -134,12 +134,14 @@ def test_ouster_cloud_layout(bags):
         assert grid["t"][0][-1] < 100_000_000
         zero = (arr["x"] == 0) & (arr["y"] == 0) & (arr["z"] == 0)
         assert 0 < zero.sum() < arr.size  # sky gives zero points, the rest returns
+        assert np.all(arr["range"][zero] == 0) and np.all(arr["range"][~zero] > 0)
         assert np.all(np.isfinite(arr["x"]))
 
 
 def test_vlp16_cloud_layout(bags):
     t = bag_tools.load_truth(bags["vlp"])
     assert t["points_topic"] == "/velodyne_points" and t["sensor_frame"] == "velodyne"
+    assert t["lidar_driver"] == "velodyne"
     _, _, _, clouds = bag_tools.read_bag(bags["vlp"])
     assert len(clouds) == 10
     for msg, arr in clouds:
@@ -147,7 +149,97 @@ def test_vlp16_cloud_layout(bags):
         assert [f.name for f in msg.fields] == ["x", "y", "z", "intensity", "ring", "time"]
         assert not np.any((arr["x"] == 0) & (arr["y"] == 0) & (arr["z"] == 0))
         assert arr["ring"].max() <= 15
-        assert np.all(np.diff(arr["time"]) >= 0) and arr["time"][-1] < 0.1
+        # velodyne_pointcloud's default stamps the last packet: times run from about -0.1 s to
+        # +1.3 ms (the last packet's 24 firings)
+        assert np.all(np.diff(arr["time"]) >= 0)
+        assert -0.1 <= arr["time"][0] < -0.09 and 0 < arr["time"][-1] < 0.0014
+
+
+# The exact field layouts (name: (offset, PointField datatype)), from the drivers' sources
+# (turbine_sim/README.md "Driver profiles").
+PROFILE_FIELDS = {
+    "ouster_example1": {"x": (0, 7), "y": (4, 7), "z": (8, 7), "t": (16, 7),
+                        "reflectivity": (20, 4), "intensity": (22, 4), "ring": (24, 2)},
+    "ouster_example2": {"x": (0, 7), "y": (4, 7), "z": (8, 7), "intensity": (16, 7),
+                        "t": (20, 6), "reflectivity": (24, 4), "ring": (26, 2),
+                        "ambient": (28, 4), "range": (32, 6)},
+    "ouster_ros": {"x": (0, 7), "y": (4, 7), "z": (8, 7), "intensity": (16, 7), "t": (20, 6),
+                   "reflectivity": (24, 4), "ring": (26, 4), "ambient": (28, 4),
+                   "range": (32, 6)},
+    "velodyne": {"x": (0, 7), "y": (4, 7), "z": (8, 7), "intensity": (12, 7), "ring": (16, 4),
+                 "time": (18, 7)},
+    "livox_ros_driver2": {"x": (0, 7), "y": (4, 7), "z": (8, 7), "intensity": (12, 7),
+                          "tag": (16, 2), "line": (17, 2), "timestamp": (18, 8)},
+}
+# topic, frame, point_step, organized, is_dense, bag time (scan complete) - stamp [s]
+PROFILE_META = {
+    "ouster_example1": ("/os1_node/points", "os1", 32, False, True, 0.1),
+    "ouster_example2": ("/os_cloud_node/points", "os_sensor", 48, True, True, 0.1),
+    "ouster_ros": ("/ouster/points", "os_lidar", 48, True, True, 0.1),
+    "velodyne": ("/velodyne_points", "velodyne", 22, False, True, 0.1 * 24 / 1800),
+    "livox_ros_driver2": ("/livox/lidar", "livox_frame", 26, False, True, 0.1),
+}
+
+
+@pytest.mark.parametrize("driver", sorted(PROFILE_FIELDS))
+def test_driver_profile_layout_stamp_and_times(driver, tmp_path):
+    """Each profile exactly (fields, step, organization, frame, topic, stamp), and its point times
+    mean what the driver says: with the UAV turning at 40 deg/s, the points moved with the true
+    pose at their own time land on the tower; moved with the pose at the stamp they smear."""
+    bag = make_bag(str(tmp_path), driver, f"profile_{driver}_yaw", 3, duration=1.6)
+    truth, traj, T_bs, clouds = bag_tools.read_bag(bag)
+    topic, frame, step, organized, dense, arrival = PROFILE_META[driver]
+    assert truth["lidar_driver"] == driver and truth["points_topic"] == topic
+    assert T_bs is not None, "no static TF chain base_link -> " + frame
+    import rosbag
+    with rosbag.Bag(bag) as b:
+        for _, msg, bag_time in b.read_messages(topics=[topic]):
+            assert (bag_time - msg.header.stamp).to_sec() == pytest.approx(arrival, abs=2e-6)
+    n_points = []
+    for msg, arr in clouds:
+        assert {f.name: (f.offset, f.datatype) for f in msg.fields} == PROFILE_FIELDS[driver]
+        assert all(f.count == 1 for f in msg.fields)
+        assert msg.point_step == step and msg.header.frame_id == frame
+        assert msg.is_dense == dense and not msg.is_bigendian
+        assert msg.row_step == msg.width * step and len(msg.data) == msg.row_step * msg.height
+        assert (msg.height > 1) == organized
+        n_points.append(msg.width * msg.height)
+        if driver == "livox_ros_driver2":
+            # absolute ns; the stamp is the frame's first shot, every return within its 0.1 s
+            rel = arr["timestamp"] * 1e-9 - msg.header.stamp.to_sec()
+            assert 0 <= rel[0] and rel[-1] < 0.1 and np.all(np.diff(arr["timestamp"]) >= 0)
+            assert set(np.unique(arr["line"])) <= {0, 1, 2, 3}
+    if driver == "livox_ros_driver2":
+        # returns of 20 000 shots per frame (200 000 points/s; upright, much of it sees the sky),
+        # fired every 20 us, the 4 lines together
+        assert 1000 < np.mean(n_points) <= 20000
+        dt_us = np.diff(clouds[-1][1]["timestamp"]) * 1e-3
+        assert np.all(np.abs(dt_us - 20 * np.round(dt_us / 20)) < 1.0)
+    # scans during the climb (after hold_s = 1 s): the UAV turns
+    turning = [(m, a) for m, a in clouds if m.header.stamp.to_sec() > truth["start_time"] + 1.0]
+    assert len(turning) >= 4
+    pts, _ = bag_tools.accumulate_turbine_frame(truth, traj, T_bs, turning)
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    rf, rt = truth["tower_diameter_foot"] / 2, truth["tower_diameter_top"] / 2
+    top = truth["hub_height"] - 3.5 / 2
+    surface = rf + (rt - rf) * np.clip(pts[:, 2], 0, top) / top
+    tower = (np.abs(r - surface) < 0.5) & (pts[:, 2] > 0.5) & (pts[:, 2] < top - 0.5)
+    assert tower.sum() > 50, driver
+    good = np.abs(r[tower] - surface[tower])
+    assert np.percentile(good, 95) < 3 * SIGMA, f"{driver} seed 3"
+    # the same points, every one moved with the pose at the stamp (no de-skew)
+    stamped = []
+    for msg, arr in turning:
+        a = arr.copy()
+        names = a.dtype.names
+        key = "t" if "t" in names else ("time" if "time" in names else "timestamp")
+        a[key] = msg.header.stamp.to_sec() * 1e9 if key == "timestamp" else 0
+        stamped.append((msg, a))
+    pts0, _ = bag_tools.accumulate_turbine_frame(truth, traj, T_bs, stamped)
+    r0 = np.hypot(pts0[:, 0], pts0[:, 1])
+    surface0 = rf + (rt - rf) * np.clip(pts0[:, 2], 0, top) / top
+    bad = np.abs(r0[tower] - surface0[tower])
+    assert np.median(bad) > 5 * np.median(good), f"{driver}: the yaw does not smear the scans"
 
 
 def test_points_with_true_pose_land_on_tower_and_ground_within_noise(bags):

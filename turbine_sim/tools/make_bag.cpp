@@ -3,8 +3,12 @@
 // messages and writes them with the rosbag C++ API (no roscore needed).
 //
 //   rosrun turbine_sim make_bag --scenario NAME_OR_YAML --out FILE.bag [--seed N]
-//       [--duration-s T] [--compression lz4|bz2|none]
+//       [--duration-s T] [--compression lz4|bz2|none] [--frame-prefix P] [--odometry-topic T]
+//   --frame-prefix red/: frames red/map (instead of world), red/base_link, red/<sensor frame>,
+//     topics /red/<points topic> (a namespaced UAV); --odometry-topic T: the odometry as
+//     nav_msgs/Odometry on T instead of TF world -> base_link on /tf.
 #include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/package.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -30,7 +34,8 @@ using turbine_sim::Simulation;
 void usage() {
   std::fprintf(stderr,
                "usage: make_bag --scenario NAME_OR_YAML --out FILE.bag [--seed N] "
-               "[--duration-s T] [--compression lz4|bz2|none]\n"
+               "[--duration-s T] [--compression lz4|bz2|none] [--frame-prefix P]\n"
+               "                [--odometry-topic T]\n"
                "  writes FILE.bag and FILE.truth.yaml; NAME is a file in turbine_sim/scenarios\n");
 }
 
@@ -59,7 +64,7 @@ void emitPose4(YAML::Emitter* e, const char* key, const Eigen::Vector4d& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_arg, out, compression = "lz4";
+  std::string scenario_arg, out, compression = "lz4", prefix, odom_topic;
   long long seed = -1;
   double max_duration_s = -1;
   for (int i = 1; i < argc; ++i) {
@@ -83,6 +88,10 @@ int main(int argc, char** argv) {
         max_duration_s = std::stod(next());
       } else if (a == "--compression") {
         compression = next();
+      } else if (a == "--frame-prefix") {
+        prefix = next();
+      } else if (a == "--odometry-topic") {
+        odom_topic = next();
       } else if (a == "-h" || a == "--help") {
         usage();
         return 0;
@@ -136,15 +145,25 @@ int main(int argc, char** argv) {
   const double t0 = sc.start_time;
   auto stamp = [t0](double t) { return ros::Time(t0 + t); };
 
+  const std::string driver = turbine_sim::lidarDriver(sc.lidar);
+  turbine_sim::DriverOutput out_topic = turbine_sim::driverOutput(driver);
+  const std::string world_frame = prefix.empty() ? "world" : prefix + "map";
+  const std::string base_frame = prefix + "base_link";
+  if (!prefix.empty()) {
+    out_topic.frame_id = prefix + out_topic.frame_id;
+    out_topic.topic = "/" + prefix + out_topic.topic.substr(1);
+  }
   // /tf_static, latched like a static_transform_publisher's.
   {
     tf2_msgs::TFMessage m;
-    geometry_msgs::TransformStamped ts;
-    ts.header.stamp = stamp(0);
-    ts.header.frame_id = "base_link";
-    ts.child_frame_id = lidar.frame_id;
-    ts.transform = transformMsg(sim.T_base_sensor());
-    m.transforms.push_back(ts);
+    for (const auto& f : turbine_sim::sensorFrames(driver, base_frame, sim.T_base_sensor())) {
+      geometry_msgs::TransformStamped ts;
+      ts.header.stamp = stamp(0);
+      ts.header.frame_id = f.parent == base_frame ? f.parent : prefix + f.parent;
+      ts.child_frame_id = prefix + f.child;
+      ts.transform = transformMsg(f.T_parent_child);
+      m.transforms.push_back(ts);
+    }
     auto header = boost::make_shared<ros::M_string>();
     (*header)["callerid"] = "/turbine_sim_make_bag";
     (*header)["latching"] = "1";
@@ -162,11 +181,22 @@ int main(int argc, char** argv) {
       tf2_msgs::TFMessage m;
       geometry_msgs::TransformStamped ts;
       ts.header.stamp = stamp(t);
-      ts.header.frame_id = "world";
-      ts.child_frame_id = "base_link";
+      ts.header.frame_id = world_frame;
+      ts.child_frame_id = base_frame;
       ts.transform = transformMsg(sim.T_world_base_odom_sample(next_tf));
-      m.transforms.push_back(ts);
-      bag.write("/tf", stamp(t), m);
+      if (odom_topic.empty()) {
+        m.transforms.push_back(ts);
+        bag.write("/tf", stamp(t), m);
+      } else {
+        nav_msgs::Odometry od;
+        od.header = ts.header;
+        od.child_frame_id = base_frame;
+        od.pose.pose.position.x = ts.transform.translation.x;
+        od.pose.pose.position.y = ts.transform.translation.y;
+        od.pose.pose.position.z = ts.transform.translation.z;
+        od.pose.pose.orientation = ts.transform.rotation;
+        bag.write(odom_topic, stamp(t), od);
+      }
       geometry_msgs::PoseStamped truth;
       truth.header = ts.header;
       const geometry_msgs::Transform tt = transformMsg(sim.T_world_base_true(t));
@@ -193,10 +223,9 @@ int main(int argc, char** argv) {
     gen_s += (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec);
     const double t_arrival = scan.t_start_s + lidar.scan_period_s;
     write_tf_until(t_arrival);
-    turbine_sim::packCloud(lidar, scan, &cloud);
-    cloud.header.stamp = stamp(scan.t_start_s);
+    turbine_sim::packCloud(lidar, driver, scan, t0, &cloud);  // the driver's stamp convention
     cloud.header.seq = static_cast<uint32_t>(k);
-    bag.write(lidar.topic, stamp(t_arrival), cloud);
+    bag.write(out_topic.topic, stamp(t_arrival), cloud);
     total_points += scan.valid_count;
     if (scan.turbine_hits >= 30) {
       apparent.add(turbine_sim::apparentTurbinePose(sim, scan.t_start_s + lidar.scan_period_s / 2),
@@ -221,10 +250,12 @@ int main(int argc, char** argv) {
   e << YAML::Key << "scenario" << YAML::Value << sc.name;
   e << YAML::Key << "seed" << YAML::Value << sc.seed;
   e << YAML::Key << "sensor" << YAML::Value << lidar.name;
-  e << YAML::Key << "points_topic" << YAML::Value << lidar.topic;
-  e << YAML::Key << "sensor_frame" << YAML::Value << lidar.frame_id;
-  e << YAML::Key << "odom_frame" << YAML::Value << "world";
-  e << YAML::Key << "base_frame" << YAML::Value << "base_link";
+  e << YAML::Key << "lidar_driver" << YAML::Value << driver;
+  e << YAML::Key << "points_topic" << YAML::Value << out_topic.topic;
+  e << YAML::Key << "sensor_frame" << YAML::Value << out_topic.frame_id;
+  e << YAML::Key << "odom_frame" << YAML::Value << world_frame;
+  e << YAML::Key << "base_frame" << YAML::Value << base_frame;
+  e << YAML::Key << "odometry_topic" << YAML::Value << (odom_topic.empty() ? "/tf" : odom_topic);
   e << YAML::Key << "true_pose_topic" << YAML::Value << "/sim/base_link_pose_true";
   e << YAML::Key << "start_time" << YAML::Value << timeStr(t0);
   e << YAML::Key << "end_time" << YAML::Value << timeStr(end_time);

@@ -24,7 +24,7 @@ def _load(name, args, root=ROOT):
 
 
 @pytest.mark.parametrize("name,args", [("demo.launch", []), ("demo.launch", ["rviz:=true"]),
-                                       ("drone.launch", []), ("drone.launch", ["lidar:=velodyne"]),
+                                       ("drone.launch", []), ("drone.launch", ["lidar_driver:=velodyne"]),
                                        ("drone.launch", ["rviz:=true"])])
 def test_loads_and_every_node_executable_exists(name, args):
     """What roslaunch-check does for a file in a package (that one also checks the package.xml
@@ -47,7 +47,7 @@ def test_loads_and_every_node_executable_exists(name, args):
 
 
 @pytest.mark.parametrize("name,args", [("demo.launch", ["max_stations:=3", "output:=/tmp/x"]),
-                                       ("drone.launch", ["lidar:=velodyne"])])
+                                       ("drone.launch", ["lidar_driver:=velodyne"])])
 def test_package_wrappers_include_the_root_files(name, args):
     cfg = _load(name, args, PKG)
     names = {n.name for n in cfg.nodes}
@@ -68,8 +68,10 @@ def test_every_arg_documented(path):
 
 
 def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node():
-    for lidar, topic in (("velodyne", "/velodyne_points"), ("ouster", "/os_cloud_node/points")):
-        cfg = _load("drone.launch", ["lidar:=" + lidar, "hub_height:=80", "rotor_radius:=45"])
+    for lidar, topic in (("velodyne", "/velodyne_points"), ("auto", "/os_cloud_node/points"),
+                         ("ouster_ros", "/ouster/points"), ("livox_ros_driver2", "/livox/lidar")):
+        cfg = _load("drone.launch", ["lidar_driver:=" + lidar, "hub_height:=80", "rotor_radius:=45"])
+        assert cfg.params["/turbine_matching/map_builder/lidar_driver"].value == lidar
         mb = [n for n in cfg.nodes if n.name == "map_builder"][0]
         assert ["~points_in", topic] in [list(r) for r in mb.remap_args]
         for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/",

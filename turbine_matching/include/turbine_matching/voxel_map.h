@@ -44,18 +44,25 @@ struct ScanStats {
   std::size_t range_rejected = 0;  ///< outside [min_range_m, max_range_m]
   std::size_t self_rejected = 0;   ///< inside the self box
   std::size_t out_of_map = 0;      ///< outside the map's representable key range
-  std::size_t inserted = 0;        ///< points added to the map
+  std::size_t time_rejected =
+      0;                     ///< time NaN (outside the scan window) or outside the de-skew span
+  std::size_t inserted = 0;  ///< points added to the map
 };
 
 /// A raw scan ready for registration: points in the sensor frame, with an optional per-point
-/// relative time in [0, scan_duration] (Ouster `t`, Velodyne `time`).
+/// time in seconds relative to the header stamp, of either sign (convertCloud: Velodyne's default
+/// driver gives [-period, 0], Ouster [0, period], Livox absolute ns converted). A NaN time (outside
+/// the scan window) drops the point, counted in ScanStats::time_rejected; nothing is clamped.
 struct ScanInput {
   const pcl::PointCloud<pcl::PointXYZ>* points = nullptr;
   const std::vector<float>* point_time_s = nullptr;  ///< same size as points or null
-  Eigen::Isometry3f T_world_sensor_start = Eigen::Isometry3f::Identity();  ///< at the scan stamp
-  Eigen::Isometry3f T_world_sensor_end = Eigen::Isometry3f::Identity();    ///< at stamp + duration
-  Eigen::Isometry3f T_body_sensor = Eigen::Isometry3f::Identity();         ///< for the self box
-  float scan_duration_s = 0.0f;  ///< 0: no de-skewing (start pose for every point)
+  /// Sensor pose at stamp + time_start_s and at stamp + time_end_s.
+  Eigen::Isometry3f T_world_sensor_start = Eigen::Isometry3f::Identity();
+  Eigen::Isometry3f T_world_sensor_end = Eigen::Isometry3f::Identity();
+  Eigen::Isometry3f T_body_sensor = Eigen::Isometry3f::Identity();  ///< for the self box
+  /// De-skew span relative to the stamp [s]; time_end_s <= time_start_s: no de-skewing (the start
+  /// pose for every point). A point time outside the span is dropped and counted, not clamped.
+  float time_start_s = 0.0f, time_end_s = 0.0f;
 };
 
 /// Bounded, incrementally updated voxel map in the world frame.

@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
+#include <set>
 
 #include "cloud_conversion.h"
 #include "params.h"
@@ -72,16 +73,27 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     p.get("publish_period_s", &publish_period_s_);
     p.get("tf_timeout_s", &tf_timeout_s_);
     p.get("time_jump_back_s", &jump_.threshold_s);
+    p.get("lidar_driver", &lidar_driver_);
+    p.get("point_time_margin_s", &convert_.time_margin_s);
+    p.get("deskew", &deskew_);
     loadFilter(p, &filter_);
     loadMap(p, &map_cfg_);
     p.check(validate(filter_));
     p.check(validate(map_cfg_));
     if (world_frame_.empty()) p.check("world_frame must not be empty; ");
-    if (!(scan_duration_s_ >= 0.0 && scan_duration_s_ < 1.0))
-      p.check("scan_duration_s must be in [0, 1) s; ");
+    if (!(scan_duration_s_ > 0.0 && scan_duration_s_ < 1.0))
+      p.check("scan_duration_s must be in (0, 1) s (deskew: false switches de-skew off); ");
     if (!(publish_period_s_ > 0.0)) p.check("publish_period_s must be > 0; ");
     if (!(tf_timeout_s_ >= 0.0 && tf_timeout_s_ < 5.0))
       p.check("tf_timeout_s must be in [0, 5) s; ");
+    if (!parseLidarDriver(lidar_driver_, &convert_.driver))
+      p.check(
+          "lidar_driver must be auto, velodyne, ouster_example1, ouster_example2, ouster_ros or "
+          "livox_ros_driver2 (got '" +
+          lidar_driver_ + "'); ");
+    if (!(convert_.time_margin_s >= 0.0 && convert_.time_margin_s < 1.0))
+      p.check("point_time_margin_s must be in [0, 1) s; ");
+    convert_.scan_period_s = scan_duration_s_;
     if (!p.finish()) return;  // refuse to start; the manager keeps running
     map_ = std::make_unique<VoxelMap>(map_cfg_);
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
@@ -119,12 +131,19 @@ class MapBuilderNodelet : public nodelet::Nodelet {
       NODELET_WARN_THROTTLE(5.0, "empty cloud on %s: skipped", sub_.getTopic().c_str());
       return;
     }
-    bool has_time = false;
-    std::string why;
-    if (!cloudFromMsg(*msg, &points_, &times_, &has_time, &why)) {
-      NODELET_ERROR_THROTTLE(5.0, "cloud on %s skipped: %s", sub_.getTopic().c_str(), why.c_str());
+    const ConvertResult conv = convertMsg(*msg, convert_, &points_, &times_);
+    if (!conv.error.empty()) {
+      ++clouds_rejected_;
+      last_reject_ = conv.error;
+      NODELET_ERROR_THROTTLE(5.0, "cloud on %s rejected: %s", sub_.getTopic().c_str(),
+                             conv.error.c_str());
       return;
     }
+    if (!conv.profile_note.empty() && profile_notes_.insert(conv.profile_note).second)
+      NODELET_ERROR("point times on %s: %s", sub_.getTopic().c_str(), conv.profile_note.c_str());
+    time_unit_ = conv.hasTime() ? conv.time_field + " (" + toString(conv.unit) + ")" : "none";
+    time_out_of_scan_ += conv.time_out_of_scan;
+    const bool has_time = conv.hasTime() && deskew_;
     const std::string& frame = msg->header.frame_id;
     ScanInput in;
     if (!lookup(world_frame_, frame, msg->header.stamp, tf_timeout_s_, &in.T_world_sensor_start)) {
@@ -133,19 +152,27 @@ class MapBuilderNodelet : public nodelet::Nodelet {
       ++skipped_tf_;
       return;
     }
+    // De-skew over the span of this scan's point times (either sign around the stamp).
     in.T_world_sensor_end = in.T_world_sensor_start;
-    in.scan_duration_s = 0.f;
-    if (scan_duration_s_ > 0 && has_time &&
-        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(scan_duration_s_),
-               tf_timeout_s_, &in.T_world_sensor_end))
-      in.scan_duration_s = float(scan_duration_s_);
+    if (scan_duration_s_ > 0 && has_time && conv.time_max_s > conv.time_min_s &&
+        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(conv.time_min_s),
+               tf_timeout_s_, &in.T_world_sensor_start) &&
+        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(conv.time_max_s),
+               tf_timeout_s_, &in.T_world_sensor_end)) {
+      in.time_start_s = float(conv.time_min_s);
+      in.time_end_s = float(conv.time_max_s);
+    } else if (has_time) {
+      ++scans_not_deskewed_;  // the pose at the stamp for every point
+      lookup(world_frame_, frame, msg->header.stamp, 0.0, &in.T_world_sensor_start);
+      in.T_world_sensor_end = in.T_world_sensor_start;
+    }
     if (!body_frame_.empty() && !lookup(body_frame_, frame, ros::Time(0), 0.0, &in.T_body_sensor)) {
       NODELET_WARN_THROTTLE(10.0, "no TF %s <- %s: self filter box applied in the sensor frame",
                             body_frame_.c_str(), frame.c_str());
       in.T_body_sensor.setIdentity();
     }
     in.points = &points_;
-    in.point_time_s = has_time ? &times_ : nullptr;
+    in.point_time_s = conv.hasTime() ? &times_ : nullptr;  // NaN times dropped even without de-skew
     const ScanStats st = map_->insertScan(in, filter_);
     ++scans_;
     if (st.inserted == 0)
@@ -174,18 +201,36 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     diagnostic_msgs::DiagnosticStatus s;
     s.name = getName() + ": map";
     s.hardware_id = "turbine_matching";
-    s.level = skipped_tf_ > 0 && scans_ == 0 ? diagnostic_msgs::DiagnosticStatus::WARN
-                                             : diagnostic_msgs::DiagnosticStatus::OK;
-    s.message = skipped_tf_ > 0 && scans_ == 0 ? "no TF for the scans" : "mapping";
-    s.values = {
-        kv("scans", scans_),         kv("scans_skipped_no_tf", skipped_tf_),
-        kv("voxels", map_->size()),  kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
-        kv("last_scan_ms", last_ms), kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0)};
+    const bool no_tf = skipped_tf_ > 0 && scans_ == 0;
+    const bool bad_times = time_out_of_scan_ > 0 || !profile_notes_.empty();
+    s.level = no_tf || bad_times || clouds_rejected_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
+                                                         : diagnostic_msgs::DiagnosticStatus::OK;
+    s.message = no_tf                  ? "no TF for the scans"
+                : clouds_rejected_ > 0 ? "malformed clouds rejected: " + last_reject_
+                : bad_times            ? "point times outside the scan or not as lidar_driver says"
+                                       : "mapping";
+    s.values = {kv("scans", scans_),
+                kv("scans_skipped_no_tf", skipped_tf_),
+                kv("voxels", map_->size()),
+                kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
+                kv("last_scan_ms", last_ms),
+                kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0),
+                kv("lidar_driver", lidar_driver_),
+                kv("point_time_field", time_unit_),
+                kv("point_times_out_of_scan", time_out_of_scan_),
+                kv("scans_not_deskewed", scans_not_deskewed_),
+                kv("clouds_rejected", clouds_rejected_),
+                kv("last_reject_reason", last_reject_)};
     arr.status.push_back(s);
     diag_pub_.publish(arr);
   }
 
   std::string world_frame_ = "world", body_frame_ = "base_link", last_tf_error_;
+  std::string lidar_driver_ = "auto", time_unit_ = "none", last_reject_;
+  ConvertOptions convert_;
+  bool deskew_ = true;
+  std::set<std::string> profile_notes_;  // each inconsistency is logged once
+  std::size_t time_out_of_scan_ = 0, scans_not_deskewed_ = 0, clouds_rejected_ = 0;
   double scan_duration_s_ = 0.1, publish_period_s_ = 1.0, tf_timeout_s_ = 0.05;
   ScanFilterConfig filter_;
   VoxelMapConfig map_cfg_;

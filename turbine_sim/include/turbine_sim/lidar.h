@@ -9,6 +9,13 @@
 // order inside each column, turning clockwise seen from above starting backwards; ring 0 is the
 // lowest beam. Beam-origin offsets of the real heads (about 1.5 cm) and intensity calibration are
 // not modelled.
+//
+// Livox Mid-360 (`mid360`, livox_frame): no spinning columns but a non-repetitive pattern over
+// 360 x [-7, 52] deg: 4 lines (`line` 0..3) fire together every 20 us (200 000 points/s, 20 000 per
+// 0.1 s frame); the head turns at 10 rev/s and each line's elevation sweeps its band with a
+// frequency incommensurate with the turn, so successive frames fill the gaps (Livox does not
+// publish the exact pattern: this reproduces its point rate, field of view and time structure,
+// not its exact rosette). A frame is stored as 4 rows x 5000 columns (row = line).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -32,11 +39,16 @@ struct LidarModel {
   std::vector<double> elevation_rad;  ///< per ring
   std::vector<double> ring_dt_s;      ///< firing offset of each ring inside its column
   double azimuth_start_rad = M_PI;
-  double azimuth_sign = -1.0;  ///< -1: clockwise seen from above (both heads)
+  double azimuth_sign = -1.0;   ///< -1: clockwise seen from above (both heads)
+  bool non_repetitive = false;  ///< Livox: direction from the absolute firing time (livoxDirection)
 
   double columnTime(int c) const { return c * scan_period_s / columns; }
   double azimuth(int c) const { return azimuth_start_rad + azimuth_sign * 2 * M_PI * c / columns; }
 };
+
+/// Livox Mid-360 beam direction (sensor frame, unit) of line `line` fired at `t_abs_s` (s since the
+/// scenario start): the pattern never repeats, so it depends on the absolute time.
+Eigen::Vector3d livoxDirection(int line, double t_abs_s);
 
 /// Throws ScenarioError for an unknown model name.
 LidarModel makeLidarModel(const std::string& name);

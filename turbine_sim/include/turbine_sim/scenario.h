@@ -77,7 +77,11 @@ struct ClutterParams {
 };
 
 struct LidarParams {
-  std::string model = "os1-64";                         ///< os1-64 | os1-32 | vlp16
+  std::string model = "os1-64";  ///< os1-64 | os1-32 | vlp16 | mid360
+  /// Which driver's message the simulator writes (docs/CONTRACTS.md 3): "default" (os1-*:
+  /// ouster_example2, vlp16: velodyne, mid360: livox_ros_driver2), ouster_example1 |
+  /// ouster_example2 | ouster_ros (os1-*), velodyne (vlp16), livox_ros_driver2 (mid360).
+  std::string driver = "default";
   double range_noise_m = 0.03;                          ///< m, 1-sigma Gaussian range noise
   double dropout_prob = 0.02;                           ///< probability that a valid return is lost
   double mount_x = 0.0, mount_y = 0.0, mount_z = 0.15;  ///< m, sensor origin in base_link
@@ -97,6 +101,9 @@ struct FlightParams {
   double vertical_sway_m = 0.1;           ///< m, amplitude of the vertical sway
   double yaw_wobble_deg = 2.0;   ///< deg, amplitude of the yaw wobble around facing the tower
   double tilt_wobble_deg = 1.0;  ///< deg, amplitude of roll / pitch wobble
+  /// deg/s, the UAV turns about z at this rate during the climb (0: faces the tower); after the
+  /// climb it keeps the heading reached (for the de-skew tests: a scan is smeared by rate x 0.1 s)
+  double climb_yaw_rate_deg_s = 0.0;
 };
 
 struct OdometryParams {
@@ -142,6 +149,9 @@ Scenario loadScenario(const std::string& name_or_path, const std::string& scenar
 /// Parses YAML text (for tests). `base:` is resolved in `scenario_dir`.
 Scenario parseScenario(const std::string& yaml_text, const std::string& scenario_dir,
                        const std::string& origin = "<string>");
+
+/// The driver profile the scenario's LiDAR messages follow ("default" resolved by the model).
+std::string lidarDriver(const LidarParams& lidar);
 
 /// Throws ScenarioError if the scenario is inconsistent (contract section 2 rules and more).
 void validateScenario(const Scenario& s);

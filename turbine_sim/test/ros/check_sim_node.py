@@ -47,7 +47,7 @@ class TestSimNode(unittest.TestCase):
             self.assertGreater(cloud.width, 100)  # at 40 m the VLP-16 sees only the turbine
         else:
             self.assertEqual(cloud.header.frame_id, "os_sensor")
-            self.assertEqual((cloud.height, cloud.width, cloud.point_step), (64, 1024, 32))
+            self.assertEqual((cloud.height, cloud.width, cloud.point_step), (64, 1024, 48))
         tr = buf.lookup_transform("world", "base_link", rospy.Time(0), TIMEOUT)
         self.assertEqual(tr.child_frame_id, "base_link")
         st = buf.lookup_transform("base_link", cloud.header.frame_id, rospy.Time(0), TIMEOUT)

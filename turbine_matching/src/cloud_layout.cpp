@@ -1,0 +1,413 @@
+#include "turbine_matching/cloud_layout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+namespace turbine_matching {
+namespace {
+
+const char* typeName(std::uint8_t t) {
+  switch (t) {
+    case kInt8:
+      return "int8";
+    case kUint8:
+      return "uint8";
+    case kInt16:
+      return "int16";
+    case kUint16:
+      return "uint16";
+    case kInt32:
+      return "int32";
+    case kUint32:
+      return "uint32";
+    case kFloat32:
+      return "float32";
+    case kFloat64:
+      return "float64";
+    default:
+      return "unknown";
+  }
+}
+
+/// Reads one scalar of `datatype` at `p` (little-endian host, checked by validateLayout).
+double readScalar(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case kInt8:
+      return double(*reinterpret_cast<const std::int8_t*>(p));
+    case kUint8:
+      return double(*p);
+    case kInt16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case kUint16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case kInt32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case kUint32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case kFloat32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case kFloat64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+bool hostIsLittleEndian() {
+  const std::uint16_t one = 1;
+  std::uint8_t b;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+int findField(const CloudLayout& l, const std::string& name) {
+  for (std::size_t i = 0; i < l.fields.size(); ++i)
+    if (l.fields[i].name == name) return int(i);
+  return -1;
+}
+
+std::string describeTimeFields(const CloudLayout& l) {
+  std::ostringstream s;
+  bool any = false;
+  for (const auto& f : l.fields)
+    if (f.name == "t" || f.name == "time" || f.name == "timestamp") {
+      s << (any ? ", " : "") << typeName(f.datatype) << " `" << f.name << "`";
+      any = true;
+    }
+  return any ? s.str() : "no t/time/timestamp field";
+}
+
+/// What a profile expects: field name and type.
+struct Expectation {
+  const char* field;
+  std::uint8_t type;
+};
+bool expectationOf(LidarDriver d, Expectation* e) {
+  switch (d) {
+    case LidarDriver::kVelodyne:
+      *e = {"time", kFloat32};
+      return true;
+    case LidarDriver::kOusterExample1:
+      *e = {"t", kFloat32};
+      return true;
+    case LidarDriver::kOusterExample2:
+    case LidarDriver::kOusterRos:
+      *e = {"t", kUint32};
+      return true;
+    case LidarDriver::kLivox2:
+      *e = {"timestamp", kFloat64};
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+std::size_t fieldTypeSize(std::uint8_t t) {
+  switch (t) {
+    case kInt8:
+    case kUint8:
+      return 1;
+    case kInt16:
+    case kUint16:
+      return 2;
+    case kInt32:
+    case kUint32:
+    case kFloat32:
+      return 4;
+    case kFloat64:
+      return 8;
+    default:
+      return 0;
+  }
+}
+
+std::string validateLayout(const CloudLayout& l, std::size_t data_size) {
+  std::ostringstream e;
+  if (l.is_bigendian && hostIsLittleEndian())
+    return "big-endian data (is_bigendian true) is not supported";
+  const std::uint64_t n = std::uint64_t(l.width) * l.height;
+  if (n > 0 && l.point_step == 0) return "point_step is 0";
+  for (const auto& f : l.fields) {
+    const std::size_t sz = fieldTypeSize(f.datatype);
+    if (sz == 0) {
+      e << "field '" << f.name << "' has unknown datatype " << int(f.datatype);
+      return e.str();
+    }
+    if (f.count == 0) {
+      e << "field '" << f.name << "' has count 0";
+      return e.str();
+    }
+    if (std::uint64_t(f.offset) + std::uint64_t(sz) * f.count > l.point_step) {
+      e << "field '" << f.name << "' (offset " << f.offset << ", " << f.count << " x "
+        << typeName(f.datatype) << ") does not fit in point_step " << l.point_step;
+      return e.str();
+    }
+  }
+  for (const char* axis : {"x", "y", "z"}) {
+    int count = 0;
+    for (const auto& f : l.fields)
+      if (f.name == axis) {
+        ++count;
+        if (f.datatype != kFloat32 || f.count != 1) {
+          e << "field '" << axis << "' is " << f.count << " x " << typeName(f.datatype)
+            << ", expected 1 x float32";
+          return e.str();
+        }
+      }
+    if (count != 1) {
+      e << (count == 0 ? "no field '" : "duplicated field '") << axis << "'";
+      return e.str();
+    }
+  }
+  // 64-bit arithmetic: width * point_step and row_step * height cannot overflow a uint64.
+  const std::uint64_t row_bytes = std::uint64_t(l.width) * l.point_step;
+  const std::uint64_t needed = l.height == 0 ? 0 : std::uint64_t(l.row_step) * l.height;
+  if (row_bytes > std::numeric_limits<std::uint32_t>::max() ||
+      row_bytes * l.height > std::uint64_t(std::numeric_limits<std::size_t>::max() / 2)) {
+    e << "width x height x point_step overflows (" << l.width << " x " << l.height << " x "
+      << l.point_step << ")";
+    return e.str();
+  }
+  if (l.height > 0 && std::uint64_t(l.row_step) < row_bytes) {
+    e << "row_step " << l.row_step << " < width " << l.width << " x point_step " << l.point_step;
+    return e.str();
+  }
+  if (needed > data_size) {
+    e << "data has " << data_size << " bytes, the layout needs row_step " << l.row_step
+      << " x height " << l.height << " = " << needed;
+    return e.str();
+  }
+  return "";
+}
+
+bool parseLidarDriver(const std::string& s, LidarDriver* out) {
+  static const std::pair<const char*, LidarDriver> kNames[] = {
+      {"auto", LidarDriver::kAuto},
+      {"velodyne", LidarDriver::kVelodyne},
+      {"ouster_example1", LidarDriver::kOusterExample1},
+      {"ouster_example2", LidarDriver::kOusterExample2},
+      {"ouster_ros", LidarDriver::kOusterRos},
+      {"livox_ros_driver2", LidarDriver::kLivox2}};
+  for (const auto& kv : kNames)
+    if (s == kv.first) {
+      *out = kv.second;
+      return true;
+    }
+  return false;
+}
+
+std::string toString(LidarDriver d) {
+  switch (d) {
+    case LidarDriver::kAuto:
+      return "auto";
+    case LidarDriver::kVelodyne:
+      return "velodyne";
+    case LidarDriver::kOusterExample1:
+      return "ouster_example1";
+    case LidarDriver::kOusterExample2:
+      return "ouster_example2";
+    case LidarDriver::kOusterRos:
+      return "ouster_ros";
+    case LidarDriver::kLivox2:
+      return "livox_ros_driver2";
+  }
+  return "?";
+}
+
+std::string toString(TimeUnit u) {
+  switch (u) {
+    case TimeUnit::kNone:
+      return "none";
+    case TimeUnit::kRelativeSeconds:
+      return "s from the stamp";
+    case TimeUnit::kRelativeNanoseconds:
+      return "ns from the stamp";
+    case TimeUnit::kScanFraction:
+      return "fraction of the scan period from the stamp";
+    case TimeUnit::kAbsoluteNanoseconds:
+      return "absolute ns";
+    case TimeUnit::kAbsoluteSeconds:
+      return "absolute s";
+  }
+  return "?";
+}
+
+ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::size_t data_size,
+                           double stamp_s, const ConvertOptions& opt,
+                           pcl::PointCloud<pcl::PointXYZ>* points, std::vector<float>* times_s) {
+  ConvertResult r;
+  points->clear();
+  times_s->clear();
+  r.error = validateLayout(l, data_size);
+  if (!r.error.empty()) return r;
+  if (l.width > 0 && l.height > 0 && data == nullptr) {
+    r.error = "no data";
+    return r;
+  }
+  const std::size_t n = std::size_t(l.width) * l.height;
+  r.points = n;
+  const CloudField& fx = l.fields[std::size_t(findField(l, "x"))];
+  const CloudField& fy = l.fields[std::size_t(findField(l, "y"))];
+  const CloudField& fz = l.fields[std::size_t(findField(l, "z"))];
+  auto at = [&](std::size_t i) {
+    return data + std::size_t(i / l.width) * l.row_step + std::size_t(i % l.width) * l.point_step;
+  };
+  points->resize(n);
+  points->width = l.width;
+  points->height = l.height;
+  points->is_dense = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = at(i);
+    pcl::PointXYZ& q = (*points)[i];
+    std::memcpy(&q.x, p + fx.offset, 4);
+    std::memcpy(&q.y, p + fy.offset, 4);
+    std::memcpy(&q.z, p + fz.offset, 4);
+  }
+
+  // ---- which field holds the time, and in which unit
+  int tf = -1;
+  Expectation ex{};
+  const bool explicit_profile = expectationOf(opt.driver, &ex);
+  if (explicit_profile) {
+    const int i = findField(l, ex.field);
+    if (i >= 0 && l.fields[std::size_t(i)].datatype == ex.type &&
+        l.fields[std::size_t(i)].count == 1)
+      tf = i;
+    else
+      r.profile_note = "lidar_driver " + toString(opt.driver) + " expects " + typeName(ex.type) +
+                       " `" + ex.field + "`, the cloud has " + describeTimeFields(l) +
+                       ": the time is decided from the cloud instead (lidar_driver auto)";
+  }
+  if (tf < 0)
+    for (const char* name : {"t", "time", "timestamp"}) {
+      const int i = findField(l, name);
+      if (i >= 0 && l.fields[std::size_t(i)].count == 1) {
+        tf = i;
+        break;
+      }
+    }
+  if (tf < 0 || n == 0) {
+    if (explicit_profile && r.profile_note.empty() && n > 0)
+      r.profile_note = "no usable time field: scans are not de-skewed";
+    return r;
+  }
+  const CloudField& ft = l.fields[std::size_t(tf)];
+  r.time_field = ft.name;
+  std::vector<double> raw(n);
+  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin, vfirst = 0;
+  bool have_first = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    raw[i] = readScalar(at(i) + ft.offset, ft.datatype);
+    if (std::isfinite(raw[i])) {
+      vmin = std::min(vmin, raw[i]);
+      vmax = std::max(vmax, raw[i]);
+      if (!have_first) vfirst = raw[i], have_first = true;
+    }
+  }
+  const bool is_float = ft.datatype == kFloat32 || ft.datatype == kFloat64;
+  if (ft.name == "t" && ft.datatype == kUint32) {
+    r.unit = TimeUnit::kRelativeNanoseconds;
+  } else if (ft.name == "t" && ft.datatype == kFloat32) {
+    // ouster_example 2018 stores the fraction of the scan, Jan 2019 the ns as a float.
+    r.unit = vmax <= 1.0 + 1e-6 ? TimeUnit::kScanFraction : TimeUnit::kRelativeNanoseconds;
+  } else if (ft.name == "time" && is_float) {
+    r.unit = TimeUnit::kRelativeSeconds;
+  } else if (ft.name == "timestamp" && is_float && have_first) {
+    // Absolute ns (livox_ros_driver2), absolute s (e.g. Hesai), or s from the stamp.
+    if (std::abs(vfirst * 1e-9 - stamp_s) < 10.0)
+      r.unit = TimeUnit::kAbsoluteNanoseconds;
+    else if (std::abs(vfirst - stamp_s) < 10.0)
+      r.unit = TimeUnit::kAbsoluteSeconds;
+    else
+      r.unit = TimeUnit::kRelativeSeconds;
+  } else {
+    if (r.profile_note.empty())
+      r.profile_note = std::string("time field ") + typeName(ft.datatype) + " `" + ft.name +
+                       "` has no known meaning: scans are not de-skewed";
+    r.time_field.clear();
+    return r;
+  }
+  if (explicit_profile && r.profile_note.empty()) {
+    const bool livox_ok =
+        opt.driver != LidarDriver::kLivox2 || r.unit == TimeUnit::kAbsoluteNanoseconds;
+    if (!livox_ok)
+      r.profile_note =
+          "lidar_driver livox_ros_driver2: `timestamp` values are not absolute ns near the "
+          "stamp; read as " +
+          toString(r.unit);
+  }
+
+  // ---- to seconds from the stamp; outside the scan window: NaN and counted
+  const double lo = -opt.scan_period_s - opt.time_margin_s,
+               hi = opt.scan_period_s + opt.time_margin_s;
+  times_s->resize(n);
+  double tmin = std::numeric_limits<double>::infinity(), tmax = -tmin;
+  for (std::size_t i = 0; i < n; ++i) {
+    double t;
+    switch (r.unit) {
+      case TimeUnit::kRelativeSeconds:
+        t = raw[i];
+        break;
+      case TimeUnit::kRelativeNanoseconds:
+        t = raw[i] * 1e-9;
+        break;
+      case TimeUnit::kScanFraction:
+        t = raw[i] * opt.scan_period_s;
+        break;
+      case TimeUnit::kAbsoluteNanoseconds:
+        t = (raw[i] - stamp_s * 1e9) * 1e-9;
+        break;
+      case TimeUnit::kAbsoluteSeconds:
+        t = raw[i] - stamp_s;
+        break;
+      default:
+        t = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (!(t >= lo && t <= hi)) {
+      ++r.time_out_of_scan;
+      (*times_s)[i] = std::numeric_limits<float>::quiet_NaN();
+      continue;
+    }
+    (*times_s)[i] = float(t);
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+  }
+  if (tmin <= tmax) {
+    r.time_min_s = tmin;
+    r.time_max_s = tmax;
+  }
+  if (r.time_out_of_scan * 2 > n && r.profile_note.empty()) {
+    std::ostringstream s;
+    s << r.time_out_of_scan << " of " << n << " point times (" << typeName(ft.datatype) << " `"
+      << ft.name << "` read as " << toString(r.unit) << ", values " << vmin << " .. " << vmax
+      << ") are outside the scan window [" << lo << ", " << hi << "] s: wrong lidar_driver or "
+      << "scan_duration_s?";
+    r.profile_note = s.str();
+  }
+  return r;
+}
+
+}  // namespace turbine_matching
