@@ -35,6 +35,16 @@ def cloud(points, frame="os_sensor", stamp=None, height=1, fields=FIELDS, step=3
     return msg
 
 
+def points_of(msg):
+    """x, y, z of every point of a PointCloud2 with float32 x, y, z fields."""
+    off = {f.name: f.offset for f in msg.fields}
+    out = []
+    for i in range(msg.width * msg.height):
+        base = i * msg.point_step
+        out.append(tuple(struct.unpack_from("<f", msg.data, base + off[k])[0] for k in "xyz"))
+    return out
+
+
 class BadInput(unittest.TestCase):
     def test_bad_input(self):
         tfs, maps = [], []
@@ -46,6 +56,15 @@ class BadInput(unittest.TestCase):
         while pub.get_num_connections() == 0 and time.time() < deadline:
             time.sleep(0.1)
         self.assertGreater(pub.get_num_connections(), 0, "the map builder never subscribed")
+        # The sensor's TF first, so that the garbage passes the TF lookup and reaches the map stage
+        # (sent before any world -> os_sensor TF, it would be dropped there and prove nothing).
+        t = TransformStamped()
+        t.header.stamp = rospy.Time.now()
+        t.header.frame_id = "world"
+        t.child_frame_id = "os_sensor"
+        t.transform.rotation.w = 1.0
+        static.publish(TFMessage([t]))
+        time.sleep(1.0)  # the map builder's TF listener has the static TF
         nan = float("nan")
         garbage = [
             ("empty", cloud([])),
@@ -58,6 +77,7 @@ class BadInput(unittest.TestCase):
         for name, msg in garbage:
             rospy.loginfo("sending %s", name)
             for _ in range(3):
+                msg.header.stamp = rospy.Time.now()
                 pub.publish(msg)
                 time.sleep(0.05)
         time.sleep(1.0)
@@ -69,24 +89,24 @@ class BadInput(unittest.TestCase):
         topics = {t for t, _ in master.getPublishedTopics("/")}
         self.assertNotIn("/turbine_matching/bad_map_builder/map_out", topics, "invalid map builder started")
         self.assertNotIn("/turbine_matching/bad_matcher/match_out", topics, "invalid matcher started")
-        self.assertEqual(maps, [], "garbage produced a map")
-        # valid scans still work: a static TF world -> os_sensor and a wall 20 m away
-        t = TransformStamped()
-        t.header.stamp = rospy.Time.now()
-        t.header.frame_id = "world"
-        t.child_frame_id = "os_sensor"
-        t.transform.rotation.w = 1.0
-        static.publish(TFMessage([t]))
-        time.sleep(0.5)
+        # No map from garbage; if the map stage publishes anyway, nothing of the garbage is in it.
+        for m in maps:
+            pts = points_of(m)
+            self.assertTrue(all(math.isfinite(v) for p in pts for v in p), "NaN in the map")
+            self.assertFalse([p for p in pts if abs(p[0]) + abs(p[1]) + abs(p[2]) < 0.5],
+                             "all-zero (no return) points in the map")
+        self.assertEqual(sum(m.width * m.height for m in maps), 0, "garbage produced map points")
+        n_garbage_maps = len(maps)
+        # valid scans still work after the garbage (same TF): a wall 20 m away
         wall = [(20.0, (i % 64) * 0.5 - 16, (i // 64) * 0.5 - 8) for i in range(64 * 32)]
         start = rospy.Time.now()
         for k in range(25):
             pub.publish(cloud(wall, stamp=start + rospy.Duration(0.1 * k)))
             time.sleep(0.05)
         deadline = time.time() + 10
-        while not maps and time.time() < deadline:
+        while len(maps) <= n_garbage_maps and time.time() < deadline:
             time.sleep(0.1)
-        self.assertTrue(maps, "no map after valid scans following the garbage")
+        self.assertGreater(len(maps), n_garbage_maps, "no map after valid scans following the garbage")
         self.assertGreater(maps[-1].width * maps[-1].height, 100)
         self.assertEqual(tfs, [], "a wall was published as the turbine")
 
