@@ -76,13 +76,29 @@ class ShotImagePairer:
             if not (newest > target + self.tol or now_s > target + self.max_wait):
                 break
             self.shots.popleft()
-            best, best_dt = None, None
-            for t_img, img in self.images:
-                dt = t_img - target
-                if abs(dt) <= self.tol and (best_dt is None or abs(dt) < abs(best_dt)):
-                    best, best_dt = img, dt
-            out.append((shot, best, best_dt))
+            out.append((shot,) + self._closest(target, self.images))
         return out
+
+    def _closest(self, target: float, images) -> Tuple[Optional[Any], Optional[float]]:
+        best, best_dt = None, None
+        for t_img, img in images:
+            dt = t_img - target
+            if abs(dt) <= self.tol and (best_dt is None or abs(dt) < abs(best_dt)):
+                best, best_dt = img, dt
+        return best, best_dt
+
+    def restart_at(self, now_s: float) -> List[Tuple[Any, Optional[Any], Optional[float]]]:
+        """ROS time moved backwards to now_s (a bag loop, a simulator restart). The shots and
+        images stamped after now_s belong to the old timeline: those shots are decided now, each
+        paired with the closest old image as usual (nothing is dropped), and the old images are
+        forgotten so that shots of the new timeline pair only with new images. Returns the
+        decided shots like pop_ready."""
+        old_images = [(t, img) for t, img in self.images if t > now_s]
+        old_shots = [(t, shot) for t, shot in self.shots if t > now_s]
+        self.images = deque(((t, img) for t, img in self.images if t <= now_s),
+                            maxlen=self.images.maxlen)
+        self.shots = deque((t, shot) for t, shot in self.shots if t <= now_s)
+        return [(shot,) + self._closest(t + self.delay, old_images) for t, shot in old_shots]
 
 
 # ---------------------------------------------------------------------------------------- geometry

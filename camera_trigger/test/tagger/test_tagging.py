@@ -70,6 +70,28 @@ def test_pairer_waits_for_a_later_image_and_rejects_bad_args():
         tg.ShotImagePairer(tolerance_s=0.0)
 
 
+def test_pairer_restart_at_a_backward_time_jump():
+    """A bag loop: the pending old shot is decided with its old image, the new timeline pairs with
+    its own images only, and a shot of the new timeline already queued keeps waiting."""
+    p = tg.ShotImagePairer(tolerance_s=0.02, max_wait_s=30.0)
+    for k in range(5):
+        p.add_image(1000.0 + 0.05 * k, "old%d" % k)
+    p.add_shot(1000.201, "old_shot")  # waits for a newer image than old4 (1000.2)
+    assert p.pop_ready(1000.3) == []
+    p.add_image(100.0, "new0")  # after the jump: arrives before the tagger notices
+    p.add_shot(100.05, "new_shot")
+    ready = p.restart_at(100.06)  # the new clock (stamps of the new timeline are older)
+    assert [(s, i) for s, i, _ in ready] == [("old_shot", "old4")]
+    assert ready[0][2] == pytest.approx(-0.001)
+    assert p.pop_ready(100.06) == []  # new_shot waits for its image
+    p.add_image(100.05, "new1")
+    p.add_image(100.1, "new2")
+    assert [(s, i) for s, i, _ in p.pop_ready(100.1)] == [("new_shot", "new1")]
+    # An old image never pairs with a new shot (old4 at 1000.2 is gone).
+    p.add_shot(1000.2, "late")
+    assert p.pop_ready(1031.0) == [("late", None, None)]
+
+
 # Same hand-computed cases as the C++ gtests (test_blade_window.cpp).
 def test_disc_front_straight_on():
     t = tg.Turbine(rotor_tilt_deg=0.0)
