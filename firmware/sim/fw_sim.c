@@ -8,6 +8,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
+#include <math.h>
 #include <signal.h>
 #include <sim_avr.h>
 #include <sim_elf.h>
@@ -132,7 +133,7 @@ static blob_t read_file(const char* path) {
 
 static FILE* open_out(const char* path) {
   FILE* f = fopen(path, "w");
-  if (!f) die(1, "cannot write %s: %s", path, strerror(errno));
+  if (!f) die(2, "cannot write %s: %s", path, strerror(errno));
   return f;
 }
 
@@ -305,11 +306,29 @@ static void usage(FILE* f) {
       "see firmware/README.md\n");
 }
 
+/* Strict: the whole text, a finite number >= lo ("5x", " 5", "nan", "inf", "1e999" refused). */
 static double parse_double(const char* opt, const char* s, double lo) {
   char* end = NULL;
+  errno = 0;
   double v = strtod(s, &end);
-  if (end == s || *end != '\0' || v < lo) {
-    fprintf(stderr, "fw_sim: error: bad value for --%s: '%s'\n", opt, s);
+  if (end == s || *end != '\0' || s[0] == ' ' || s[0] == '\t' || errno == ERANGE || !isfinite(v) ||
+      v < lo) {
+    fprintf(stderr, "fw_sim: error: bad value for --%s: '%s' (a finite number >= %g)\n", opt, s,
+            lo);
+    exit(2);
+  }
+  return v;
+}
+
+/* Strict: the whole text, a base-10 integer in [lo, hi]. */
+static long parse_long(const char* opt, const char* s, long lo, long hi) {
+  char* end = NULL;
+  errno = 0;
+  long v = strtol(s, &end, 10);
+  if (end == s || *end != '\0' || s[0] == ' ' || s[0] == '\t' || errno == ERANGE || v < lo ||
+      v > hi) {
+    fprintf(stderr, "fw_sim: error: bad value for --%s: '%s' (an integer in [%ld, %ld])\n", opt, s,
+            lo, hi);
     exit(2);
   }
   return v;
@@ -367,7 +386,7 @@ int main(int argc, char** argv) {
         rate_hz = parse_double("uart1-rate-hz", optarg, 0.0);
         break;
       case O_U1CHUNK:
-        chunk = (long)parse_double("uart1-chunk", optarg, 1.0);
+        chunk = parse_long("uart1-chunk", optarg, 1, 1000000);
         break;
       case O_U1START:
         start_s = parse_double("uart1-start-s", optarg, 0.0);

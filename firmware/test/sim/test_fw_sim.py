@@ -335,9 +335,20 @@ def test_bad_inputs_give_a_clear_error(build_dir, tmp_path):
          1, "cannot open"),
         (["--elf", str(build_dir / "camera_trigger.elf"), "--duration-s", "abc"], 2, "bad value"),
         ([], 2, "--elf is required"),
+    ] + [  # strict numbers: no partial parse, no NaN / inf / overflow, no fraction for a count
+        (["--elf", str(build_dir / "camera_trigger.elf"), flag, value], 2, "bad value for " + flag)
+        for flag, value in (("--duration-s", "5x"), ("--duration-s", "nan"),
+                            ("--duration-s", "inf"), ("--duration-s", "1e999"),
+                            ("--duration-s", "-1"), ("--uart1-rate-hz", " 250"),
+                            ("--uart1-chunk", "2.5"), ("--uart1-chunk", "0"),
+                            ("--uart1-start-s", "2abc"))
+    ] + [  # an unwritable output: one line, exit 2
+        (["--elf", str(build_dir / "camera_trigger.elf"), "--duration-s", "0.1", "--uart0-out",
+          str(tmp_path / "no_such_dir" / "out.txt")], 2, "cannot write"),
     ]:
         proc = subprocess.run([fw_sim] + args, capture_output=True, text=True, timeout=30)
         assert proc.returncode == code and msg in proc.stderr, (args, proc.returncode, proc.stderr)
+        assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) <= 6
     cmds = tmp_path / "bad_cmds.txt"
     cmds.write_text("ARM\n")
     proc = subprocess.run([fw_sim, "--elf", str(build_dir / "camera_trigger.elf"), "--uart0-in",
