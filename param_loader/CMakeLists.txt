@@ -19,6 +19,8 @@ if(CATKIN_ENABLE_TESTING)
   # The rules are tested on a parameter tree built in memory: no master needed.
   catkin_add_gtest(${PROJECT_NAME}_test_strict_loader test/test_strict_loader.cpp)
   target_link_libraries(${PROJECT_NAME}_test_strict_loader ${catkin_LIBRARIES})
+  # Strict command-line parsing for the C++ tools (header only, no ROS).
+  catkin_add_gtest(${PROJECT_NAME}_test_strict_cli test/test_strict_cli.cpp)
   catkin_run_tests_target("pytest" "param_loader" "pytest-param_loader.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-param_loader.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
