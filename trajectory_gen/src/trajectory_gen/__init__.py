@@ -3,9 +3,12 @@ from .params import (InfeasibleParameters, InspectionParams, TurbineParams, vali
                      turbine_from_dict, inspection_from_dict)
 from .safety import SafetyViolation
 from .trajectory import Trajectory, generate, transformed, pose4_to_matrix, quat_to_matrix
+from .replan import Replan, ReplanError, replan
+from .guard import MatchInfo, StationProgress, TurbineGuard
 
 __all__ = [
     "InfeasibleParameters", "InspectionParams", "TurbineParams", "validate", "turbine_from_dict",
     "inspection_from_dict", "SafetyViolation", "Trajectory", "generate", "transformed",
-    "pose4_to_matrix", "quat_to_matrix",
+    "pose4_to_matrix", "quat_to_matrix", "Replan", "ReplanError", "replan", "MatchInfo",
+    "StationProgress", "TurbineGuard",
 ]
