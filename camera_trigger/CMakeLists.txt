@@ -6,8 +6,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs geometry_msgs message_generation roscpp sensor_msgs std_msgs std_srvs tf2
-  tf2_eigen tf2_ros)
+  diagnostic_msgs geometry_msgs message_generation param_loader roscpp sensor_msgs std_msgs
+  std_srvs tf2 tf2_eigen tf2_msgs tf2_ros turbine_matching)
 find_package(Eigen3 REQUIRED)
 
 catkin_python_setup()
@@ -18,8 +18,8 @@ generate_messages(DEPENDENCIES std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES camera_trigger_core
-  CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime roscpp sensor_msgs std_msgs
-    std_srvs tf2 tf2_eigen tf2_ros
+  CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime param_loader roscpp sensor_msgs
+    std_msgs std_srvs tf2 tf2_eigen tf2_msgs tf2_ros turbine_matching
   DEPENDS EIGEN3)
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
@@ -31,7 +31,8 @@ add_library(camera_trigger_core
   src/board_session.cpp
   src/clock_mapping.cpp
   src/line_protocol.cpp
-  src/serial_port.cpp)
+  src/serial_port.cpp
+  src/turbine_guard.cpp)
 
 # ---- nodes (thin shells)
 # Target names carry the package name (one CMake project for the whole workspace); the
@@ -73,7 +74,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(${PROJECT_NAME}_test_core
     test/gtest_main.cpp test/test_arming_policy.cpp test/test_blade_window.cpp
     test/test_board_session.cpp
-    test/test_clock_mapping.cpp test/test_line_protocol.cpp)
+    test/test_clock_mapping.cpp test/test_line_protocol.cpp test/test_turbine_guard.cpp)
   target_link_libraries(${PROJECT_NAME}_test_core camera_trigger_core)
 
   roslaunch_add_file_check(launch)

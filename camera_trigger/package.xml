@@ -25,6 +25,9 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
+  <depend>tf2_msgs</depend>
+  <depend>param_loader</depend>
+  <depend>turbine_matching</depend>  <!-- TurbineMatch (the guard of the turbine TF) -->
   <depend>eigen</depend>
 
   <exec_depend>rospy</exec_depend>

@@ -10,6 +10,8 @@
   <arg name="base_frame" default="base_link" doc="UAV body frame"/>
   <arg name="turbine_frame" default="turbine" doc="frame published by turbine_matching"/>
   <arg name="with_tagger" default="true" doc="also run image_tagger"/>
+  <arg name="match_topic" default="/turbine_matching/matcher/match_out" doc="turbine_matching/TurbineMatch of the matcher (the bridge arms only on a fresh accepted match)"/>
+  <arg name="turbine_publisher" default="/turbine_matching/turbine_matching_manager" doc="the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)"/>
 
   <node pkg="camera_trigger" type="trigger_bridge" name="trigger_bridge" output="screen">
     <rosparam command="load" file="$(find camera_trigger)/config/trigger_bridge.yaml"/>
@@ -17,7 +19,9 @@
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
     <param name="turbine_frame" value="$(arg turbine_frame)"/>
+    <param name="turbine_publisher" value="$(arg turbine_publisher)"/>
     <remap from="~gimbal_pitch_in" to="$(arg gimbal_pitch_topic)"/>
+    <remap from="~match_in" to="$(arg match_topic)"/>
   </node>
 
   <node if="$(arg with_tagger)" pkg="camera_trigger" type="image_tagger" name="image_tagger" output="screen">

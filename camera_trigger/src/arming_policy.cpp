@@ -38,12 +38,17 @@ double ArmingPolicy::speedMps() const {
   return (poses_.back().p - poses_.front().p).norm() / dt;
 }
 
-ArmingDecision ArmingPolicy::update(double t_s, bool ray_hits_disc) {
+ArmingDecision ArmingPolicy::update(double t_s, bool ray_hits_disc, const std::string& veto) {
   ArmingDecision d;
   d.speed_mps = speedMps();
   const bool stale = poses_.empty() || t_s - poses_.back().t_s > config_.pose_timeout_s;
 
-  if (stale || d.speed_mps < 0.0) {
+  if (!veto.empty()) {
+    armed_ = false;
+    have_hover_start_ = false;
+    have_miss_start_ = false;
+    d.reason = veto;
+  } else if (stale || d.speed_mps < 0.0) {
     armed_ = false;
     have_hover_start_ = false;
     d.reason = stale ? "no recent pose" : "speed unknown yet";

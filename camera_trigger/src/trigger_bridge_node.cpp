@@ -24,143 +24,115 @@
 #include "camera_trigger/board_session.h"
 #include "camera_trigger/clock_mapping.h"
 #include "camera_trigger/serial_port.h"
+#include "camera_trigger/turbine_guard.h"
+#include "param_loader/strict_loader.h"
+#include "tf2_msgs/TFMessage.h"
+#include "turbine_matching/TurbineMatch.h"
 
 namespace camera_trigger {
 namespace {
 
 const char* kLog = "trigger_bridge";
 
-struct BridgeConfig {
-  std::string port = "/dev/ttyACM0";
-  int baud = 115200;
-  double reconnect_period_s = 1.0;
-  double ping_period_s = 1.0;
-  double status_period_s = 1.0;
-  double policy_rate_hz = 10.0;
-  std::string world_frame = "world";
-  std::string base_frame = "base_link";
-  std::string turbine_frame = "turbine";
+struct BridgeConfig {  // every value from the parameters (config/trigger_bridge.yaml)
+  std::string port;
+  int baud = 0;
+  double reconnect_period_s = 0.0;
+  double ping_period_s = 0.0;
+  double status_period_s = 0.0;
+  double policy_rate_hz = 0.0;
+  std::string world_frame;
+  std::string base_frame;
+  std::string turbine_frame;
   std::string gimbal_frame;  // empty: base_link + offset + yaw/pitch
   Eigen::Vector3d gimbal_offset_m = Eigen::Vector3d::Zero();
   double gimbal_yaw_rad = 0.0;
   double gimbal_pitch_rad = 0.0;
-  std::string camera_frame = "camera";
-  double window_min_update_m = 0.25;
+  std::string camera_frame;
+  double window_min_update_m = 0.0;
   TurbineDimensions turbine;
   WindowConfig window;
   ArmingConfig arming;
   ClockMappingConfig clock;
   BoardSettings board;
+  TurbineGuardConfig guard;
 };
 
-/// Reads optional parameters; a parameter that exists with the wrong type is an error (roscpp
-/// would otherwise keep the default silently, e.g. for `_gimbal_offset_m:="[1, 2]"`, a string).
-class Loader {
- public:
-  explicit Loader(const ros::NodeHandle& nh) : nh_(nh) {}
-  template <typename T>
-  void operator()(const std::string& name, T* value) {
-    if (nh_.hasParam(name) && !nh_.getParam(name, *value) && error_.empty()) {
-      error_ = name + " has the wrong type";
-    }
-  }
-  void operator()(const std::string& name, std::size_t* value) {
-    int v = static_cast<int>(*value);
-    (*this)(name, &v);
-    if (v < 0 && error_.empty()) error_ = name + " must be >= 0";
-    *value = v < 0 ? 0 : static_cast<std::size_t>(v);
-  }
-  const std::string& error() const { return error_; }
-
- private:
-  const ros::NodeHandle& nh_;
-  std::string error_;
-};
-
-/// Loads everything; returns "" or the first problem found.
-std::string loadConfig(const ros::NodeHandle& pnh, BridgeConfig* c) {
-  Loader load(pnh);
-  load("port", &c->port);
-  load("baud", &c->baud);
-  load("reconnect_period_s", &c->reconnect_period_s);
-  load("ping_period_s", &c->ping_period_s);
-  load("status_period_s", &c->status_period_s);
-  load("policy_rate_hz", &c->policy_rate_hz);
-  load("world_frame", &c->world_frame);
-  load("base_frame", &c->base_frame);
-  load("turbine_frame", &c->turbine_frame);
-  load("gimbal_frame", &c->gimbal_frame);
-  load("camera_frame", &c->camera_frame);
+/// Loads every key through the strict loader (docs/CONTRACTS.md 8.1): defaults live only in
+/// config/trigger_bridge.yaml. Returns false (the errors logged, naming each key) on any problem.
+bool loadConfig(const ros::NodeHandle& pnh, BridgeConfig* c) {
+  using param_loader::Range;
+  auto p = param_loader::StrictLoader::fromNodeHandle(pnh, kLog);
+  p.get("port", &c->port, false);
+  p.get("baud", &c->baud);
+  p.get("reconnect_period_s", &c->reconnect_period_s, Range::above(0.0));
+  p.get("ping_period_s", &c->ping_period_s, Range::above(0.0));
+  p.get("status_period_s", &c->status_period_s, Range::above(0.0));
+  p.get("policy_rate_hz", &c->policy_rate_hz, Range::leftOpen(0.0, 200.0));
+  p.get("world_frame", &c->world_frame, false);
+  p.get("base_frame", &c->base_frame, false);
+  p.get("turbine_frame", &c->turbine_frame, false);
+  p.get("gimbal_frame", &c->gimbal_frame);
+  p.get("camera_frame", &c->camera_frame, false);
   std::vector<double> offset{0.0, 0.0, 0.0};
-  load("gimbal_offset_m", &offset);
-  if (!load.error().empty()) return load.error() + " (gimbal_offset_m: a list [x, y, z] in m)";
-  if (offset.size() != 3) return "gimbal_offset_m must be [x, y, z]";
-  c->gimbal_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);
-  load("gimbal_yaw_rad", &c->gimbal_yaw_rad);
-  load("gimbal_pitch_rad", &c->gimbal_pitch_rad);
-  load("window/min_update_m", &c->window_min_update_m);
+  if (p.get("gimbal_offset_m", &offset, 3))
+    c->gimbal_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+  p.get("gimbal_yaw_rad", &c->gimbal_yaw_rad);
+  p.get("gimbal_pitch_rad", &c->gimbal_pitch_rad);
+  p.get("window/min_update_m", &c->window_min_update_m, Range::atLeast(0.0));
+  p.get("max_turbine_age_s", &c->guard.max_turbine_age_s, Range::above(0.0));
+  p.get("turbine_publisher", &c->guard.turbine_publisher, false);
 
   TurbineDimensions& t = c->turbine;
-  load("turbine/hub_height", &t.hub_height);
-  load("turbine/rotor_radius", &t.rotor_radius);
-  load("turbine/rotor_width", &t.rotor_width);
-  load("turbine/rotor_overhang", &t.rotor_overhang);
-  load("turbine/rotor_tilt_deg", &t.rotor_tilt_deg);
-  load("turbine/tower_diameter_foot", &t.tower_diameter_foot);
-  load("turbine/tower_diameter_top", &t.tower_diameter_top);
-  load("turbine/hub_diameter", &t.hub_diameter);
+  p.get("turbine/hub_height", &t.hub_height);
+  p.get("turbine/rotor_radius", &t.rotor_radius);
+  p.get("turbine/rotor_width", &t.rotor_width);
+  p.get("turbine/rotor_overhang", &t.rotor_overhang);
+  p.get("turbine/rotor_tilt_deg", &t.rotor_tilt_deg);
+  p.get("turbine/tower_diameter_foot", &t.tower_diameter_foot);
+  p.get("turbine/tower_diameter_top", &t.tower_diameter_top);
+  p.get("turbine/hub_diameter", &t.hub_diameter);
 
   WindowConfig& w = c->window;
-  load("window/margin_m", &w.margin_m);
-  load("window/sensor_min_m", &w.sensor_min_m);
-  load("window/sensor_max_m", &w.sensor_max_m);
-  load("window/min_incidence_cos", &w.min_incidence_cos);
+  p.get("window/margin_m", &w.margin_m);
+  p.get("window/sensor_min_m", &w.sensor_min_m);
+  p.get("window/sensor_max_m", &w.sensor_max_m);
+  p.get("window/min_incidence_cos", &w.min_incidence_cos);
 
   ArmingConfig& a = c->arming;
-  load("arming/arm_speed_mps", &a.arm_speed_mps);
-  load("arming/disarm_speed_mps", &a.disarm_speed_mps);
-  load("arming/dwell_s", &a.dwell_s);
-  load("arming/miss_dwell_s", &a.miss_dwell_s);
-  load("arming/speed_window_s", &a.speed_window_s);
-  load("arming/pose_timeout_s", &a.pose_timeout_s);
+  p.get("arming/arm_speed_mps", &a.arm_speed_mps);
+  p.get("arming/disarm_speed_mps", &a.disarm_speed_mps);
+  p.get("arming/dwell_s", &a.dwell_s);
+  p.get("arming/miss_dwell_s", &a.miss_dwell_s);
+  p.get("arming/speed_window_s", &a.speed_window_s);
+  p.get("arming/pose_timeout_s", &a.pose_timeout_s);
 
   ClockMappingConfig& k = c->clock;
-  load("clock/window_s", &k.window_s);
-  load("clock/segments", &k.segments);
-  load("clock/min_drift_span_s", &k.min_drift_span_s);
-  load("clock/max_drift_ppm", &k.max_drift_ppm);
-  load("clock/max_residual_s", &k.max_residual_s);
-  load("clock/reset_after_outliers", &k.reset_after_outliers);
-  load("clock/max_round_trip_s", &k.max_round_trip_s);
+  p.get("clock/window_s", &k.window_s);
+  p.get("clock/segments", &k.segments);
+  p.get("clock/min_drift_span_s", &k.min_drift_span_s);
+  p.get("clock/max_drift_ppm", &k.max_drift_ppm);
+  p.get("clock/max_residual_s", &k.max_residual_s);
+  p.get("clock/reset_after_outliers", &k.reset_after_outliers);
+  p.get("clock/max_round_trip_s", &k.max_round_trip_s);
 
   BoardSettings& b = c->board;
-  load("board/n_frames", &b.n_frames);
-  load("board/m_frames", &b.m_frames);
-  load("board/hold_ms", &b.hold_ms);
-  load("board/pulse_ms", &b.pulse_ms);
-  load("board/lag_ms", &b.lag_ms);
-  load("board/mode", &b.mode);
+  p.get("board/n_frames", &b.n_frames);
+  p.get("board/m_frames", &b.m_frames);
+  p.get("board/hold_ms", &b.hold_ms);
+  p.get("board/pulse_ms", &b.pulse_ms);
+  p.get("board/lag_ms", &b.lag_ms);
+  p.get("board/mode", &b.mode);
 
-  if (!load.error().empty()) return load.error();
-  if (c->port.empty()) return "port must not be empty";
-  if (!SerialPort::supportedBaud(c->baud))
-    return "baud " + std::to_string(c->baud) + " unsupported";
-  if (!(c->reconnect_period_s > 0.0)) return "reconnect_period_s must be > 0";
-  if (!(c->ping_period_s > 0.0)) return "ping_period_s must be > 0";
-  if (!(c->status_period_s > 0.0)) return "status_period_s must be > 0";
-  if (!(c->policy_rate_hz > 0.0 && c->policy_rate_hz <= 200.0)) {
-    return "policy_rate_hz must be in (0, 200]";
+  p.check(SerialPort::supportedBaud(c->baud), "baud " + std::to_string(c->baud) + " unsupported");
+  p.check(c->gimbal_offset_m.allFinite() && std::isfinite(c->gimbal_yaw_rad) &&
+              std::isfinite(c->gimbal_pitch_rad),
+          "gimbal_offset_m, gimbal_yaw_rad and gimbal_pitch_rad must be finite");
+  for (const std::string& err : {validate(c->turbine), validate(c->window), validate(c->arming),
+                                 validate(c->clock), validate(c->board), validate(c->guard)}) {
+    p.check(err);
   }
-  if (!c->gimbal_offset_m.allFinite() || !std::isfinite(c->gimbal_yaw_rad) ||
-      !std::isfinite(c->gimbal_pitch_rad)) {
-    return "gimbal_offset_m, gimbal_yaw_rad and gimbal_pitch_rad must be finite";
-  }
-  if (!(c->window_min_update_m >= 0.0)) return "window/min_update_m must be >= 0";
-  for (const std::string& err :
-       {validate(c->turbine), validate(c->window), validate(c->arming), validate(c->clock)}) {
-    if (!err.empty()) return err;
-  }
-  return validate(b);
+  return p.finish();
 }
 
 }  // namespace
@@ -174,11 +146,19 @@ class TriggerBridge {
         session_(config.clock, config.board, config.baud,
                  [this](LogLevel l, const std::string& k, const std::string& t) { log(l, k, t); }),
         policy_(config.arming),
+        guard_(config.guard),
         tf_listener_(tf_buffer_),
         gimbal_pitch_rad_(config.gimbal_pitch_rad) {
     shots_pub_ = pnh_.advertise<Shot>("shots_out", 50);
     diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 5);
     pitch_sub_ = pnh_.subscribe("gimbal_pitch_in", 5, &TriggerBridge::onPitch, this);
+    match_sub_ = pnh_.subscribe("match_in", 5, &TriggerBridge::onMatch, this);
+    // The raw /tf and /tf_static with their publishers: world -> turbine is taken only from
+    // turbine_publisher (a second publisher is refused and blocks arming).
+    // (Member callbacks taking a MessageEvent: a lambda would be wrapped as a ConstPtr callback
+    // and lose the connection header, i.e. the publisher's name.)
+    tf_sub_ = nh_.subscribe("/tf", 100, &TriggerBridge::onTfDynamic, this);
+    tf_static_sub_ = nh_.subscribe("/tf_static", 100, &TriggerBridge::onTfStatic, this);
     arm_srv_ = pnh_.advertiseService("arm", &TriggerBridge::onArm, this);
     disarm_srv_ = pnh_.advertiseService("disarm", &TriggerBridge::onDisarm, this);
     auto_srv_ = pnh_.advertiseService("auto", &TriggerBridge::onAuto, this);
@@ -295,6 +275,46 @@ class TriggerBridge {
     gimbal_pitch_rad_ = msg->data;
   }
 
+  void onMatch(const turbine_matching::TurbineMatch::ConstPtr& msg) {
+    MatchSummary m;
+    m.accepted = msg->accepted;
+    m.state = msg->state;
+    m.state_name = msg->state_name;
+    m.evidence_stamp_s = msg->evidence_stamp.toSec();
+    m.status = msg->status;
+    std::lock_guard<std::mutex> lock(guard_mutex_);
+    guard_.onMatch(m);
+  }
+
+  void onTfDynamic(const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { onTf(e, false); }
+  void onTfStatic(const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { onTf(e, true); }
+  void onTf(const ros::MessageEvent<tf2_msgs::TFMessage const>& event, bool is_static) {
+    const double now = ros::Time::now().toSec();
+    for (const geometry_msgs::TransformStamped& t : event.getMessage()->transforms) {
+      if (t.child_frame_id != config_.turbine_frame) continue;
+      const std::string& who = event.getPublisherName();
+      if (t.header.frame_id != config_.world_frame) {
+        ROS_WARN_THROTTLE_NAMED(10.0, kLog, "ignoring %s -> %s from %s (expected parent %s)",
+                                t.header.frame_id.c_str(), t.child_frame_id.c_str(), who.c_str(),
+                                config_.world_frame.c_str());
+        continue;
+      }
+      TransformVerdict v;
+      {
+        std::lock_guard<std::mutex> lock(guard_mutex_);
+        v = guard_.onTransform(who, t.header.stamp.toSec(), tf2::transformToEigen(t), is_static,
+                               now);
+      }
+      if (v == TransformVerdict::kRefusedNewPublisher) {
+        ROS_ERROR_NAMED(kLog,
+                        "REFUSED %s -> %s from a second publisher %s on %s (only %s is trusted): "
+                        "disarmed while it publishes",
+                        config_.world_frame.c_str(), config_.turbine_frame.c_str(), who.c_str(),
+                        is_static ? "/tf_static" : "/tf", config_.guard.turbine_publisher.c_str());
+      }
+    }
+  }
+
   bool setOverride(ArmingOverride o, const std::string& what, std_srvs::Trigger::Response& res) {
     policy_.setOverride(o);
     ROS_INFO_NAMED(kLog, "arming override: %s", what.c_str());
@@ -363,18 +383,32 @@ class TriggerBridge {
     DiscHit hit;
     std::string why;
     Eigen::Vector3d origin, dir;
-    if (gimbalRay(&origin, &dir, &why)) {
-      try {
-        const Eigen::Isometry3d T_world_turbine = tf2::transformToEigen(
-            tf_buffer_.lookupTransform(config_.world_frame, config_.turbine_frame, ros::Time(0)));
-        hit = intersectDisc(config_.turbine, T_world_turbine, origin, dir);
-        window = computeWindow(hit, config_.window);
-        why = window.valid ? "" : (hit.hits ? "window outside the sensor range" : hit.reason);
-      } catch (const tf2::TransformException& ex) {
-        why = std::string("no turbine TF: ") + ex.what();
+    GuardDecision guard;
+    {
+      std::lock_guard<std::mutex> lock(guard_mutex_);
+      guard = guard_.evaluate(now.toSec());
+      refused_tf_ = guard_.refusedCount();
+    }
+    // Log each change of the guard's verdict (its reason up to the first number), not every tick.
+    auto kind = [](const std::string& r) { return r.substr(0, r.find_first_of("0123456789")); };
+    if (guard.ok != guard_ok_ || kind(guard.reason) != kind(guard_reason_)) {
+      if (guard.ok) {
+        ROS_INFO_NAMED(kLog, "turbine guard: %s", guard.reason.c_str());
+      } else {
+        ROS_WARN_NAMED(kLog, "turbine guard: NOT using the turbine TF: %s", guard.reason.c_str());
       }
     }
-    const ArmingDecision decision = policy_.update(now.toSec(), window.valid);
+    guard_ok_ = guard.ok;
+    guard_reason_ = guard.reason;
+    if (!guard.ok) {
+      why = guard.reason;
+    } else if (gimbalRay(&origin, &dir, &why)) {
+      hit = intersectDisc(config_.turbine, guard.T_world_turbine, origin, dir);
+      window = computeWindow(hit, config_.window);
+      why = window.valid ? "" : (hit.hits ? "window outside the sensor range" : hit.reason);
+    }
+    const ArmingDecision decision =
+        policy_.update(now.toSec(), window.valid, guard.ok ? "" : "turbine guard: " + guard.reason);
     policy_reason_ = decision.reason + (why.empty() ? "" : " (" + why + ")");
     speed_mps_ = decision.speed_mps;
     window_ = window;
@@ -441,6 +475,9 @@ class TriggerBridge {
     kv("boot_count", std::to_string(s.boot_count));
     kv("policy_armed", s.desired_armed ? "1" : "0");
     kv("policy_reason", policy_reason_);
+    kv("turbine_guard_ok", guard_ok_ ? "1" : "0");
+    kv("turbine_guard_reason", guard_reason_);
+    kv("turbine_tf_refused", std::to_string(refused_tf_));
     kv("speed_mps", num(speed_mps_, 3));
     kv("expected_distance_m", window_.valid ? num(window_.expected_m, 3) : "");
     kv("window_cm",
@@ -473,7 +510,7 @@ class TriggerBridge {
   BridgeConfig config_;
   BoardSession session_;  // thread-safe; shared by the I/O thread and the timers
   ros::Publisher shots_pub_, diag_pub_;
-  ros::Subscriber pitch_sub_;
+  ros::Subscriber pitch_sub_, match_sub_, tf_sub_, tf_static_sub_;
   ros::ServiceServer arm_srv_, disarm_srv_, auto_srv_;
   ros::Timer policy_timer_, ping_timer_, status_timer_, diag_timer_;
 
@@ -481,6 +518,11 @@ class TriggerBridge {
 
   // Main thread (timers, services) only.
   ArmingPolicy policy_;
+  std::mutex guard_mutex_;  // the subscribers may run on other spinner threads one day
+  TurbineGuard guard_;
+  bool guard_ok_ = false;
+  std::string guard_reason_ = "starting";
+  std::size_t refused_tf_ = 0;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   double gimbal_pitch_rad_;
@@ -505,22 +547,20 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   camera_trigger::BridgeConfig config;
-  const std::string err = camera_trigger::loadConfig(pnh, &config);
-  if (!err.empty()) {
-    ROS_FATAL_NAMED(camera_trigger::kLog, "invalid parameters: %s", err.c_str());
-    return 1;
-  }
+  if (!camera_trigger::loadConfig(pnh, &config)) return 2;
   ROS_INFO_NAMED(
       camera_trigger::kLog,
       "port %s @ %d baud; frames %s/%s/%s gimbal %s; window margin %.2f m in "
       "[%.2f, %.2f] m; arm below %.2f m/s for %.1f s, disarm above %.2f m/s; turbine "
-      "hub %.1f m, radius %.1f m, tilt %.1f deg",
+      "hub %.1f m, radius %.1f m, tilt %.1f deg; turbine TF only from %s, evidence younger than "
+      "%.2f s",
       config.port.c_str(), config.baud, config.world_frame.c_str(), config.base_frame.c_str(),
       config.turbine_frame.c_str(),
       config.gimbal_frame.empty() ? "(base_link + offset + pitch)" : config.gimbal_frame.c_str(),
       config.window.margin_m, config.window.sensor_min_m, config.window.sensor_max_m,
       config.arming.arm_speed_mps, config.arming.dwell_s, config.arming.disarm_speed_mps,
-      config.turbine.hub_height, config.turbine.rotor_radius, config.turbine.rotor_tilt_deg);
+      config.turbine.hub_height, config.turbine.rotor_radius, config.turbine.rotor_tilt_deg,
+      config.guard.turbine_publisher.c_str(), config.guard.max_turbine_age_s);
   const camera_trigger::BoardSettings& b = config.board;
   ROS_INFO_NAMED(camera_trigger::kLog,
                  "clock fit: window %.0f s, %zu segments, drift after %.0f s, clamp %.0f ppm; "

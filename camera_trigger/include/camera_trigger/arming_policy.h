@@ -34,8 +34,10 @@ class ArmingPolicy {
 
   /// One pose of base_link in world at time t_s (s, monotonic).
   void addPose(double t_s, const Eigen::Vector3d& position_world);
-  /// Evaluate at time t_s; `ray_hits_disc`: the distance window is valid now.
-  ArmingDecision update(double t_s, bool ray_hits_disc);
+  /// Evaluate at time t_s; `ray_hits_disc`: the distance window is valid now. A non-empty
+  /// `veto` (e.g. the turbine TF guard's reason) disarms at once and restarts the hover dwell;
+  /// only a manual override (kForceArmed) still arms then.
+  ArmingDecision update(double t_s, bool ray_hits_disc, const std::string& veto = "");
 
   void setOverride(ArmingOverride o) { override_ = o; }
   ArmingOverride override() const { return override_; }

@@ -35,6 +35,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from camera_trigger.msg import Shot
+from turbine_matching.msg import TurbineMatch
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -94,6 +95,9 @@ class BridgeBoardTest(unittest.TestCase):
     @classmethod
     def publish_tf(cls):
         br = tf2_ros.TransformBroadcaster()
+        # The bridge acts on world -> turbine only with a fresh accepted TurbineMatch from the
+        # trusted publisher (this node: turbine_publisher in bridge_board.test).
+        match_pub = rospy.Publisher("/trigger_bridge/match_in", TurbineMatch, queue_size=5)
         rate = rospy.Rate(50)
         x, y, z, yaw = UAV
         last = rospy.Time.now()
@@ -103,6 +107,8 @@ class BridgeBoardTest(unittest.TestCase):
             last = now
             br.sendTransform([yaw_tf("world", "turbine", *TURBINE, now),
                               yaw_tf("world", "base_link", x, y, z, yaw, now)])
+            match_pub.publish(TurbineMatch(accepted=True, state=TurbineMatch.TRACKING,
+                                           state_name="TRACKING", evidence_stamp=now))
             rate.sleep()
 
     @classmethod

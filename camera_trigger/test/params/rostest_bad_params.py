@@ -1,14 +1,28 @@
 #!/usr/bin/env python3
-"""rostest: trigger_bridge and image_tagger reject bad parameters at start, saying which one."""
+"""rostest: trigger_bridge and image_tagger reject bad parameters at start, saying which one.
+
+trigger_bridge loads through param_loader (docs/CONTRACTS.md 8.1): its YAML is loaded into the
+node's namespace first, then one value is spoiled (or a key is added or removed); it must exit
+with status 2 naming the key."""
+import os
 import subprocess
 import unittest
 
+import rosparam
+import rospkg
 import rospy
 import rostest
 
+BRIDGE_YAML = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config",
+                           "trigger_bridge.yaml")
+
 CASES = [
     ("trigger_bridge", ["_baud:=12345"], "baud 12345 unsupported"),
-    ("trigger_bridge", ["_port:="], "port must not be empty"),
+    ("trigger_bridge", ["_port:="], "port = '': must not be empty"),
+    ("trigger_bridge", ["_max_turbine_age_s:=0.0"], "max_turbine_age_s = 0: must be in (0, inf]"),
+    ("trigger_bridge", ["_turbine_publisher:="], "turbine_publisher = '': must not be empty"),
+    ("trigger_bridge", ["_max_turbine_age:=1.0"], "max_turbine_age: unknown parameter"),
+    ("trigger_bridge", ["DELETE:max_turbine_age_s"], "max_turbine_age_s: required parameter missing"),
     ("trigger_bridge", ["_arming/disarm_speed_mps:=0.1"], "disarm_speed_mps must be >= arm_speed_mps"),
     ("trigger_bridge", ["_turbine/rotor_radius:=50.0"], "rotor_radius + 2 m must be < hub_height"),
     ("trigger_bridge", ["_window/sensor_max_m:=0.1"], "sensor_max_m"),
@@ -27,10 +41,19 @@ class BadParams(unittest.TestCase):
         rospy.init_node("bad_params")
         for i, (node, args, expected) in enumerate(CASES):
             name = "%s_bad_%d" % (node, i)
+            if node == "trigger_bridge":
+                for params, ns in rosparam.load_file(BRIDGE_YAML, default_namespace="/" + name):
+                    rosparam.upload_params(ns, params)
+                for a in [a for a in args if a.startswith("DELETE:")]:
+                    rosparam.delete_param("/%s/%s" % (name, a[len("DELETE:"):]))
+                args = [a for a in args if not a.startswith("DELETE:")]
             proc = subprocess.run(["rosrun", "camera_trigger", node, "__name:=" + name] + args,
                                   capture_output=True, text=True, timeout=30)
             out = proc.stdout + proc.stderr
             self.assertNotEqual(proc.returncode, 0, "%s %s started: %s" % (node, args, out[-500:]))
+            if node == "trigger_bridge":
+                self.assertEqual(proc.returncode, 2, "%s %s: %s" % (node, args, out[-500:]))
+                self.assertEqual(out.count("NOT starting"), 1, out[-800:])  # exactly one error
             self.assertIn(expected, out, "%s %s: %s" % (node, args, out[-800:]))
 
 
