@@ -43,6 +43,7 @@
     <node pkg="nodelet" type="nodelet" name="matcher" args="load turbine_matching/Matcher $(arg manager)" output="screen">
       <remap from="~clusters_in" to="clusterer/clusters_out"/>
       <remap from="~ground_in" to="ground_filter/ground_out"/>
+      <remap from="~scans_in" to="map_builder/scans_out"/>
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="turbine_frame" value="$(arg turbine_frame)"/>
       <param name="model_pcd" value="$(arg model_pcd)"/>

@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation param_loader)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)

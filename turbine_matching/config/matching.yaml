@@ -8,7 +8,10 @@ map_builder:
   scan_duration_s: 0.1       # s, one LiDAR revolution; per-point times de-skew the scan (0 = off)
   publish_period_s: 1.0      # s (scan time), how often the map goes to the next stages
   tf_timeout_s: 0.05         # s, wait at most this for the odometry TF of a scan
-  time_jump_back_s: 1.0      # s, a stamp this much older than the previous one resets the map
+  time_jump_back_s: 1.0      # s, ROS time going back by more than this is a time jump: map and TF buffer cleared
+  max_future_s: 0.5          # s, a scan stamped further ahead of ROS time is refused (counted, map kept)
+  max_past_s: 10.0           # s, a scan stamped further behind ROS time is refused (counted, map kept)
+  diagnostics_period_s: 1.0  # s (wall clock), period of the map builder's /diagnostics
   filter:
     min_range_m: 1.0         # m, closer returns dropped
     max_range_m: 120.0       # m, farther returns dropped
@@ -40,9 +43,9 @@ clusterer:
 matcher:
   world_frame: world
   turbine_frame: turbine
-  tf_rate_hz: 10.0              # Hz, rate the accepted TF world -> turbine is re-broadcast
+  state_check_rate_hz: 10.0     # Hz (wall clock), scan-gap / staleness check between evaluations
   model_pcd: ""                 # optional PCD (PointXYZL, label 0 tower / 1 disc / 2 nacelle); "" = build from turbine/*
-  time_jump_back_s: 1.0         # s
+  time_jump_back_s: 1.0         # s, ROS time (or the map stamps) going back by more than this resets the match
   turbine:                      # overridden by the launch file's args
     hub_height: 45.0            # m
     rotor_radius: 30.0          # m
@@ -82,4 +85,11 @@ matcher:
     stable_evaluations: 3             # consecutive consistent evaluations before the TF is published
     stable_translation_m: 0.5         # m
     stable_yaw_deg: 2.0               # deg
-    track_gate_m: 10.0                # m, after acceptance only clusters this close are refined
+    track_gate_m: 10.0                # m, after acceptance only clusters this close are refined; a larger move is a jump (LOST)
+  states:                       # docs/CONTRACTS.md 8.2
+    track_gate_yaw_deg: 10.0          # deg, the tracked yaw turning more than this between two evaluations is a jump: LOST
+    max_scan_gap_s: 2.0               # s, no scan reached the map for this long (ROS time): LOST, TF withdrawn
+    stale_after_s: 3.0                # s, newest scan minus the newest supporting scan above this: STALE (TF still valid)
+    lost_after_evaluations: 3         # consecutive failed re-verifications (or better matches elsewhere): LOST
+    recheck_every_evaluations: 3      # while tracking, search the whole map every N evaluations (0 = never)
+    better_elsewhere_margin_m2: 0.05  # m^2, a match elsewhere scoring lower by this is "clearly better"

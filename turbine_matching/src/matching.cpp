@@ -304,7 +304,72 @@ std::string validate(const MatcherConfig& c) {
   if (!(c.stable_translation_m > 0 && c.stable_yaw_deg > 0))
     e << "stable_translation_m and stable_yaw_deg must be > 0; ";
   if (!(c.track_gate_m > 0)) e << "track_gate_m must be > 0; ";
+  if (!(c.track_gate_yaw_deg > 0 && c.track_gate_yaw_deg < 180))
+    e << "track_gate_yaw_deg must be in (0, 180) deg (got " << c.track_gate_yaw_deg << "); ";
+  if (!(c.max_scan_gap_s > 0 && c.max_scan_gap_s <= 60))
+    e << "max_scan_gap_s must be in (0, 60] s (got " << c.max_scan_gap_s << "); ";
+  if (!(c.stale_after_s > 0 && c.stale_after_s <= 600))
+    e << "stale_after_s must be in (0, 600] s (got " << c.stale_after_s << "); ";
+  if (c.lost_after_evaluations < 1) e << "lost_after_evaluations must be >= 1; ";
+  if (c.recheck_every_evaluations < 0) e << "recheck_every_evaluations must be >= 0; ";
+  if (!(c.better_elsewhere_margin_m2 >= 0)) e << "better_elsewhere_margin_m2 must be >= 0 m^2; ";
   return e.str();
+}
+
+const char* toString(MatchState s) {
+  switch (s) {
+    case MatchState::kSearching:
+      return "SEARCHING";
+    case MatchState::kCandidate:
+      return "CANDIDATE";
+    case MatchState::kTracking:
+      return "TRACKING";
+    case MatchState::kStale:
+      return "STALE";
+    case MatchState::kLost:
+      return "LOST";
+  }
+  return "?";
+}
+
+const char* toString(Rejection r) {
+  switch (r) {
+    case Rejection::kNone:
+      return "none";
+    case Rejection::kTooFewPoints:
+      return "cluster too small";
+    case Rejection::kTallerThanTurbine:
+      return "taller than the turbine";
+    case Rejection::kTooLow:
+      return "too low";
+    case Rejection::kWiderThanTurbine:
+      return "wider than the turbine";
+    case Rejection::kStructure:
+      return "structure (tower below the rotor / disc extent)";
+    case Rejection::kScore:
+      return "score above max_score_m2";
+    case Rejection::kInliers:
+      return "inlier fraction below min_inlier_fraction";
+    case Rejection::kFrontBackAmbiguous:
+      return "front/back ambiguous";
+  }
+  return "?";
+}
+
+const char* toString(LostReason r) {
+  switch (r) {
+    case LostReason::kNone:
+      return "none";
+    case LostReason::kScanGap:
+      return "no scan reached the map for max_scan_gap_s";
+    case LostReason::kVerification:
+      return "re-verification failed lost_after_evaluations times";
+    case LostReason::kJump:
+      return "the pose jumped past the tracking gate";
+    case LostReason::kBetterElsewhere:
+      return "a clearly better match elsewhere, lost_after_evaluations times";
+  }
+  return "?";
 }
 
 // ---------------------------------------------------------------- matcher
@@ -319,6 +384,48 @@ void TurbineMatcher::reset() {
   have_candidate_ = false;
   stable_count_ = 0;
   accepted_ = false;
+  state_ = MatchState::kSearching;
+  lost_reason_ = LostReason::kNone;
+  evidence_s_ = 0;
+  newest_scan_s_ = -1e300;
+  failed_verifications_ = 0;
+  better_elsewhere_ = 0;
+  evaluations_since_recheck_ = 0;
+}
+
+void TurbineMatcher::drop(LostReason why) {
+  accepted_ = false;
+  have_candidate_ = false;
+  stable_count_ = 0;
+  failed_verifications_ = 0;
+  better_elsewhere_ = 0;
+  state_ = MatchState::kLost;
+  lost_reason_ = why;
+}
+
+void TurbineMatcher::noteScan(double stamp_s) {
+  if (stamp_s > newest_scan_s_) newest_scan_s_ = stamp_s;
+}
+
+double TurbineMatcher::evidenceAge() const {
+  return accepted_ ? std::max(0.0, newest_scan_s_ - evidence_s_) : 0.0;
+}
+
+bool TurbineMatcher::checkClock(double now_s) {
+  const MatchState before = state_;
+  const bool active = accepted_ || have_candidate_;
+  if (active && newest_scan_s_ > -1e299 && now_s - newest_scan_s_ > cfg_.max_scan_gap_s) {
+    if (accepted_) {
+      drop(LostReason::kScanGap);
+    } else {  // a candidate without scans: start over
+      have_candidate_ = false;
+      stable_count_ = 0;
+      state_ = MatchState::kSearching;
+    }
+  } else if (accepted_) {
+    state_ = evidenceAge() > cfg_.stale_after_s ? MatchState::kStale : MatchState::kTracking;
+  }
+  return state_ != before;
 }
 
 bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
@@ -531,6 +638,7 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
   ClusterMatch m;
   m.cluster_size = cluster.size();
   if (cluster.size() < 10) {
+    m.rejection = Rejection::kTooFewPoints;
     m.reason = "cluster too small";
     return m;
   }
@@ -547,10 +655,17 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
   const double model_horiz =
       std::hypot(2 * d.rotor_radius, d.nacelle_length + d.rotor_width + d.rotor_overhang);
   std::ostringstream why;
-  if (top > model_top + cfg_.extent_margin_m) why << "taller than the turbine (" << top << " m); ";
-  if (top < 0.4 * d.hub_height) why << "too low (" << top << " m above ground); ";
-  if (horiz > model_horiz + cfg_.extent_margin_m)
+  if (top > model_top + cfg_.extent_margin_m) {
+    why << "taller than the turbine (" << top << " m); ";
+    m.rejection = Rejection::kTallerThanTurbine;
+  } else if (top < 0.4 * d.hub_height) {
+    why << "too low (" << top << " m above ground); ";
+    m.rejection = Rejection::kTooLow;
+  }
+  if (horiz > model_horiz + cfg_.extent_margin_m) {
     why << "wider than the turbine (" << horiz << " m); ";
+    if (m.rejection == Rejection::kNone) m.rejection = Rejection::kWiderThanTurbine;
+  }
   if (!why.str().empty()) {
     m.reason = why.str();
     return m;
@@ -602,16 +717,16 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
   m.flipped_score_m2 = std::max(m.flipped_score_m2, m.score_m2);
   std::string reason;
   m.plausible = structureCheck(fine, m.T_world_turbine, &reason);
+  if (!m.plausible) m.rejection = Rejection::kStructure;
   m.reason = reason;
   return m;
 }
 
-Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                                    const std::vector<std::vector<int>>& clusters,
-                                    const pcl::PointCloud<pcl::PointXYZ>* ground) {
-  Evaluation ev;
-  ev.clusters_total = int(clusters.size());
-  const Pose4D* hint = accepted_ ? &accepted_pose_ : nullptr;
+void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                            const std::vector<std::vector<int>>& clusters,
+                            const pcl::PointCloud<pcl::PointXYZ>* ground, const Pose4D* hint,
+                            Evaluation* ev, bool* have_plausible) const {
+  *have_plausible = false;
   // Candidates: every cluster, and every group of clusters whose horizontal footprints come within
   // merge_gap_m of each other (a sparse scan can split the tower from the rotor).
   std::vector<Eigen::Vector4f> box(clusters.size());  // xmin, ymin, xmax, ymax
@@ -643,12 +758,11 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       if (g.second.size() > 1) candidates.push_back(g.second);
   }
   pcl::PointCloud<pcl::PointXYZ> pts;
-  bool have_plausible = false;
   for (const auto& cand : candidates) {
     pts.clear();
     for (int ci : cand)
       for (int i : clusters[std::size_t(ci)]) pts.push_back(cloud[i]);
-    if (hint) {  // after acceptance only the candidates at the track are refined
+    if (hint) {  // tracking: only the candidates at the track are refined
       bool near = false;
       for (const auto& p : pts)
         if (std::hypot(p.x - hint->x, p.y - hint->y) < cfg_.track_gate_m) {
@@ -659,67 +773,144 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
     }
     ClusterMatch m = matchCluster(pts, hint, ground);
     m.cluster_indices = cand;
-    if (m.reason.rfind("too low", 0) != 0 && m.reason.rfind("taller", 0) != 0 &&
-        m.reason.rfind("wider", 0) != 0)
-      ++ev.candidates_evaluated;
-    const bool good = m.plausible && m.score_m2 <= cfg_.max_score_m2 &&
-                      m.inlier_fraction >= cfg_.min_inlier_fraction &&
-                      m.flipped_score_m2 - m.score_m2 >= cfg_.min_front_back_margin_m2;
-    if (!m.plausible || !good) {
+    if (!rejectedBeforeIcp(m.rejection)) ++ev->candidates_evaluated;
+    if (m.plausible) {
       std::ostringstream r;
-      r << m.reason;
-      if (m.plausible) {
-        if (m.score_m2 > cfg_.max_score_m2)
-          r << "score " << m.score_m2 << " > " << cfg_.max_score_m2 << "; ";
-        if (m.inlier_fraction < cfg_.min_inlier_fraction)
-          r << "inliers " << m.inlier_fraction << "; ";
-        if (m.flipped_score_m2 - m.score_m2 < cfg_.min_front_back_margin_m2)
-          r << "front/back ambiguous; ";
+      if (m.score_m2 > cfg_.max_score_m2) {
+        r << "score " << m.score_m2 << " > " << cfg_.max_score_m2 << "; ";
+        m.rejection = Rejection::kScore;
+      } else if (m.inlier_fraction < cfg_.min_inlier_fraction) {
+        r << "inliers " << m.inlier_fraction << " < " << cfg_.min_inlier_fraction << "; ";
+        m.rejection = Rejection::kInliers;
+      } else if (m.flipped_score_m2 - m.score_m2 < cfg_.min_front_back_margin_m2) {
+        r << "front/back ambiguous (margin " << m.flipped_score_m2 - m.score_m2 << " m^2); ";
+        m.rejection = Rejection::kFrontBackAmbiguous;
       }
       m.reason = r.str();
-      m.plausible = false;
+      m.plausible = m.rejection == Rejection::kNone;
     }
-    const bool better = !ev.have_match || (m.plausible && !have_plausible) ||
-                        (m.plausible == have_plausible && m.score_m2 < ev.best.score_m2);
+    const bool better = !ev->have_match || (m.plausible && !*have_plausible) ||
+                        (m.plausible == *have_plausible && m.score_m2 < ev->best.score_m2);
     if (better) {
-      ev.best = m;
-      ev.have_match = true;
-      have_plausible = m.plausible;
+      ev->best = m;
+      ev->have_match = true;
+      *have_plausible = m.plausible;
     }
   }
-  // Tracking / acceptance.
-  if (have_plausible) {
+}
+
+Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                    const std::vector<std::vector<int>>& clusters,
+                                    const pcl::PointCloud<pcl::PointXYZ>* ground,
+                                    double map_stamp_s) {
+  Evaluation ev;
+  ev.clusters_total = int(clusters.size());
+  noteScan(map_stamp_s);
+  std::ostringstream st;
+  if (accepted_) {
+    // Re-verification at the track (ICP seeded with the accepted pose), and every
+    // recheck_every_evaluations a search of the whole map for a clearly better match elsewhere.
+    const Pose4D track = accepted_pose_;
+    bool track_ok = false;
+    search(cloud, clusters, ground, &track, &ev, &track_ok);
     const Pose4D& p = ev.best.T_world_turbine;
-    const bool consistent =
-        have_candidate_ &&
-        std::hypot(p.x - candidate_pose_.x, p.y - candidate_pose_.y) < cfg_.stable_translation_m &&
-        std::abs(p.z - candidate_pose_.z) < cfg_.stable_translation_m &&
-        angleDiff(p.yaw, candidate_pose_.yaw) < cfg_.stable_yaw_deg * M_PI / 180.0;
-    stable_count_ = consistent ? stable_count_ + 1 : 1;
-    candidate_pose_ = p;
-    have_candidate_ = true;
-    if (stable_count_ >= cfg_.stable_evaluations) {
-      accepted_ = true;
-      accepted_pose_ = p;  // the newest evaluation uses the most data
+    const bool jumped =
+        track_ok && (std::hypot(p.x - track.x, p.y - track.y) > cfg_.track_gate_m ||
+                     angleDiff(p.yaw, track.yaw) > cfg_.track_gate_yaw_deg * M_PI / 180.0);
+    if (jumped) {
+      drop(LostReason::kJump);
+      st << "LOST: pose jumped " << std::hypot(p.x - track.x, p.y - track.y) << " m, "
+         << angleDiff(p.yaw, track.yaw) * 180 / M_PI << " deg past the tracking gate";
+    } else if (track_ok) {
+      failed_verifications_ = 0;
+      accepted_pose_ = p;
       accepted_score_ = ev.best.score_m2;
+      evidence_s_ = std::max(evidence_s_, map_stamp_s);
+      ev.new_evidence = true;
+      if (cfg_.recheck_every_evaluations > 0 &&
+          ++evaluations_since_recheck_ >= cfg_.recheck_every_evaluations) {
+        evaluations_since_recheck_ = 0;
+        Evaluation global;
+        bool global_ok = false;
+        search(cloud, clusters, ground, nullptr, &global, &global_ok);
+        ev.searched_globally = true;
+        const Pose4D& g = global.best.T_world_turbine;
+        const bool elsewhere = std::hypot(g.x - p.x, g.y - p.y) > cfg_.stable_translation_m ||
+                               angleDiff(g.yaw, p.yaw) > cfg_.stable_yaw_deg * M_PI / 180.0;
+        if (global_ok && elsewhere &&
+            global.best.score_m2 + cfg_.better_elsewhere_margin_m2 < ev.best.score_m2)
+          ++better_elsewhere_;
+        else
+          better_elsewhere_ = 0;
+        if (better_elsewhere_ >= cfg_.lost_after_evaluations) {
+          drop(LostReason::kBetterElsewhere);
+          ev.new_evidence = false;
+          st << "LOST: a better match (score " << global.best.score_m2 << " < " << ev.best.score_m2
+             << " m^2) at x=" << g.x << " y=" << g.y;
+          ev.best = global.best;
+        }
+      }
+    } else if (++failed_verifications_ >= cfg_.lost_after_evaluations) {
+      drop(LostReason::kVerification);
+      st << "LOST: re-verification failed " << cfg_.lost_after_evaluations
+         << " times, last: " << (ev.have_match ? ev.best.reason : std::string("no cluster"));
     }
   } else {
-    stable_count_ = 0;
-    have_candidate_ = false;
+    bool have_plausible = false;
+    search(cloud, clusters, ground, nullptr, &ev, &have_plausible);
+    ev.searched_globally = true;
+    if (have_plausible) {
+      const Pose4D& p = ev.best.T_world_turbine;
+      const bool consistent =
+          have_candidate_ &&
+          std::hypot(p.x - candidate_pose_.x, p.y - candidate_pose_.y) <
+              cfg_.stable_translation_m &&
+          std::abs(p.z - candidate_pose_.z) < cfg_.stable_translation_m &&
+          angleDiff(p.yaw, candidate_pose_.yaw) < cfg_.stable_yaw_deg * M_PI / 180.0;
+      stable_count_ = consistent ? stable_count_ + 1 : 1;
+      candidate_pose_ = p;
+      have_candidate_ = true;
+      state_ = MatchState::kCandidate;
+      lost_reason_ = LostReason::kNone;
+      if (stable_count_ >= cfg_.stable_evaluations) {
+        accepted_ = true;
+        accepted_pose_ = p;  // the newest evaluation uses the most data
+        accepted_score_ = ev.best.score_m2;
+        evidence_s_ = map_stamp_s;
+        ev.new_evidence = true;
+        failed_verifications_ = 0;
+        better_elsewhere_ = 0;
+        evaluations_since_recheck_ = 0;
+      }
+    } else {
+      stable_count_ = 0;
+      have_candidate_ = false;
+      if (state_ != MatchState::kLost) state_ = MatchState::kSearching;  // LOST until a candidate
+    }
   }
+  if (accepted_)
+    state_ = evidenceAge() > cfg_.stale_after_s ? MatchState::kStale : MatchState::kTracking;
   ev.accepted = accepted_;
   ev.T_world_turbine = accepted_pose_;
   ev.accepted_score_m2 = accepted_score_;
   ev.stable_count = stable_count_;
-  std::ostringstream st;
-  if (accepted_)
-    st << "accepted";
-  else if (!ev.have_match)
-    st << "no candidate cluster";
-  else if (have_plausible)
-    st << "candidate stable " << stable_count_ << "/" << cfg_.stable_evaluations;
-  else
-    st << "best cluster rejected: " << ev.best.reason;
+  ev.state = state_;
+  ev.lost_reason = lost_reason_;
+  ev.evidence_stamp_s = evidence_s_;
+  if (st.str().empty()) {
+    if (accepted_ && ev.new_evidence)
+      st << "accepted";
+    else if (accepted_)
+      st << "accepted, re-verification failed " << failed_verifications_ << "/"
+         << cfg_.lost_after_evaluations << ": "
+         << (ev.have_match ? ev.best.reason : std::string("no cluster at the track"));
+    else if (!ev.have_match)
+      st << "no candidate cluster";
+    else if (ev.best.plausible)
+      st << "candidate stable " << stable_count_ << "/" << cfg_.stable_evaluations;
+    else
+      st << "best cluster rejected (" << toString(ev.best.rejection) << "): " << ev.best.reason;
+  }
   ev.status = st.str();
   return ev;
 }

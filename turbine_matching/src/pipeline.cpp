@@ -1,6 +1,8 @@
 #include "turbine_matching/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 namespace turbine_matching {
@@ -12,6 +14,111 @@ std::string validate(const PipelineConfig& c) {
   if (!(c.evaluation_period_s >= 0.0)) e << "evaluation_period_s must be >= 0; ";
   if (!(c.time_jump_back_s > 0.0)) e << "time_jump_back_s must be > 0; ";
   return e.str();
+}
+
+const char* toString(ScanVerdict v) {
+  switch (v) {
+    case ScanVerdict::kAccept:
+      return "accepted";
+    case ScanVerdict::kNoClock:
+      return "ROS time is zero (use_sim_time without /clock?)";
+    case ScanVerdict::kZeroStamp:
+      return "zero stamp";
+    case ScanVerdict::kFutureStamp:
+      return "stamp in the future (ahead of the clock by > max_future_s)";
+    case ScanVerdict::kPastStamp:
+      return "stamp too old (behind the clock by > max_past_s)";
+    case ScanVerdict::kBackwards:
+      return "stamp older than the newest scan by > time_jump_back_s while the clock did not go "
+             "back";
+    case ScanVerdict::kBadLayout:
+      return "malformed PointCloud2";
+    case ScanVerdict::kNoValidPoints:
+      return "no valid point (all NaN / inf / zero)";
+    case ScanVerdict::kNoTf:
+      return "no odometry TF at the scan's stamp";
+    case ScanVerdict::kCount:
+      break;
+  }
+  return "?";
+}
+
+const char* key(ScanVerdict v) {
+  switch (v) {
+    case ScanVerdict::kAccept:
+      return "accepted";
+    case ScanVerdict::kNoClock:
+      return "no_clock";
+    case ScanVerdict::kZeroStamp:
+      return "zero_stamp";
+    case ScanVerdict::kFutureStamp:
+      return "future_stamp";
+    case ScanVerdict::kPastStamp:
+      return "past_stamp";
+    case ScanVerdict::kBackwards:
+      return "backwards_stamp";
+    case ScanVerdict::kBadLayout:
+      return "bad_layout";
+    case ScanVerdict::kNoValidPoints:
+      return "no_valid_points";
+    case ScanVerdict::kNoTf:
+      return "no_tf";
+    case ScanVerdict::kCount:
+      break;
+  }
+  return "?";
+}
+
+std::string validate(const ScanGuardConfig& c) {
+  std::ostringstream e;
+  if (!(c.max_future_s > 0 && c.max_future_s <= 60))
+    e << "max_future_s must be in (0, 60] s (got " << c.max_future_s << "); ";
+  if (!(c.max_past_s > 0 && c.max_past_s <= 3600))
+    e << "max_past_s must be in (0, 3600] s (got " << c.max_past_s << "); ";
+  if (!(c.time_jump_back_s > 0 && c.time_jump_back_s <= 3600))
+    e << "time_jump_back_s must be in (0, 3600] s (got " << c.time_jump_back_s << "); ";
+  return e.str();
+}
+
+ScanVerdict ScanGuard::refuse(ScanVerdict v) {
+  ++counts_[std::size_t(v)];
+  last_refusal_ = v;
+  return v;
+}
+
+std::size_t ScanGuard::refused() const {
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < std::size_t(ScanVerdict::kCount); ++i) n += counts_[i];
+  return n;
+}
+
+ScanVerdict ScanGuard::check(double stamp_s, double now_s, bool* time_jumped) {
+  *time_jumped = false;
+  if (!(now_s > 0)) return refuse(ScanVerdict::kNoClock);
+  if (now_s < last_clock_ - cfg_.time_jump_back_s) {  // the clock itself went back: a real jump
+    *time_jumped = true;
+    ++jumps_;
+    newest_ = -1e300;
+  }
+  last_clock_ = now_s;
+  if (!(stamp_s > 0) || !std::isfinite(stamp_s)) return refuse(ScanVerdict::kZeroStamp);
+  if (stamp_s > now_s + cfg_.max_future_s) return refuse(ScanVerdict::kFutureStamp);
+  if (stamp_s < now_s - cfg_.max_past_s) return refuse(ScanVerdict::kPastStamp);
+  if (stamp_s < newest_ - cfg_.time_jump_back_s) return refuse(ScanVerdict::kBackwards);
+  return ScanVerdict::kAccept;
+}
+
+void ScanGuard::accepted(double stamp_s) {
+  ++counts_[std::size_t(ScanVerdict::kAccept)];
+  newest_ = std::max(newest_, stamp_s);
+}
+
+std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points) {
+  std::size_t n = 0;
+  for (const auto& p : points)
+    n += std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
+         !(p.x == 0.f && p.y == 0.f && p.z == 0.f);
+  return n;
 }
 
 Pipeline::Pipeline(const PipelineConfig& cfg, pcl::PointCloud<pcl::PointXYZL>::ConstPtr model)
@@ -53,7 +160,8 @@ void Pipeline::evaluate(double stamp_s, PipelineResult* out) {
   const auto t2 = clk::now();
   out->clusters = euclideanClusters(out->ground_free, cfg_.clustering);
   const auto t3 = clk::now();
-  out->evaluation = matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points);
+  out->evaluation =
+      matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points, stamp_s);
   const auto t4 = clk::now();
   out->ms_extract = ms(t0, t1);
   out->ms_ground = ms(t1, t2);

@@ -79,20 +79,20 @@ class StrictLoader {
     return loaded(key, *out ? "true" : "false");
   }
   bool get(const std::string& key, double* out, const Range& r = Range::any()) {
-    double d;
+    double d = 0;
     if (!number(key, &d, false)) return false;
     if (!inRange(key, d, r)) return false;
     *out = d;
     return loaded(key, d);
   }
   bool get(const std::string& key, float* out, const Range& r = Range::any()) {
-    double d;
+    double d = 0;
     if (!get(key, &d, r)) return false;
     *out = float(d);
     return true;
   }
   bool get(const std::string& key, int* out, const Range& r = Range::any()) {
-    double d;
+    double d = 0;
     if (!number(key, &d, true)) return false;
     if (!inRange(key, d, r)) return false;
     *out = int(d);
@@ -100,14 +100,14 @@ class StrictLoader {
   }
   /// A count: an int >= 0 (and within `r`).
   bool get(const std::string& key, std::size_t* out, const Range& r = Range::atLeast(0)) {
-    int i;
+    int i = 0;
     if (!get(key, &i, r)) return false;
     if (i < 0) return fail(key, std::to_string(i), "must be >= 0");
     *out = std::size_t(i);
     return true;
   }
   bool get(const std::string& key, std::uint32_t* out, const Range& r = Range::atLeast(0)) {
-    std::size_t n;
+    std::size_t n = 0;
     if (!get(key, &n, r)) return false;
     *out = std::uint32_t(n);
     return true;

@@ -73,6 +73,12 @@ void loadMatcher(Src& p, MatcherConfig* c) {
   p.get("acceptance/stable_translation_m", &c->stable_translation_m);
   p.get("acceptance/stable_yaw_deg", &c->stable_yaw_deg);
   p.get("acceptance/track_gate_m", &c->track_gate_m);
+  p.get("states/track_gate_yaw_deg", &c->track_gate_yaw_deg);
+  p.get("states/max_scan_gap_s", &c->max_scan_gap_s);
+  p.get("states/stale_after_s", &c->stale_after_s);
+  p.get("states/lost_after_evaluations", &c->lost_after_evaluations);
+  p.get("states/recheck_every_evaluations", &c->recheck_every_evaluations);
+  p.get("states/better_elsewhere_margin_m2", &c->better_elsewhere_margin_m2);
   p.get("merge_gap_m", &c->merge_gap_m);
   p.get("ground_ring_min_m", &c->ground_ring_min_m);
   p.get("ground_ring_max_m", &c->ground_ring_max_m);

@@ -12,6 +12,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -121,7 +122,17 @@ struct MatcherConfig {
   double stable_translation_m = 0.5;  ///< "consistent": pose moved less than this ...
   double stable_yaw_deg = 2.0;        ///< ... and this
   double track_gate_m = 10.0;  ///< after acceptance, clusters this far from the track are ignored
-  double merge_gap_m = 4.0;    ///< clusters whose footprints are closer are also tried together
+  // --- states (docs/CONTRACTS.md 8.2)
+  double track_gate_yaw_deg = 10.0;   ///< a re-verified pose turned more than this since the
+                                      ///< last evaluation is a jump: LOST, then re-acquired
+  double max_scan_gap_s = 2.0;        ///< no scan reached the map for this long: LOST
+  double stale_after_s = 3.0;         ///< no supporting scan for this long: STALE (TF still valid)
+  int lost_after_evaluations = 3;     ///< consecutive failed re-verifications (or evaluations in
+                                      ///< which a clearly better match lies elsewhere): LOST
+  int recheck_every_evaluations = 3;  ///< while tracking, the whole map is searched every N
+                                      ///< evaluations for a better match elsewhere (0 = never)
+  double better_elsewhere_margin_m2 = 0.05;  ///< "clearly better": score lower by this much
+  double merge_gap_m = 4.0;        ///< clusters whose footprints are closer are also tried together
   double ground_ring_min_m = 1.0;  ///< tower-foot height: median of ground points between the tower
   double ground_ring_max_m = 15.0;  ///< ... surface + min and the axis + max (horizontal distance)
   int ground_min_points = 10;       ///< fewer ground points there: keep the ICP height
@@ -129,6 +140,49 @@ struct MatcherConfig {
 };
 
 std::string validate(const MatcherConfig& cfg);
+
+/// The matcher's state (docs/CONTRACTS.md 8.2; the numbers are TurbineMatch.state).
+enum class MatchState : std::uint8_t {
+  kSearching = 0,  ///< no candidate
+  kCandidate = 1,  ///< a candidate passes the checks, not yet stable
+  kTracking = 2,   ///< accepted, evidence fresh
+  kStale = 3,      ///< accepted, no supporting scan for more than stale_after_s (TF still valid)
+  kLost = 4,       ///< the accepted track was dropped: TF withdrawn, the whole map searched again
+};
+const char* toString(MatchState s);
+inline bool isAccepted(MatchState s) {
+  return s == MatchState::kTracking || s == MatchState::kStale;
+}
+
+/// Why a candidate was not plausible (the first failing check; `ClusterMatch::reason` has the
+/// numbers).
+enum class Rejection : std::uint8_t {
+  kNone = 0,
+  kTooFewPoints,
+  kTallerThanTurbine,
+  kTooLow,
+  kWiderThanTurbine,
+  kStructure,  ///< too little tower below the rotor, or the disc not seen far enough out
+  kScore,
+  kInliers,
+  kFrontBackAmbiguous,
+};
+const char* toString(Rejection r);
+/// The extent checks reject before any ICP runs.
+inline bool rejectedBeforeIcp(Rejection r) {
+  return r == Rejection::kTooFewPoints || r == Rejection::kTallerThanTurbine ||
+         r == Rejection::kTooLow || r == Rejection::kWiderThanTurbine;
+}
+
+/// Why an accepted track was dropped (state LOST).
+enum class LostReason : std::uint8_t {
+  kNone = 0,
+  kScanGap,          ///< no scan reached the map for max_scan_gap_s
+  kVerification,     ///< the track failed re-verification lost_after_evaluations times
+  kJump,             ///< the re-verified pose moved past the tracking gate
+  kBetterElsewhere,  ///< a clearly better match elsewhere in the map, lost_after_evaluations times
+};
+const char* toString(LostReason r);
 
 /// Outcome of matching one cluster.
 /// Median height of the ground points in a horizontal ring around (x, y); NaN if fewer than
@@ -143,9 +197,10 @@ struct ClusterMatch {
   double inlier_fraction = 0;
   double flipped_score_m2 = 1e9;
   std::size_t cluster_size = 0;
-  bool plausible = false;      ///< passed the structural checks (extent, tower, disc)
-  std::string reason;          ///< why not plausible / which check failed
-  bool z_from_ground = false;  ///< the tower-foot height came from the ground points
+  bool plausible = false;  ///< passed every check (extent, structure, score, front/back)
+  Rejection rejection = Rejection::kNone;  ///< the first failing check
+  std::string reason;                      ///< why not plausible, with the numbers
+  bool z_from_ground = false;              ///< the tower-foot height came from the ground points
 };
 
 /// One evaluation: the best match over all clusters, and the tracker's state after it.
@@ -154,10 +209,15 @@ struct Evaluation {
   ClusterMatch best;
   int candidates_evaluated = 0;
   int clusters_total = 0;
-  bool accepted = false;   ///< the tracker's accepted pose is valid
+  bool accepted = false;   ///< the tracker's accepted pose is valid (TRACKING or STALE)
   Pose4D T_world_turbine;  ///< the accepted pose (valid when accepted)
   double accepted_score_m2 = 0;
   int stable_count = 0;
+  MatchState state = MatchState::kSearching;
+  LostReason lost_reason = LostReason::kNone;  ///< set in the evaluation that dropped the track
+  bool new_evidence = false;    ///< this evaluation (at its map stamp) supports the accepted pose
+  double evidence_stamp_s = 0;  ///< stamp of the newest scan that supports the accepted pose
+  bool searched_globally = false;  ///< the whole map was searched (not only the track)
   std::string status;
 };
 
@@ -172,9 +232,24 @@ class TurbineMatcher {
   /// `cloud` holds the ground-free map points (world frame); `clusters` index into it.
   /// ground_z_hint: ground height at the turbine, NaN = take each cluster's lowest point.
   /// `ground` (optional): the removed ground points; the tower foot's height is taken from them.
+  /// `map_stamp_s`: stamp of the newest scan in this map (the evidence stamp when it verifies).
   Evaluation evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                       const std::vector<std::vector<int>>& clusters,
-                      const pcl::PointCloud<pcl::PointXYZ>* ground = nullptr);
+                      const pcl::PointCloud<pcl::PointXYZ>* ground = nullptr,
+                      double map_stamp_s = 0.0);
+
+  /// A scan with this stamp reached the map (the newest one counts).
+  void noteScan(double stamp_s);
+  /// Clock check between evaluations: no scan for max_scan_gap_s (against `now_s`) is LOST; an
+  /// accepted track with no supporting scan for stale_after_s is STALE. Returns true when the
+  /// state changed.
+  bool checkClock(double now_s);
+  MatchState state() const { return state_; }
+  LostReason lostReason() const { return lost_reason_; }
+  double evidenceStamp() const { return evidence_s_; }
+  /// (stamp of the newest scan that reached the map) - evidence stamp [s]; 0 when not accepted.
+  double evidenceAge() const;
+  double newestScanStamp() const { return newest_scan_s_; }
 
   /// Matches one cluster (exposed for tests and the benchmark).
   ClusterMatch matchCluster(const pcl::PointCloud<pcl::PointXYZ>& cluster_points,
@@ -195,6 +270,7 @@ class TurbineMatcher {
   Pose4D refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
                           const Pose4D& T_model_source, int iterations = 10) const;
 
+  /// Back to SEARCHING with nothing known (a confirmed time jump).
   void reset();
   bool accepted() const { return accepted_; }
   const Pose4D& acceptedPose() const { return accepted_pose_; }
@@ -204,6 +280,12 @@ class TurbineMatcher {
  private:
   bool structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts, const Pose4D& T_world_turbine,
                       std::string* reason) const;
+  /// Best candidate over the clusters; `hint` restricts to the track (gate) and seeds ICP.
+  void search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+              const std::vector<std::vector<int>>& clusters,
+              const pcl::PointCloud<pcl::PointXYZ>* ground, const Pose4D* hint, Evaluation* ev,
+              bool* have_plausible) const;
+  void drop(LostReason why);
 
   MatcherConfig cfg_;
   pcl::PointCloud<pcl::PointXYZL>::ConstPtr model_;
@@ -215,6 +297,13 @@ class TurbineMatcher {
   bool accepted_ = false;
   Pose4D accepted_pose_;
   double accepted_score_ = 0;
+  MatchState state_ = MatchState::kSearching;
+  LostReason lost_reason_ = LostReason::kNone;
+  double evidence_s_ = 0;          ///< stamp of the newest supporting scan
+  double newest_scan_s_ = -1e300;  ///< stamp of the newest scan that reached the map
+  int failed_verifications_ = 0;   ///< consecutive
+  int better_elsewhere_ = 0;       ///< consecutive
+  int evaluations_since_recheck_ = 0;
 };
 
 /// Downsamples to one point per voxel (first point wins) and then to at most max_points (even

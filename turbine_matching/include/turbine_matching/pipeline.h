@@ -5,6 +5,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cstdint>
 #include <string>
 
 #include "turbine_matching/matching.h"
@@ -24,6 +25,68 @@ struct PipelineConfig {
 };
 
 std::string validate(const PipelineConfig& cfg);
+
+// ------------------------------------------------------------------ input validation
+/// What the map builder does with an incoming scan, decided before any state changes.
+enum class ScanVerdict : std::uint8_t {
+  kAccept = 0,
+  kNoClock,        ///< ROS time is zero (use_sim_time without /clock yet)
+  kZeroStamp,      ///< header.stamp is zero
+  kFutureStamp,    ///< stamp more than max_future_s ahead of the clock
+  kPastStamp,      ///< stamp more than max_past_s behind the clock
+  kBackwards,      ///< stamp more than time_jump_back_s older than the newest scan, clock did
+                   ///< not go back: one stale message, dropped (the map is kept)
+  kBadLayout,      ///< the PointCloud2 layout check failed (cloudFromMsg)
+  kNoValidPoints,  ///< every point NaN / inf / (0, 0, 0)
+  kNoTf,           ///< no odometry TF for the scan's stamp
+  kCount
+};
+const char* toString(ScanVerdict v);
+/// Short key for diagnostics ("zero_stamp", ...).
+const char* key(ScanVerdict v);
+
+struct ScanGuardConfig {
+  double max_future_s = 0.5;      ///< a stamp ahead of the clock by more than this is refused
+  double max_past_s = 10.0;       ///< a stamp behind the clock by more than this is refused
+  double time_jump_back_s = 1.0;  ///< the clock going back by more than this is a time jump
+};
+std::string validate(const ScanGuardConfig& cfg);
+
+/// Stamp checks and the time-jump decision of the map builder, ROS-free (docs: README "Input
+/// validation"). A time jump (bag loop, sim restart) is confirmed only by the clock going back;
+/// one message with an old stamp on a clock that did not go back is dropped and counted, never a
+/// reset.
+class ScanGuard {
+ public:
+  explicit ScanGuard(const ScanGuardConfig& cfg = ScanGuardConfig()) : cfg_(cfg) {}
+  /// Checks the clock first: `*time_jumped` is set when the clock went back by more than
+  /// time_jump_back_s since the last call (the caller resets its state; the guard already did).
+  /// Then the stamp. Nothing is remembered of a refused scan except the count.
+  ScanVerdict check(double stamp_s, double clock_now_s, bool* time_jumped);
+  /// Counts a verdict decided elsewhere (layout, no valid points, no TF).
+  void countRefusal(ScanVerdict v) {
+    ++counts_[std::size_t(v)];
+    last_refusal_ = v;
+  }
+  std::size_t count(ScanVerdict v) const { return counts_[std::size_t(v)]; }
+  std::size_t refused() const;
+  ScanVerdict last_refusal() const { return last_refusal_; }
+  /// The accepted scan's stamp becomes the newest (call once the scan is in the map).
+  void accepted(double stamp_s);
+  double newest() const { return newest_; }
+  std::size_t jumps() const { return jumps_; }
+
+ private:
+  ScanVerdict refuse(ScanVerdict v);
+  ScanGuardConfig cfg_;
+  double newest_ = -1e300, last_clock_ = -1e300;
+  std::size_t counts_[std::size_t(ScanVerdict::kCount)] = {};
+  std::size_t jumps_ = 0;
+  ScanVerdict last_refusal_ = ScanVerdict::kAccept;
+};
+
+/// Number of points that are finite and not exactly (0, 0, 0).
+std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points);
 
 struct PipelineResult {
   Evaluation evaluation;

@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_msgs/Header.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -47,8 +48,9 @@ diagnostic_msgs::KeyValue kv(const std::string& k, T v) {
   return kv(k, s.str());
 }
 
-/// Detects ROS time (or message stamps) jumping backwards, e.g. a bag played in a loop.
-struct JumpDetector {
+/// Message stamps (of the maps from the map builder, already validated) going back: the map
+/// builder reset on a confirmed time jump.
+struct StampJump {
   double last = -1e300;
   double threshold_s = 1.0;
   bool jumpedBack(double t) {
@@ -71,24 +73,34 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     p.get("scan_duration_s", &scan_duration_s_);
     p.get("publish_period_s", &publish_period_s_);
     p.get("tf_timeout_s", &tf_timeout_s_);
-    p.get("time_jump_back_s", &jump_.threshold_s);
+    p.get("time_jump_back_s", &guard_cfg_.time_jump_back_s);
+    p.get("max_future_s", &guard_cfg_.max_future_s);
+    p.get("max_past_s", &guard_cfg_.max_past_s);
+    p.get("diagnostics_period_s", &diagnostics_period_s_);
     loadFilter(p, &filter_);
     loadMap(p, &map_cfg_);
     p.check(validate(filter_));
     p.check(validate(map_cfg_));
-    if (world_frame_.empty()) p.check("world_frame must not be empty; ");
-    if (!(scan_duration_s_ >= 0.0 && scan_duration_s_ < 1.0))
-      p.check("scan_duration_s must be in [0, 1) s; ");
-    if (!(publish_period_s_ > 0.0)) p.check("publish_period_s must be > 0; ");
-    if (!(tf_timeout_s_ >= 0.0 && tf_timeout_s_ < 5.0))
-      p.check("tf_timeout_s must be in [0, 5) s; ");
+    p.check(validate(guard_cfg_));
+    p.check(!world_frame_.empty(), "world_frame must not be empty");
+    p.check(scan_duration_s_ >= 0.0 && scan_duration_s_ < 1.0,
+            "scan_duration_s must be in [0, 1) s");
+    p.check(publish_period_s_ > 0.0, "publish_period_s must be > 0 s");
+    p.check(tf_timeout_s_ >= 0.0 && tf_timeout_s_ < 5.0, "tf_timeout_s must be in [0, 5) s");
+    p.check(diagnostics_period_s_ > 0.0 && diagnostics_period_s_ <= 60.0,
+            "diagnostics_period_s must be in (0, 60] s");
     if (!p.finish()) return;  // refuse to start; the manager keeps running
+    guard_ = ScanGuard(guard_cfg_);
     map_ = std::make_unique<VoxelMap>(map_cfg_);
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_pub_ = pnh.advertise<CloudXYZ>("map_out", 1);
+    scans_pub_ = pnh.advertise<std_msgs::Header>("scans_out", 10);
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("points_in", 2, &MapBuilderNodelet::cloudCallback, this);
+    // Wall timer: diagnostics keep coming when every scan is refused or the clock stands still.
+    diag_timer_ = nh.createWallTimer(ros::WallDuration(diagnostics_period_s_),
+                                     &MapBuilderNodelet::diagTimer, this);
     NODELET_INFO("map builder ready: %s -> %s", sub_.getTopic().c_str(),
                  map_pub_.getTopic().c_str());
   }
@@ -105,34 +117,45 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     }
   }
 
+  /// Counts (unless the guard already did) and logs a refused scan; nothing else changes.
+  void refuse(ScanVerdict v, const std::string& detail, bool counted = false) {
+    if (!counted) guard_.countRefusal(v);
+    last_refusal_detail_ = std::string(toString(v)) + (detail.empty() ? "" : ": " + detail);
+    NODELET_WARN_THROTTLE(5.0, "scan on %s refused (%s); %zu refused so far, map kept",
+                          sub_.getTopic().c_str(), last_refusal_detail_.c_str(), guard_.refused());
+  }
+
   void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
     const auto t0 = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Validation before any state changes (README "Input validation"): the clock, the stamp, the
+    // layout, the points, the TF; only then the map.
     const double stamp = msg->header.stamp.toSec();
-    if (jump_.jumpedBack(stamp)) {
-      NODELET_WARN("time jumped backwards (bag loop?): clearing the map and the TF buffer");
+    bool time_jumped = false;
+    const ScanVerdict v = guard_.check(stamp, ros::Time::now().toSec(), &time_jumped);
+    if (time_jumped) {
+      NODELET_WARN("ROS time jumped backwards (bag loop?): clearing the map and the TF buffer");
       map_->clear();
       tf_buffer_->clear();
       last_publish_ = -1e300;
     }
-    const std::size_t n = std::size_t(msg->width) * msg->height;
-    if (n == 0) {
-      NODELET_WARN_THROTTLE(5.0, "empty cloud on %s: skipped", sub_.getTopic().c_str());
-      return;
+    if (v != ScanVerdict::kAccept) {
+      std::ostringstream d;
+      d.precision(3);
+      d << std::fixed << "stamp " << stamp << ", clock " << ros::Time::now().toSec();
+      return refuse(v, d.str(), true);
     }
     bool has_time = false;
     std::string why;
-    if (!cloudFromMsg(*msg, &points_, &times_, &has_time, &why)) {
-      NODELET_ERROR_THROTTLE(5.0, "cloud on %s skipped: %s", sub_.getTopic().c_str(), why.c_str());
-      return;
-    }
+    if (!cloudFromMsg(*msg, &points_, &times_, &has_time, &why))
+      return refuse(ScanVerdict::kBadLayout, why);
+    if (countValidPoints(points_) == 0)
+      return refuse(ScanVerdict::kNoValidPoints,
+                    std::to_string(points_.size()) + " points, none valid");
     const std::string& frame = msg->header.frame_id;
     ScanInput in;
-    if (!lookup(world_frame_, frame, msg->header.stamp, tf_timeout_s_, &in.T_world_sensor_start)) {
-      NODELET_WARN_THROTTLE(5.0, "no TF %s <- %s at %.3f: scan skipped (%s)", world_frame_.c_str(),
-                            frame.c_str(), stamp, last_tf_error_.c_str());
-      ++skipped_tf_;
-      return;
-    }
+    if (!lookup(world_frame_, frame, msg->header.stamp, tf_timeout_s_, &in.T_world_sensor_start))
+      return refuse(ScanVerdict::kNoTf, world_frame_ + " <- " + frame + ": " + last_tf_error_);
     in.T_world_sensor_end = in.T_world_sensor_start;
     in.scan_duration_s = 0.f;
     if (scan_duration_s_ > 0 && has_time &&
@@ -147,7 +170,10 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     in.points = &points_;
     in.point_time_s = has_time ? &times_ : nullptr;
     const ScanStats st = map_->insertScan(in, filter_);
+    guard_.accepted(stamp);
     ++scans_;
+    std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
+    scans_pub_.publish(h);
     if (st.inserted == 0)
       NODELET_WARN_THROTTLE(
           5.0, "scan with %zu points had no valid return (%zu invalid, %zu out of range)",
@@ -156,6 +182,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
       NODELET_WARN_THROTTLE(10.0, "%zu points outside the map's key range dropped", st.out_of_map);
     const double ms = cpuMs(t0);
     ms_sum_ += ms;
+    last_ms_ = ms;
     if (stamp - last_publish_ >= publish_period_s_) {
       last_publish_ = stamp;
       auto out = boost::make_shared<CloudXYZ>();
@@ -164,41 +191,55 @@ class MapBuilderNodelet : public nodelet::Nodelet {
       out->header.stamp = pcl_conversions::toPCL(msg->header.stamp);
       out->header.seq = std::uint32_t(map_->scans());  // documented: scans accumulated in the map
       map_pub_.publish(out);
-      publishDiagnostics(msg->header.stamp, ms);
     }
   }
 
-  void publishDiagnostics(const ros::Time& stamp, double last_ms) {
+  void diagTimer(const ros::WallTimerEvent&) {
+    std::lock_guard<std::mutex> lock(mutex_);
     diagnostic_msgs::DiagnosticArray arr;
-    arr.header.stamp = stamp;
+    arr.header.stamp = ros::Time::now();
     diagnostic_msgs::DiagnosticStatus s;
     s.name = getName() + ": map";
     s.hardware_id = "turbine_matching";
-    s.level = skipped_tf_ > 0 && scans_ == 0 ? diagnostic_msgs::DiagnosticStatus::WARN
-                                             : diagnostic_msgs::DiagnosticStatus::OK;
-    s.message = skipped_tf_ > 0 && scans_ == 0 ? "no TF for the scans" : "mapping";
-    s.values = {
-        kv("scans", scans_),         kv("scans_skipped_no_tf", skipped_tf_),
-        kv("voxels", map_->size()),  kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
-        kv("last_scan_ms", last_ms), kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0)};
+    const std::size_t refused = guard_.refused();
+    const bool new_refusals = refused > refused_reported_;
+    refused_reported_ = refused;
+    s.level = new_refusals ? diagnostic_msgs::DiagnosticStatus::WARN
+                           : diagnostic_msgs::DiagnosticStatus::OK;
+    s.message = new_refusals ? "scans refused: " + last_refusal_detail_ : "mapping";
+    s.values = {kv("scans", scans_),
+                kv("scans_refused", refused),
+                kv("time_jumps", guard_.jumps()),
+                kv("last_refusal", last_refusal_detail_),
+                kv("newest_scan_stamp", guard_.newest() > 0 ? guard_.newest() : 0.0),
+                kv("voxels", map_->size()),
+                kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
+                kv("last_scan_ms", last_ms_),
+                kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0)};
+    for (std::size_t i = 1; i < std::size_t(ScanVerdict::kCount); ++i)
+      s.values.push_back(
+          kv(std::string("refused_") + key(ScanVerdict(i)), guard_.count(ScanVerdict(i))));
     arr.status.push_back(s);
     diag_pub_.publish(arr);
   }
 
-  std::string world_frame_ = "world", body_frame_ = "base_link", last_tf_error_;
-  double scan_duration_s_ = 0.1, publish_period_s_ = 1.0, tf_timeout_s_ = 0.05;
+  std::string world_frame_, body_frame_, last_tf_error_, last_refusal_detail_;
+  double scan_duration_s_ = 0, publish_period_s_ = 0, tf_timeout_s_ = 0, diagnostics_period_s_ = 1;
   ScanFilterConfig filter_;
   VoxelMapConfig map_cfg_;
+  ScanGuardConfig guard_cfg_;
+  ScanGuard guard_;
   std::unique_ptr<VoxelMap> map_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber sub_;
-  ros::Publisher map_pub_, diag_pub_;
+  ros::Publisher map_pub_, scans_pub_, diag_pub_;
+  ros::WallTimer diag_timer_;
+  std::mutex mutex_;
   CloudXYZ points_;
   std::vector<float> times_;
-  JumpDetector jump_;
-  double last_publish_ = -1e300, ms_sum_ = 0;
-  std::size_t scans_ = 0, skipped_tf_ = 0;
+  double last_publish_ = -1e300, ms_sum_ = 0, last_ms_ = 0;
+  std::size_t scans_ = 0, refused_reported_ = 0;
 };
 
 // ============================================================== stage 3: ground removal
@@ -299,19 +340,21 @@ class MatcherNodelet : public nodelet::Nodelet {
     ParamLoader p(pnh, getName());
     p.get("world_frame", &world_frame_);
     p.get("turbine_frame", &turbine_frame_);
-    p.get("tf_rate_hz", &tf_rate_hz_);
+    p.get("state_check_rate_hz", &state_check_rate_hz_);
     p.get("model_pcd", &model_pcd_);
     p.get("time_jump_back_s", &jump_.threshold_s);
     loadMatcher(p, &cfg_);
     p.check(validate(cfg_));
-    if (world_frame_.empty() || turbine_frame_.empty() || world_frame_ == turbine_frame_)
-      p.check("world_frame and turbine_frame must be set and differ; ");
-    if (!(tf_rate_hz_ > 0 && tf_rate_hz_ <= 200)) p.check("tf_rate_hz must be in (0, 200]; ");
+    p.check(!world_frame_.empty() && !turbine_frame_.empty() && world_frame_ != turbine_frame_,
+            "world_frame and turbine_frame must be set and differ");
+    p.check(state_check_rate_hz_ > 0 && state_check_rate_hz_ <= 200,
+            "state_check_rate_hz must be in (0, 200] Hz");
+    p.check(jump_.threshold_s > 0, "time_jump_back_s must be > 0 s");
     CloudXYZL::Ptr model;
     if (!model_pcd_.empty()) {
       model.reset(new CloudXYZL);
       if (pcl::io::loadPCDFile(model_pcd_, *model) < 0 || model->empty())
-        p.check("model_pcd '" + model_pcd_ + "' could not be read or is empty; ");
+        p.check("model_pcd '" + model_pcd_ + "' could not be read or is empty");
     }
     if (!p.finish()) return;
     const auto t0 = std::chrono::steady_clock::now();
@@ -325,7 +368,13 @@ class MatcherNodelet : public nodelet::Nodelet {
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("clusters_in", 1, &MatcherNodelet::callback, this);
     ground_sub_ = pnh.subscribe("ground_in", 1, &MatcherNodelet::groundCallback, this);
-    tf_timer_ = nh.createTimer(ros::Duration(1.0 / tf_rate_hz_), &MatcherNodelet::tfTimer, this);
+    scans_sub_ = pnh.subscribe("scans_in", 20, &MatcherNodelet::scanCallback, this);
+    last_msg_.header.frame_id = world_frame_;
+    last_msg_.state_name = toString(MatchState::kSearching);
+    last_msg_.status = "no map yet";
+    // Wall timer, ROS time inside: the scan-gap check must run even when no map arrives.
+    state_timer_ = nh.createWallTimer(ros::WallDuration(1.0 / state_check_rate_hz_),
+                                      &MatcherNodelet::stateTimer, this);
   }
 
   void groundCallback(const boost::shared_ptr<const CloudXYZ>& in) {
@@ -333,15 +382,30 @@ class MatcherNodelet : public nodelet::Nodelet {
     ground_ = in;
   }
 
+  void scanCallback(const std_msgs::HeaderConstPtr& h) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    matcher_->noteScan(h->stamp.toSec());
+  }
+
+  /// Fills the state fields of `m` from the matcher (and `accepted`, which follows the state).
+  void fillState(turbine_matching::TurbineMatch* m) const {
+    const MatchState st = matcher_->state();
+    m->state = std::uint8_t(st);
+    m->state_name = toString(st);
+    m->accepted = isAccepted(st);
+    m->evidence_stamp = m->accepted ? ros::Time(matcher_->evidenceStamp()) : ros::Time();
+    m->evidence_age_s = matcher_->evidenceAge();
+  }
+
   void callback(const boost::shared_ptr<const CloudXYZL>& in) {
     const auto t0 = std::chrono::steady_clock::now();
     ros::Time stamp;
     pcl_conversions::fromPCL(in->header.stamp, stamp);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (jump_.jumpedBack(stamp.toSec())) {
-      NODELET_WARN("time jumped backwards: match reset, TF %s -> %s withdrawn",
+    if (jump_.jumpedBack(stamp.toSec())) {  // the map builder reset on a confirmed time jump
+      NODELET_WARN("map stamps went back (time jump): match reset, TF %s -> %s withdrawn",
                    world_frame_.c_str(), turbine_frame_.c_str());
-      matcher_->reset();
+      resetMatch();
     }
     CloudXYZ pts;
     pts.reserve(in->size());
@@ -354,20 +418,17 @@ class MatcherNodelet : public nodelet::Nodelet {
     clusters.erase(
         std::remove_if(clusters.begin(), clusters.end(), [](const auto& c) { return c.empty(); }),
         clusters.end());
-    const bool was_accepted = matcher_->accepted();
+    const MatchState before = matcher_->state();
     // The ground of the same map (published just before the clusters) fixes the tower-foot height.
     const bool ground_ok = ground_ && ground_->header.stamp == in->header.stamp;
-    const Evaluation ev = matcher_->evaluate(pts, clusters, ground_ok ? ground_.get() : nullptr);
+    const Evaluation ev =
+        matcher_->evaluate(pts, clusters, ground_ok ? ground_.get() : nullptr, stamp.toSec());
     ++evaluations_;
     const double ms = cpuMs(t0);
-    if (ev.accepted && !was_accepted)
-      NODELET_INFO(
-          "turbine ACCEPTED at x=%.2f y=%.2f z=%.2f yaw=%.1f deg, score %.3f m^2 after %u scans",
-          ev.T_world_turbine.x, ev.T_world_turbine.y, ev.T_world_turbine.z,
-          ev.T_world_turbine.yaw * 180 / M_PI, ev.accepted_score_m2, in->header.seq);
-    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s (%.0f ms)",
+    if (ev.state != before) logTransition(before, ev);
+    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s: %s (%.0f ms)",
                           evaluations_, ev.clusters_total, ev.candidates_evaluated,
-                          ev.status.c_str(), ms);
+                          toString(ev.state), ev.status.c_str(), ms);
 
     turbine_matching::TurbineMatch m;
     m.header.stamp = stamp;
@@ -386,9 +447,14 @@ class MatcherNodelet : public nodelet::Nodelet {
     m.candidates_evaluated = std::uint32_t(ev.candidates_evaluated);
     m.clusters_total = std::uint32_t(ev.clusters_total);
     m.stable_count = std::uint32_t(ev.stable_count);
-    m.accepted = ev.accepted;
     m.status = ev.status;
+    fillState(&m);
+    last_msg_ = m;
+    last_eval_ms_ = ms;
     match_pub_.publish(m);
+    // The TF is a fact about the evidence: stamped with the evidence stamp, sent once per stamp
+    // (tf2 drops repeated stamps with TF_REPEATED_DATA), never while not accepted.
+    if (ev.accepted && ev.new_evidence) sendTf(ev.T_world_turbine, matcher_->evidenceStamp());
 
     if (ev.have_match && !ev.best.cluster_indices.empty()) {
       auto best = boost::make_shared<CloudXYZ>();
@@ -405,48 +471,122 @@ class MatcherNodelet : public nodelet::Nodelet {
       model->header = in->header;
       model_pub_.publish(model);
     }
-    diagnostic_msgs::DiagnosticArray arr;
-    arr.header.stamp = stamp;
-    diagnostic_msgs::DiagnosticStatus s;
-    s.name = getName() + ": match";
-    s.hardware_id = "turbine_matching";
-    s.level = ev.accepted ? diagnostic_msgs::DiagnosticStatus::OK
-                          : diagnostic_msgs::DiagnosticStatus::WARN;
-    s.message = ev.status;
-    s.values = {kv("score_m2", m.score_m2),
-                kv("accepted", int(ev.accepted)),
-                kv("candidates", ev.candidates_evaluated),
-                kv("clusters", ev.clusters_total),
-                kv("evaluation_ms", ms),
-                kv("scans_used", m.scans_used)};
-    arr.status.push_back(s);
-    diag_pub_.publish(arr);
+    publishDiagnostics();
   }
 
-  void tfTimer(const ros::TimerEvent&) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const ros::Time now = ros::Time::now();
-    if (now.toSec() < last_tf_time_ - jump_.threshold_s) matcher_->reset();  // clock jumped back
-    last_tf_time_ = now.toSec();
-    if (!matcher_ || !matcher_->accepted() || now.isZero()) return;
-    geometry_msgs::TransformStamped t = tf2::eigenToTransform(matcher_->acceptedPose().isometry());
-    t.header.stamp = now;
+  void sendTf(const Pose4D& pose, double evidence_s) {
+    if (!(evidence_s > last_tf_stamp_)) return;  // each evidence stamp once
+    last_tf_stamp_ = evidence_s;
+    geometry_msgs::TransformStamped t = tf2::eigenToTransform(pose.isometry());
+    t.header.stamp = ros::Time(evidence_s);
     t.header.frame_id = world_frame_;
     t.child_frame_id = turbine_frame_;
     broadcaster_.sendTransform(t);
   }
 
-  std::string world_frame_ = "world", turbine_frame_ = "turbine", model_pcd_;
-  double tf_rate_hz_ = 10.0, last_tf_time_ = -1e300;
+  void logTransition(MatchState before, const Evaluation& ev) {
+    if (ev.state == MatchState::kLost)
+      NODELET_WARN("%s -> LOST (%s): TF %s -> %s withdrawn, searching the whole map",
+                   toString(before), toString(matcher_->lostReason()), world_frame_.c_str(),
+                   turbine_frame_.c_str());
+    else if (isAccepted(ev.state) && !isAccepted(before))
+      NODELET_INFO(
+          "turbine ACCEPTED (%s -> %s) at x=%.2f y=%.2f z=%.2f yaw=%.1f deg, score %.3f "
+          "m^2",
+          toString(before), toString(ev.state), ev.T_world_turbine.x, ev.T_world_turbine.y,
+          ev.T_world_turbine.z, ev.T_world_turbine.yaw * 180 / M_PI, ev.accepted_score_m2);
+    else
+      NODELET_INFO("%s -> %s: %s", toString(before), toString(ev.state), ev.status.c_str());
+  }
+
+  void resetMatch() {
+    matcher_->reset();
+    last_tf_stamp_ = -1e300;
+  }
+
+  void stateTimer(const ros::WallTimerEvent&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const ros::Time now = ros::Time::now();
+    if (now.isZero()) return;
+    bool changed = false;
+    if (now.toSec() < last_clock_ - jump_.threshold_s) {  // the clock went back: reset
+      NODELET_WARN("ROS time jumped backwards: match reset, TF %s -> %s withdrawn",
+                   world_frame_.c_str(), turbine_frame_.c_str());
+      resetMatch();
+      jump_.last = -1e300;
+      changed = true;
+    }
+    last_clock_ = now.toSec();
+    const MatchState before = matcher_->state();
+    if (matcher_->checkClock(now.toSec())) {
+      changed = true;
+      if (matcher_->state() == MatchState::kLost)
+        NODELET_WARN(
+            "%s -> LOST: no scan reached the map for %.1f s (> max_scan_gap_s %.1f s): "
+            "TF %s -> %s withdrawn",
+            toString(before), now.toSec() - matcher_->newestScanStamp(), cfg_.max_scan_gap_s,
+            world_frame_.c_str(), turbine_frame_.c_str());
+      else
+        NODELET_INFO("%s -> %s", toString(before), toString(matcher_->state()));
+    }
+    if (changed) {  // the state is news: say it now, not at the next evaluation
+      turbine_matching::TurbineMatch m = last_msg_;
+      m.header.stamp = now;
+      fillState(&m);
+      if (matcher_->state() == MatchState::kLost)
+        m.status = std::string("LOST: ") + toString(matcher_->lostReason());
+      else if (matcher_->state() == MatchState::kSearching)
+        m.status = "reset";
+      last_msg_ = m;
+      match_pub_.publish(m);
+    }
+    if (changed || (now - last_diag_).toSec() >= 1.0 || now < last_diag_) publishDiagnostics();
+  }
+
+  void publishDiagnostics() {
+    const ros::Time now = ros::Time::now();
+    last_diag_ = now;
+    diagnostic_msgs::DiagnosticArray arr;
+    arr.header.stamp = now;
+    diagnostic_msgs::DiagnosticStatus s;
+    s.name = getName() + ": match";
+    s.hardware_id = "turbine_matching";
+    const MatchState st = matcher_->state();
+    s.level = st == MatchState::kTracking ? diagnostic_msgs::DiagnosticStatus::OK
+              : st == MatchState::kLost   ? diagnostic_msgs::DiagnosticStatus::ERROR
+                                          : diagnostic_msgs::DiagnosticStatus::WARN;
+    s.message = std::string(toString(st)) + ": " + last_msg_.status;
+    s.values = {kv("state", toString(st)),
+                kv("accepted", int(isAccepted(st))),
+                kv("evidence_stamp", isAccepted(st) ? matcher_->evidenceStamp() : 0.0),
+                kv("evidence_age_s", matcher_->evidenceAge()),
+                kv("newest_scan_stamp",
+                   matcher_->newestScanStamp() > 0 ? matcher_->newestScanStamp() : 0.0),
+                kv("lost_reason", toString(matcher_->lostReason())),
+                kv("score_m2", last_msg_.score_m2),
+                kv("candidates", last_msg_.candidates_evaluated),
+                kv("clusters", last_msg_.clusters_total),
+                kv("evaluations", evaluations_),
+                kv("evaluation_ms", last_eval_ms_),
+                kv("scans_used", last_msg_.scans_used)};
+    arr.status.push_back(s);
+    diag_pub_.publish(arr);
+  }
+
+  std::string world_frame_, turbine_frame_, model_pcd_;
+  double state_check_rate_hz_ = 10.0, last_clock_ = -1e300, last_tf_stamp_ = -1e300,
+         last_eval_ms_ = 0;
+  ros::Time last_diag_;
   MatcherConfig cfg_;
   std::unique_ptr<TurbineMatcher> matcher_;
   std::mutex mutex_;
-  JumpDetector jump_;
+  StampJump jump_;
   std::size_t evaluations_ = 0;
+  turbine_matching::TurbineMatch last_msg_;
   boost::shared_ptr<const CloudXYZ> ground_;
-  ros::Subscriber sub_, ground_sub_;
+  ros::Subscriber sub_, ground_sub_, scans_sub_;
   ros::Publisher match_pub_, best_pub_, model_pub_, diag_pub_;
-  ros::Timer tf_timer_;
+  ros::WallTimer state_timer_;
   tf2_ros::TransformBroadcaster broadcaster_;
 };
 

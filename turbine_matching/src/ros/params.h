@@ -1,11 +1,13 @@
-// Parameter loading for the nodelets: every value is logged with where it came from; a struct's
-// validate() message is turned into a refusal to start (the nodelet manager keeps running).
+// Parameter loading for the nodelets: the stack's strict loader (package param_loader,
+// docs/CONTRACTS.md 8.1) behind the get(key, T*) / check(msg) interface of config_keys.h. Every key
+// is required (defaults live once, in config/matching.yaml); a missing key, a wrong type, a value
+// failing validate() or an unknown key (a typo) refuses to start, naming the key.
 #pragma once
 
+#include <param_loader/strict_loader.h>
 #include <ros/ros.h>
 
 #include <Eigen/Core>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -15,61 +17,25 @@ namespace turbine_matching {
 
 class ParamLoader {
  public:
-  ParamLoader(const ros::NodeHandle& nh, std::string log_name)
-      : nh_(nh), name_(std::move(log_name)) {}
+  ParamLoader(const ros::NodeHandle& pnh, const std::string& log_name)
+      : p_(param_loader::StrictLoader::fromNodeHandle(pnh, log_name)) {}
 
   template <typename T>
   void get(const std::string& key, T* value) {
-    T v;
-    if (nh_.getParam(key, v)) {
-      *value = v;
-      log_ << "\n  " << key << " = " << v;
-    } else {
-      log_ << "\n  " << key << " = " << *value << " (default)";
-    }
-  }
-  void get(const std::string& key, std::size_t* value) {
-    int v = int(*value);
-    get(key, &v);
-    if (v < 0) error_ << key << " must be >= 0; ";
-    *value = std::size_t(std::max(v, 0));
-  }
-  void get(const std::string& key, std::uint32_t* value) {
-    int v = int(*value);
-    get(key, &v);
-    *value = std::uint32_t(std::max(v, 0));
+    p_.get(key, value);
   }
   void get(const std::string& key, Eigen::Vector3f* value) {
     std::vector<double> v;
-    if (nh_.getParam(key, v)) {
-      if (v.size() != 3) {
-        error_ << key << " must be a list of 3 numbers; ";
-        return;
-      }
-      *value = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
-      log_ << "\n  " << key << " = [" << v[0] << ", " << v[1] << ", " << v[2] << "]";
-    } else {
-      log_ << "\n  " << key << " = [" << value->transpose() << "] (default)";
-    }
+    if (p_.get(key, &v, 3)) *value = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
   }
   /// Appends a validation message (empty = fine).
-  void check(const std::string& msg) { error_ << msg; }
-  /// Logs what was loaded; returns false (after logging the error) when anything was invalid.
-  bool finish() {
-    ROS_INFO_STREAM_NAMED(
-        name_, name_ << ": loaded parameters from " << nh_.getNamespace() << ":" << log_.str());
-    if (!error_.str().empty()) {
-      ROS_ERROR_STREAM_NAMED(name_,
-                             name_ << ": invalid parameters, NOT starting: " << error_.str());
-      return false;
-    }
-    return true;
-  }
+  void check(const std::string& msg) { p_.check(msg); }
+  void check(bool ok, const std::string& msg) { p_.check(ok, msg); }
+  /// Unknown keys are errors; logs what was loaded; false when anything was invalid.
+  bool finish() { return p_.finish(); }
 
  private:
-  ros::NodeHandle nh_;
-  std::string name_;
-  std::ostringstream log_, error_;
+  param_loader::StrictLoader p_;
 };
 
 }  // namespace turbine_matching
