@@ -1,0 +1,442 @@
+"""The mission executive, ROS-free: one state machine, read top to bottom.
+
+    WAIT_MATCH --match accepted+fresh, odometry fresh, tracker ready--> TRANSFER (leg to station k)
+    TRANSFER --tracker idle (ACCEPT) + odometry within pos/speed tolerance for settle_s--> DWELL
+    DWELL    (gimbal pointed, trigger armed) --dwell_s held and >= min_shots, or dwell_timeout_s-->
+             disarm, station k done (persisted) --> TRANSFER (k+1) ... --> RETURN (to the start)
+    RETURN   --arrived--> DONE (landing hand-over to the pilot / autopilot)
+    any inspection state --match not accepted / stale, odometry stale--> HOLD (tracker hold,
+             disarmed) --condition back--> re-plan from where the UAV is (next undone station)
+    HOLD     --hold_timeout_s--> RETREAT (clearance gradient to standoff_m) --> HOLD_SAFE
+    operator pause --> PAUSED (hold, disarm) --resume--> re-plan to the current station
+    operator abort (any state) --> ABORT (clearance-checked path to the start) --> ABORTED
+    a moved match (beyond replan thresholds) --> the leg is replaced by a join from the UAV's
+             position to the first undone station, checked against old and new pose.
+
+The node feeds `tick(now, inputs)` and executes the returned actions; it never decides. Times are
+seconds of the node's clock. Progress (stations done, start point) is written through `store`
+(atomic file) after every change so a restart continues where it was.
+"""
+import enum
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+from .flight_plan import FlightPlan, PlanError
+
+
+class State(enum.IntEnum):
+    WAIT_MATCH = 0
+    TRANSFER = 1
+    DWELL = 2
+    HOLD = 3
+    RETREAT = 4
+    HOLD_SAFE = 5
+    PAUSED = 6
+    RETURN = 7
+    ABORT = 8
+    DONE = 9
+    ABORTED = 10
+    FAILED = 11
+
+
+INSPECTING = (State.TRANSFER, State.DWELL)
+TERMINAL = (State.DONE, State.ABORTED, State.FAILED)
+
+
+@dataclass
+class ExecutiveConfig:
+    max_turbine_age_s: float  # s, evidence older than this: not fresh (contract 8.2)
+    max_odometry_age_s: float  # s
+    arrival_tolerance_m: float  # m, position error to count as arrived
+    arrival_speed_mps: float  # m/s, and slower than this
+    settle_s: float  # s, both held this long
+    min_shots: int  # shots that complete a station's dwell
+    dwell_timeout_factor: float  # dwell time-out = factor x planned dwell
+    transfer_timeout_factor: float  # leg time-out = factor x planned duration + 30 s
+    hold_timeout_s: float  # s in HOLD before the retreat
+    standoff_m: float  # m, clearance the retreat reaches
+    replan_translation_m: float  # m, a match this far from the planned pose: re-plan
+    replan_yaw_deg: float  # deg, or turned this much
+    tracker_needs_idle: bool  # arrival also needs the tracker idle (TOPP: ACCEPT)
+
+    def problems(self):
+        out = []
+        for k in ("max_turbine_age_s", "max_odometry_age_s", "arrival_tolerance_m",
+                  "arrival_speed_mps", "dwell_timeout_factor", "transfer_timeout_factor",
+                  "hold_timeout_s", "standoff_m", "replan_translation_m", "replan_yaw_deg"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                out.append("%s must be > 0, got %r" % (k, v))
+        if not self.settle_s >= 0:
+            out.append("settle_s must be >= 0, got %r" % self.settle_s)
+        if not self.min_shots >= 0:
+            out.append("min_shots must be >= 0, got %r" % self.min_shots)
+        if self.dwell_timeout_factor < 1.0:
+            out.append("dwell_timeout_factor must be >= 1, got %r" % self.dwell_timeout_factor)
+        return out
+
+
+@dataclass
+class Inputs:
+    """What the node knows at a tick (None = never received)."""
+    match_accepted: bool = False
+    match_age_s: Optional[float] = None  # evidence age: now - evidence stamp
+    match_pose4: Optional[list] = None  # [x, y, z, yaw] world
+    match_state: str = ""
+    odom_position: Optional[np.ndarray] = None
+    odom_speed: float = float("nan")
+    odom_age_s: Optional[float] = None
+    tracker_status: Optional[str] = None  # TOPP: OFF/ACCEPT/WAIT/ACTIVE; None: no status topic
+    tracker_ready: bool = True  # the adapter can take a leg (TOPP: status known and not OFF)
+    shots: int = 0  # shots counted since the last arm
+    commands: List[str] = field(default_factory=list)  # operator: pause / resume / abort
+
+
+@dataclass
+class Action:
+    kind: str  # send_leg | hold | gimbal | arm | disarm | state | station_done | log
+    leg: object = None
+    value: object = None
+    text: str = ""
+
+
+@dataclass
+class StationRecord:
+    index: int
+    station_id: int
+    arrival_error_m: float = float("nan")
+    dwell_planned_s: float = 0.0
+    dwell_held_s: float = 0.0
+    shots: int = 0
+    timed_out: bool = False
+    t_armed: float = float("nan")
+
+
+class Executive:
+    def __init__(self, cfg: ExecutiveConfig, make_plan, store=None):
+        """make_plan(pose4) -> FlightPlan (the node binds the turbine/inspection parameters);
+        store: object with load() -> dict|None and save(dict) (progress.ProgressStore)."""
+        bad = cfg.problems()
+        if bad:
+            raise ValueError("invalid executive parameters: " + "; ".join(bad))
+        self.cfg, self.make_plan, self.store = cfg, make_plan, store
+        self.state = State.WAIT_MATCH
+        self.reason = "waiting for an accepted, fresh turbine match"
+        self.t_state = None
+        self.plan: Optional[FlightPlan] = None
+        self.prev_pose4 = None  # the pose flown around before the last re-plan
+        self.done: List[int] = []  # station ids done
+        self.start_point = None
+        self.current = -1  # station index being flown to / dwelt at
+        self.leg = None
+        self.t_leg = None
+        self.t_in_tol = None
+        self.rec: Optional[StationRecord] = None
+        self.records: List[StationRecord] = []
+        self.resume_to = None
+        self.legs_sent = 0
+        self.transitions = []
+        if store is not None:
+            saved = store.load()
+            if saved:
+                self.done = [int(v) for v in saved.get("stations_done", [])]
+                sp = saved.get("start_point")
+                self.start_point = None if sp is None else np.asarray(sp, float)
+
+    # ---- helpers --------------------------------------------------------------------------
+    def _to(self, state, reason, now, out):
+        if state != self.state or reason != self.reason:
+            self.transitions.append((now, self.state.name, state.name, reason))
+            out.append(Action("state", value=int(state), text="%s -> %s: %s" % (
+                self.state.name, state.name, reason)))
+        self.state, self.reason, self.t_state = state, reason, now
+
+    def _persist(self):
+        if self.store is not None:
+            self.store.save({"stations_done": list(self.done),
+                             "start_point": None if self.start_point is None
+                             else [float(v) for v in self.start_point],
+                             "turbine_pose4": None if self.plan is None else self.plan.pose4})
+
+    def match_ok(self, inp):
+        return (inp.match_accepted and inp.match_age_s is not None
+                and inp.match_age_s < self.cfg.max_turbine_age_s and inp.match_pose4 is not None)
+
+    def odom_ok(self, inp):
+        return (inp.odom_position is not None and inp.odom_age_s is not None
+                and inp.odom_age_s < self.cfg.max_odometry_age_s)
+
+    def why_not(self, inp):
+        if not inp.match_accepted:
+            return "turbine match not accepted (%s)" % (inp.match_state or "no match yet")
+        if inp.match_age_s is None or not inp.match_age_s < self.cfg.max_turbine_age_s:
+            return "turbine match stale: evidence %s s old (max %.1f)" % (
+                "?" if inp.match_age_s is None else "%.1f" % inp.match_age_s,
+                self.cfg.max_turbine_age_s)
+        if not self.odom_ok(inp):
+            return "odometry stale or missing (%s s, max %.1f)" % (
+                "?" if inp.odom_age_s is None else "%.2f" % inp.odom_age_s,
+                self.cfg.max_odometry_age_s)
+        if not inp.tracker_ready:
+            return "tracker not ready (status %s)" % inp.tracker_status
+        return ""
+
+    def next_undone(self):
+        for st in self.plan.stations:
+            if st.station_id not in self.done:
+                return st.index
+        return None
+
+    def moved(self, pose4):
+        a, b = self.plan.pose4, pose4
+        dt = math.dist(a[:3], b[:3])
+        dyaw = abs(math.remainder(a[3] - b[3], 2 * math.pi))
+        return dt > self.cfg.replan_translation_m or math.degrees(dyaw) > self.cfg.replan_yaw_deg
+
+    def _send(self, leg, now, out, inp):
+        """The single place a leg leaves: inspection legs only with a good match."""
+        if leg.kind in ("transfer", "join") and not self.match_ok(inp):
+            raise AssertionError("refusing to send an inspection leg without a fresh match")
+        self.leg, self.t_leg, self.t_in_tol = leg, now, None
+        self.legs_sent += 1
+        out.append(Action("send_leg", leg=leg, text="%s leg to %s: %d points, %.1f m, %.1f s, "
+                          "min clearance %.2f m" % (
+                              leg.kind, "station index %d" % leg.target_index
+                              if leg.target_index >= 0 else "(%.1f, %.1f, %.1f)" % tuple(leg.end),
+                              len(leg.positions), leg.length_m(), leg.times[-1],
+                              leg.min_clearance_m)))
+
+    def _fly_to_station(self, index, now, out, inp, join_from=None):
+        self.current = index
+        st = self.plan.stations[index]
+        try:
+            if join_from is not None:
+                also = [self.prev_pose4] if self.prev_pose4 is not None else []
+                leg = self.plan.join_leg(join_from, index, also)
+            else:
+                leg = self.plan.station_leg(index)
+        except PlanError as e:
+            self._disarm_hold(now, out, "no safe leg to station %d: %s" % (st.station_id, e),
+                              inp, State.HOLD)
+            return
+        self._send(leg, now, out, inp)
+        self._to(State.TRANSFER, "to station %d (index %d of %d, %s/%s, r %.1f m)" % (
+            st.station_id, index, len(self.plan.stations), st.side, st.level, st.radial_m),
+            now, out)
+
+    def _disarm_hold(self, now, out, reason, inp, state=State.HOLD):
+        if self.state == State.DWELL:
+            out.append(Action("disarm"))
+            self.rec = None
+        out.append(Action("hold", value=None if inp.odom_position is None
+                          else np.asarray(inp.odom_position, float)))
+        self.leg = None
+        self._to(state, reason, now, out)
+
+    def _start_return(self, kind, now, out, inp):
+        state = State.ABORT if kind == "abort" else State.RETURN
+        if self.state == State.DWELL:
+            out.append(Action("disarm"))
+        if self.plan is None or self.start_point is None or inp.odom_position is None:
+            out.append(Action("hold", value=inp.odom_position))
+            self._to(State.ABORTED if kind == "abort" else State.FAILED,
+                     "%s before any plan: holding where it is" % kind, now, out)
+            return
+        also = [self.prev_pose4] if self.prev_pose4 is not None else []
+        try:
+            leg = self.plan.path_to(inp.odom_position, self.start_point, kind, also)
+        except PlanError as e:
+            out.append(Action("hold", value=inp.odom_position))
+            self._to(State.FAILED, "%s: %s; holding" % (kind, e), now, out)
+            return
+        self._send(leg, now, out, inp)
+        self._to(state, "%s to the start point (%.1f, %.1f, %.1f): %.1f m, min clearance "
+                 "%.2f m" % (kind, *self.start_point, leg.length_m(), leg.min_clearance_m),
+                 now, out)
+
+    def _arrived(self, now, inp, goal):
+        err = float(np.linalg.norm(np.asarray(inp.odom_position) - goal))
+        ok = (err <= self.cfg.arrival_tolerance_m and inp.odom_speed <= self.cfg.arrival_speed_mps
+              and (not self.cfg.tracker_needs_idle or inp.tracker_status in (None, "ACCEPT")))
+        if not ok:
+            self.t_in_tol = None
+            return False, err
+        if self.t_in_tol is None:
+            self.t_in_tol = now
+        return now - self.t_in_tol >= self.cfg.settle_s, err
+
+    # ---- the machine ----------------------------------------------------------------------
+    def tick(self, now, inp: Inputs):
+        out: List[Action] = []
+        if self.t_state is None:
+            self.t_state = now
+        cmds = [c.strip().lower() for c in inp.commands]
+        if "abort" in cmds and self.state not in TERMINAL + (State.ABORT,):
+            self._start_return("abort", now, out, inp)
+            return out
+        s = self.state
+        if s in TERMINAL:
+            return out
+
+        # odometry lost: nothing can be flown (abort / return included), hold
+        if s not in (State.WAIT_MATCH, State.HOLD, State.HOLD_SAFE, State.PAUSED) \
+                and not self.odom_ok(inp):
+            self.resume_to = self.current
+            self._disarm_hold(now, out, self.why_not(inp) or "odometry stale", inp)
+            return out
+
+        if "pause" in cmds and s in INSPECTING + (State.HOLD, State.HOLD_SAFE, State.WAIT_MATCH):
+            self.resume_to = self.current
+            self._disarm_hold(now, out, "paused by the operator", inp, State.PAUSED)
+            return out
+
+        if s == State.PAUSED:
+            if "resume" in cmds:
+                self._resume(now, out, inp, "resumed by the operator")
+            return out
+
+        if s == State.WAIT_MATCH:
+            why = self.why_not(inp)
+            if why:
+                if why != self.reason:
+                    self._to(State.WAIT_MATCH, why, now, out)
+                return out
+            self.plan = self.make_plan(inp.match_pose4)
+            if self.start_point is None:
+                self.start_point = np.asarray(inp.odom_position, float).copy()
+            self._persist()
+            out.append(Action("log", text="plan: %d stations (%d done already), turbine at "
+                              "[%.2f, %.2f, %.2f, %.1f deg], start point (%.1f, %.1f, %.1f)" % (
+                                  len(self.plan.stations), len(self.done), *self.plan.pose4[:3],
+                                  math.degrees(self.plan.pose4[3]), *self.start_point)))
+            self._continue(now, out, inp, join=True)
+            return out
+
+        if s in INSPECTING:
+            if not self.match_ok(inp):
+                self.resume_to = self.current
+                self._disarm_hold(now, out, self.why_not(inp), inp)
+                return out
+            if self.moved(inp.match_pose4):
+                self._replan(now, out, inp, "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]"
+                             % (*inp.match_pose4[:3], math.degrees(inp.match_pose4[3])))
+                return out
+
+        if s == State.TRANSFER:
+            st = self.plan.stations[self.current]
+            arrived, err = self._arrived(now, inp, st.position)
+            if arrived:
+                self.rec = StationRecord(self.current, st.station_id, round(err, 3),
+                                         st.dwell_s, t_armed=now)
+                out.append(Action("gimbal", value=st.gimbal_pitch))
+                out.append(Action("arm"))
+                self._to(State.DWELL, "at station %d (error %.2f m): gimbal %.1f deg, armed, "
+                         "dwell %.1f s" % (st.station_id, err, math.degrees(st.gimbal_pitch),
+                                           st.dwell_s), now, out)
+            elif now - self.t_leg > self.cfg.transfer_timeout_factor * self.leg.times[-1] + 30:
+                self.resume_to = self.current
+                self._disarm_hold(now, out, "station %d not reached in time (error %.1f m)"
+                                  % (st.station_id, err), inp)
+            return out
+
+        if s == State.DWELL:
+            st = self.plan.stations[self.current]
+            held = now - self.rec.t_armed
+            enough = held >= st.dwell_s and inp.shots >= self.cfg.min_shots
+            timeout = held >= self.cfg.dwell_timeout_factor * st.dwell_s
+            if enough or timeout:
+                out.append(Action("disarm"))
+                self.rec.dwell_held_s, self.rec.shots = round(held, 3), inp.shots
+                self.rec.timed_out = not enough
+                self.records.append(self.rec)
+                self.done.append(st.station_id)
+                self._persist()
+                out.append(Action("station_done", value=self.rec))
+                out.append(Action("log", text="station %d done: %d shots in %.2f s (planned "
+                                  "%.2f s)%s" % (st.station_id, inp.shots, held, st.dwell_s,
+                                                 ", TIMED OUT" if timeout and not enough else "")))
+                self.rec = None
+                self._continue(now, out, inp, join=False)
+            return out
+
+        if s == State.HOLD:
+            why = self.why_not(inp)
+            if not why:
+                self._resume(now, out, inp, "conditions back")
+            elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
+                    and inp.odom_position is not None:
+                try:
+                    leg = self.plan.retreat_leg(inp.odom_position, self.cfg.standoff_m)
+                except PlanError as e:
+                    self._to(State.HOLD_SAFE, "retreat impossible (%s): holding" % e, now, out)
+                    return out
+                self._send(leg, now, out, inp)
+                self._to(State.RETREAT, "held %.0f s (%s): retreating %.1f m to the standoff "
+                         "%.1f m" % (now - self.t_state, why, leg.length_m(), self.cfg.standoff_m),
+                         now, out)
+            return out
+
+        if s == State.RETREAT:
+            arrived, _ = self._arrived(now, inp, self.leg.end)
+            if arrived:
+                self.leg = None
+                self._to(State.HOLD_SAFE, "at the standoff distance: holding until the match "
+                         "is back (%s)" % (self.why_not(inp) or "ok"), now, out)
+            return out
+
+        if s == State.HOLD_SAFE:
+            if not self.why_not(inp):
+                self._resume(now, out, inp, "conditions back after the retreat")
+            return out
+
+        if s in (State.RETURN, State.ABORT):
+            arrived, err = self._arrived(now, inp, self.leg.end)
+            if arrived:
+                self.leg = None
+                self._to(State.DONE if s == State.RETURN else State.ABORTED,
+                         "at the start point (error %.2f m): landing hand-over" % err, now, out)
+            return out
+        return out
+
+    def _continue(self, now, out, inp, join):
+        k = self.next_undone()
+        if k is None:
+            self._start_return("return", now, out, inp)
+            return
+        # the planned route when it continues from the station just done; else a join from
+        # wherever the UAV is (first leg, re-plan, restart, resume)
+        prev_done = k > 0 and self.plan.stations[k - 1].station_id in self.done
+        if join or not prev_done:
+            self._fly_to_station(k, now, out, inp, join_from=inp.odom_position)
+        else:
+            self._fly_to_station(k, now, out, inp)
+
+    def _resume(self, now, out, inp, why):
+        why_not = self.why_not(inp)
+        if why_not:
+            self._to(State.HOLD, why + ", but " + why_not, now, out)
+            return
+        if self.plan is None:
+            self._to(State.WAIT_MATCH, why, now, out)
+            return
+        if self.moved(inp.match_pose4):
+            self.prev_pose4 = self.plan.pose4
+            self.plan = self.make_plan(inp.match_pose4)
+        out.append(Action("log", text=why + ": continuing from the UAV's position"))
+        self._continue(now, out, inp, join=True)
+
+    def _replan(self, now, out, inp, why):
+        if self.state == State.DWELL:
+            out.append(Action("disarm"))
+            self.rec = None
+        self.prev_pose4 = self.plan.pose4
+        self.plan = self.make_plan(inp.match_pose4)
+        self._persist()
+        k = self.next_undone()
+        out.append(Action("log", text="re-plan (%s): %d of %d stations done, continuing at "
+                          "station %s" % (why, len(self.done), len(self.plan.stations),
+                                          "-" if k is None else self.plan.stations[k].station_id)))
+        self._continue(now, out, inp, join=True)
