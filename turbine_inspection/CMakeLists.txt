@@ -4,9 +4,12 @@ project(turbine_inspection)
 # The ROS-free mission core (Python, src/turbine_inspection), a rospy node, and fw_host: the
 # firmware's portable library (firmware/lib/trigger, not a catkin package) built for the host as
 # the mission's fallback when simavr or the AVR ELF is missing.
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
 catkin_python_setup()
-catkin_package()
+# The executive's state message (~state): code + name + reason + station progress.
+add_message_files(FILES ExecutiveState.msg)
+generate_messages(DEPENDENCIES std_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -22,7 +25,8 @@ target_compile_options(${PROJECT_NAME}_fw_host PRIVATE -Wall -Wextra)
 set_target_properties(${PROJECT_NAME}_fw_host PROPERTIES OUTPUT_NAME fw_host)
 install(TARGETS ${PROJECT_NAME}_fw_host RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-catkin_install_python(PROGRAMS nodes/mission_node
+catkin_install_python(PROGRAMS nodes/mission_node nodes/executive_node nodes/uav_sim_node
+  nodes/inspection_operator
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -51,6 +55,13 @@ if(CATKIN_ENABLE_TESTING)
   # step (rospkg.get_package_name -> None). test/launch runs roslaunch's own loader on them and on
   # this package's launch/ wrappers (args, includes, $(find), $(eval)), checks every node's
   # executable exists, the arg docs and the wiring.
+  # The executive running against the TOPP tracker emulator, the test as matcher and trigger:
+  # re-plan mid-inspection, pause/resume, abort, no leg without an accepted fresh match.
+  find_package(rostest REQUIRED)
+  foreach(case replan pause abort gating)
+    add_rostest(test/executive/executive_${case}.test
+      DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
+  endforeach()
   catkin_run_tests_target("pytest" "turbine_inspection_launch" "pytest-turbine_inspection_launch.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/launch --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-turbine_inspection_launch.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/launch)

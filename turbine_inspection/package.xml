@@ -14,6 +14,11 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend>python3-setuptools</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <build_export_depend>message_runtime</build_export_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <depend>std_msgs</depend>
+  <exec_depend>std_srvs</exec_depend>
 
   <exec_depend>rospy</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
@@ -37,5 +42,6 @@
   <exec_depend>simavr</exec_depend>
 
   <test_depend>roslaunch</test_depend>
+  <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

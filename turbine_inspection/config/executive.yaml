@@ -1,0 +1,31 @@
+# executive_node parameters (private namespace). Units in the comments. Every key is required
+# (docs/CONTRACTS.md 8.1); launch files load this file and pass only what differs. The turbine
+# and inspection parameters come from trajectory_gen's config/trajectory.yaml, loaded under
+# ~trajectory by the launch file (one set for the trajectory node and the executive).
+tracker: topp                 # topp (LARICS uav_ros_tracker TOPP tracker) | pose (tracker/input_pose only)
+world_frame: world            # frame of the legs (the odometry frame)
+turbine_publisher: ""         # node name the TurbineMatch must come from ("" = not checked)
+rate_hz: 20.0                 # Hz, state machine tick
+progress_file: ""             # JSON of the stations done ("" = not kept); launch files set OUTPUT/executive_progress.json
+trigger_service_timeout_s: 1.0  # s, wait for trigger/arm, trigger/disarm
+tracker_status_timeout_s: 1.0 # s, a tracker/status older than this counts as no tracker
+max_turbine_age_s: 2.0        # s, TurbineMatch evidence older than this: hold (contract 8.2)
+max_odometry_age_s: 0.5       # s, odometry older than this: hold
+arrival_tolerance_m: 1.0      # m, position error at which a station counts as reached
+arrival_speed_mps: 0.3        # m/s, and slower than this
+settle_s: 1.0                 # s, both held this long before the gimbal/arm/dwell
+min_shots: 1                  # shots that complete a station (with its dwell held)
+dwell_timeout_factor: 1.5     # the dwell ends at this x planned dwell even without min_shots
+transfer_timeout_factor: 2.0  # a leg not reached in factor x planned duration + 30 s: hold
+hold_timeout_s: 20.0          # s in HOLD before retreating to the standoff
+standoff_m: 25.0              # m, clearance from every part of the turbine the retreat reaches
+replan_translation_m: 0.5     # m, an accepted match this far from the planned pose: re-plan
+replan_yaw_deg: 2.0           # deg, or turned this much
+topp:
+  sampling_frequency: 100.0   # Hz, the tracker's sampling_frequency (points per second it pops)
+  request_permission: false   # the tracker's request_permission: call tracker/enable when it says WAIT
+pose:
+  step_m: 2.0                 # m, via-pose spacing along a leg
+  via_tolerance_m: 1.5        # m, send the next via pose within this distance of the current
+gimbal:
+  interface: float64          # float64 (gimbal/pitch_command, rad) | mavros_mount (mavros_msgs/MountControl, deg) | auto
