@@ -61,6 +61,7 @@ class ExecutiveConfig:
     replan_translation_m: float  # m, a match this far from the planned pose: re-plan
     replan_yaw_deg: float  # deg, or turned this much
     tracker_needs_idle: bool  # arrival also needs the tracker idle (TOPP: ACCEPT)
+    max_stations: int = 0  # 0 = every station; N = only the first N of the flight order
 
     def problems(self):
         out = []
@@ -72,6 +73,8 @@ class ExecutiveConfig:
                 out.append("%s must be > 0, got %r" % (k, v))
         if not self.settle_s >= 0:
             out.append("settle_s must be >= 0, got %r" % self.settle_s)
+        if not self.max_stations >= 0:
+            out.append("max_stations must be >= 0, got %r" % self.max_stations)
         if not self.min_shots >= 0:
             out.append("min_shots must be >= 0, got %r" % self.min_shots)
         if self.dwell_timeout_factor < 1.0:
@@ -185,7 +188,8 @@ class Executive:
         return ""
 
     def next_undone(self):
-        for st in self.plan.stations:
+        n = self.cfg.max_stations or len(self.plan.stations)
+        for st in self.plan.stations[:n]:
             if st.station_id not in self.done:
                 return st.index
         return None
