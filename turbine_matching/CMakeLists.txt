@@ -29,6 +29,7 @@ add_definitions(${PCL_DEFINITIONS})
 add_library(turbine_matching_core
   src/matching.cpp
   src/pipeline.cpp
+  src/rotor_estimator.cpp
   src/segmentation.cpp
   src/turbine_model.cpp
   src/voxel_map.cpp)
@@ -62,6 +63,9 @@ install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(turbine_matching_test_core test/test_core.cpp)
   target_link_libraries(turbine_matching_test_core turbine_matching_core ${PCL_LIBRARIES})
+
+  catkin_add_gtest(test_rotor_estimator test/test_rotor_estimator.cpp)
+  target_link_libraries(test_rotor_estimator turbine_matching_core ${PCL_LIBRARIES})
 
   catkin_add_gtest(test_turbine_model test/test_turbine_model.cpp)
   target_link_libraries(test_turbine_model turbine_matching_core ${PCL_LIBRARIES})
