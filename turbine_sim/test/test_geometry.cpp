@@ -88,6 +88,32 @@ TEST(Geometry, BladeAngleFollowsTime) {
   EXPECT_GT(w.distanceToBlades(p, 1.25 + 0.8333333), 1.0);
 }
 
+TEST(Geometry, RotorStateConventionIsTheNegatedBladeAngle) {
+  // turbine_matching/RotorState (and the truth file's rotor_angular_velocity_rad_s,
+  // blade_azimuth_at_start_rad): azimuth about +x of the rotor from "up", right-hand rule. The
+  // simulator's blade angle grows clockwise from the front, so azimuth = -blade angle (mod 120).
+  turbine_sim::Scenario s = quietScenario();
+  s.turbine.rpm = 9;
+  s.turbine.blade_angle_at_start_deg = 20;
+  const World w(s);
+  const Eigen::Vector3d axis = w.R_turbine_rotor().col(0), up = w.R_turbine_rotor().col(2);
+  const Eigen::Vector3d left = axis.cross(up);  // +90 deg about +x from up
+  EXPECT_NEAR(left.y(), -1.0, 1e-12);
+  const double omega = -9 * 2 * M_PI / 60, az0 = -20 * kDeg;  // RotorState convention
+  for (double t : {0.0, 0.7, 2.9}) {
+    for (int k = 0; k < 3; ++k) {
+      const double az = az0 + omega * t + k * 2 * M_PI / 3;
+      const Eigen::Vector3d aim = w.hub() + 20.0 * (std::cos(az) * up + std::sin(az) * left);
+      EXPECT_EQ(w.cast(aim + 20.0 * axis, -axis, t, 0.1, 30.0).surface, Surface::kBlade)
+          << "t=" << t << " blade " << k;
+      // 60 deg away from every blade: free
+      const double off = az + M_PI / 3;
+      const Eigen::Vector3d miss = w.hub() + 20.0 * (std::cos(off) * up + std::sin(off) * left);
+      EXPECT_EQ(w.cast(miss + 20.0 * axis, -axis, t, 0.1, 30.0).surface, Surface::kNone);
+    }
+  }
+}
+
 TEST(Geometry, BladeChordTapersFromRootToTip) {
   turbine_sim::Scenario s = quietScenario();
   s.turbine.blade_pitch_deg = 0;  // chord in the disc plane: width seen along the axis = chord

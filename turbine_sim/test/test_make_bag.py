@@ -4,6 +4,7 @@ Fixtures are generated on the fly into a temp dir (short bags: --duration-s), ne
 The tools come from TURBINE_SIM_BIN_DIR (set by CMake to the devel space).
 """
 import hashlib
+import math
 import os
 import subprocess
 import sys
@@ -198,6 +199,10 @@ def test_scenario_file_with_base_is_named_after_itself(bags):
     run([tool("make_bag"), "--scenario", mine, "--out", out, "--duration-s", "0.3"])
     t = bag_tools.load_truth(out)
     assert t["scenario"] == "my_case" and t["rpm"] == 9.0 and t["hub_height"] == 45.0
+    # the same rotor in turbine_matching/RotorState's convention (clockwise from the front < 0)
+    assert t["rotor_direction"] == "clockwise_from_front"
+    assert abs(t["rotor_angular_velocity_rad_s"] + 9.0 * 2 * math.pi / 60) < 1e-9
+    assert 0 <= t["blade_azimuth_at_start_rad"] < 2 * math.pi / 3
 
 
 def _frames(path):

@@ -250,6 +250,20 @@ int main(int argc, char** argv) {
   e << YAML::Key << "blade_pitch_deg" << YAML::Value << t.blade_pitch_deg;
   e << YAML::Key << "rpm" << YAML::Value << t.rpm;
   e << YAML::Key << "blade_angle_at_start_deg" << YAML::Value << t.blade_angle_at_start_deg;
+  // The same rotor in turbine_matching/RotorState's convention (about +x of the rotor from the
+  // rotor plane's "up", right-hand rule: the simulator's clockwise-from-the-front rpm > 0 is a
+  // negative angular velocity), so consumers compare without re-deriving the sign.
+  e << YAML::Key << "rotor_direction" << YAML::Value
+    << (t.rpm > 0   ? "clockwise_from_front"
+        : t.rpm < 0 ? "counter_clockwise_from_front"
+                    : "stopped");
+  e << YAML::Key << "rotor_angular_velocity_rad_s" << YAML::Value << -t.rpm * 2 * M_PI / 60;
+  {
+    const double pitch = 2 * M_PI / 3;
+    double az = std::fmod(-t.blade_angle_at_start_deg * M_PI / 180, pitch);
+    if (az < 0) az += pitch;
+    e << YAML::Key << "blade_azimuth_at_start_rad" << YAML::Value << (az >= pitch ? 0.0 : az);
+  }
   e << YAML::Key << "range_noise_m" << YAML::Value << sc.lidar.range_noise_m;
   e << YAML::Key << "dropout_prob" << YAML::Value << sc.lidar.dropout_prob;
   emitPose4(&e, "takeoff_pose_world", turbine_sim::toPose4(sim.T_world_base_true(0)));
