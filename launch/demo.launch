@@ -8,7 +8,9 @@
        finder through the real trigger firmware in simavr, renders the gimbal camera at every
        shutter pulse and tags the images. It then writes OUTPUT/report.json, report.md,
        coverage.png, images/ and exits, which ends this launch (required="true"). -->
-  <arg name="output" default="/tmp/turbine_demo" doc="output directory: report.json, report.md, coverage.png, images/, trajectory/ (created)"/>
+  <arg name="output" default="/tmp/turbine_demo" doc="campaign root: the run files into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ (report.html, report.json, report.md, coverage.png, images/, trajectory/), never over an earlier inspection"/>
+  <arg name="farm_file" default="$(dirname)/../turbine_inspection/config/farms/pometeno_brdo_example.csv" doc="farm layout CSV (turbine id, WGS 84 position, ground height, dimensions); the default is an EXAMPLE with made-up positions"/>
+  <arg name="turbine_id" default="T01" doc="the inspected turbine in farm_file: its dimensions configure the matcher and the trajectory, its position is the matcher's prior"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
   <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults"/>
   <arg name="seed" default="-1" doc="simulator noise seed; -1 keeps the scenario's"/>
@@ -30,19 +32,29 @@
     <arg name="points_topic" value="$(arg points_topic)"/>
   </include>
 
+  <!-- The turbine's dimensions from the farm file (one value per argument, read by
+       turbine_inspection's farm_turbine tool; a missing id or a bad row stops the launch). -->
+  <arg name="farm_turbine" value="$(find turbine_inspection)/scripts/farm_turbine $(arg farm_file) $(arg turbine_id)" doc="the lookup command (not to be set)"/>
   <include file="$(dirname)/matching.launch">
     <arg name="points" value="$(arg points_topic)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>
 
+  <!-- trajectory_gen writes into a staging folder unique to this launch; the mission files it
+       into the inspection folder's trajectory/ at the end. -->
+  <arg name="trajectory_staging" value="$(arg output_dir)/.staging/$(anon trajectory)" doc="(not to be set)"/>
   <include file="$(find trajectory_gen)/launch/trajectory.launch">
-    <arg name="output_dir" value="$(arg output_dir)/trajectory"/>
+    <arg name="output_dir" value="$(arg trajectory_staging)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>
 
   <!-- The mission: lock-on bookkeeping, simulated flight, stations, report. Ends the launch. -->
   <node pkg="turbine_inspection" type="mission_node" name="mission" output="screen" required="true">
     <rosparam command="load" file="$(find turbine_inspection)/config/mission.yaml"/>
     <param name="output_dir" value="$(arg output_dir)"/>
-    <param name="trajectory_dir" value="$(arg output_dir)/trajectory"/>
+    <param name="trajectory_dir" value="$(arg trajectory_staging)"/>
+    <param name="farm_file" value="$(arg farm_file)"/>
+    <param name="turbine_id" value="$(arg turbine_id)"/>
     <param name="scenario" value="$(arg scenario)"/>
     <param name="max_stations" value="$(arg max_stations)"/>
     <param name="time_scale" value="$(arg time_scale)"/>

@@ -16,6 +16,7 @@
   <arg name="model_pcd" default="" doc="optional model PCD (e.g. models/pometeno_brdo.pcd); empty = build the model from the dimensions above"/>
   <arg name="config" default="$(find turbine_matching)/config/matching.yaml" doc="pipeline parameters (units in the file)"/>
   <arg name="use_sim_time" default="false" doc="true when playing a bag with --clock"/>
+  <arg name="farm_turbine_cmd" default="" doc="command printing one turbine dimension per call (turbine_inspection/scripts/farm_turbine FARM_FILE ID): when set, the dimensions come from the farm file instead of the arguments above"/>
   <arg name="manager" default="turbine_matching_manager" doc="nodelet manager name"/>
   <arg name="start_manager" default="true" doc="false: load the stages into an already running manager named $(arg manager)"/>
   <arg name="ns" default="turbine_matching" doc="namespace of the pipeline's topics and parameters"/>
@@ -46,13 +47,20 @@
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="turbine_frame" value="$(arg turbine_frame)"/>
       <param name="model_pcd" value="$(arg model_pcd)"/>
-      <param name="turbine/hub_height" value="$(arg hub_height)"/>
-      <param name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
-      <param name="turbine/rotor_width" value="$(arg rotor_width)"/>
-      <param name="turbine/rotor_overhang" value="$(arg rotor_overhang)"/>
-      <param name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-      <param name="turbine/tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-      <param name="turbine/tower_diameter_top" value="$(arg tower_diameter_top)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" value="$(arg hub_height)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" value="$(arg rotor_width)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" value="$(arg rotor_overhang)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_top" value="$(arg tower_diameter_top)"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" type="double" command="$(arg farm_turbine_cmd) hub_height"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" type="double" command="$(arg farm_turbine_cmd) rotor_radius"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" type="double" command="$(arg farm_turbine_cmd) rotor_width"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" type="double" command="$(arg farm_turbine_cmd) rotor_overhang"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" type="double" command="$(arg farm_turbine_cmd) rotor_tilt_deg"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_foot" type="double" command="$(arg farm_turbine_cmd) tower_diameter_foot"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_top" type="double" command="$(arg farm_turbine_cmd) tower_diameter_top"/>
     </node>
   </group>
 </launch>

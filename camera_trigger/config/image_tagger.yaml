@@ -1,7 +1,6 @@
 # image_tagger parameters (private namespace). Units in the comments; validated at start.
 output_dir: /tmp/camera_trigger_images   # where images + sidecars go (created)
-image_format: png           # png | jpg
-jpeg_quality: 95            # 1..100, jpg only
+jpeg_quality: 95            # 1..100, JPEG quality of the stored images
 pair_tolerance_s: 0.05      # s, an image further than this from its shot is not paired
 image_delay_s: 0.0          # s, expected image stamp minus shot stamp (camera driver convention)
 max_wait_s: 1.0             # s, wait this long for the image before saving the shot unpaired
@@ -26,3 +25,16 @@ turbine:                    # docs/CONTRACTS.md section 2
   rotor_overhang: 4.0
   rotor_tilt_deg: 5.0
   hub_diameter: 3.0
+camera:                     # EXIF Make/Model and optics (tools compute the field of view from them)
+  make: "unknown"           # EXIF Make: set it to the real camera's
+  model: "unknown"          # EXIF Model
+  focal_length_mm: 8.8      # mm, lens focal length (EXIF FocalLength)
+  sensor_width_mm: 13.2     # mm, sensor width (1" type; EXIF FocalPlaneXResolution)
+  sensor_height_mm: 8.8     # mm, sensor height (EXIF FocalPlaneYResolution)
+geo_source: georeference    # georeference (world frame -> WGS 84 below) | fix (~gps_fix_in NavSatFix)
+fix_max_dt_s: 0.5           # s, a GPS fix further than this from the shot is not used (geo_source fix)
+georeference:               # the world frame's origin on WGS 84 (world is ENU, REP-103/105)
+  latitude_deg: 43.6        # deg, MADE-UP example (Pometeno Brdo area); set the real origin
+  longitude_deg: 16.4       # deg, MADE-UP example
+  ellipsoidal_height_m: 650.0  # m above the WGS 84 ellipsoid (not MSL)
+  yaw_deg: 0.0              # deg, world +x counter-clockwise from East (0 = world is ENU)

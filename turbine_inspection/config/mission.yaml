@@ -1,4 +1,5 @@
-# mission_node parameters (private namespace). Units in the comments.
+# mission_node parameters (private namespace). Units in the comments. output_dir is the campaign
+# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
 seed: 1                       # range-finder noise seed of station 0 (station k: seed + k)
 max_stations: 0               # 0 = fly every station; N = only the first N (short test runs)
@@ -17,7 +18,10 @@ coverage_sections: 10         # radial sections from the hub sphere to the tip
 rangefinder_rate_hz: 250.0    # Hz, Benewake frame rate
 window_margin_m: 2.0          # m, trigger window beyond the blade slab (as trigger_bridge)
 uart1_start_s: 0.5            # s simulated before the first range-finder frame (after setup())
-image_format: png             # png | jpg
+jpeg_quality: 95              # 1..100, JPEG quality of the geotagged stills
+farm_file: ""                 # farm layout CSV (turbine_inspection/config/farms/); the launch file sets it
+turbine_id: ""                # the inspected turbine's id in farm_file; the launch file sets it
+prior_max_distance_m: 30.0    # m, refuse a match further than this (horizontally) from the farm position
 blur_threshold: 100.0         # variance of the Laplacian below which an image counts as blurred
 level_tolerance_m: 2.0        # m, the tagger's "on" band around hub height
 accept_max_horizontal_error_m: 0.5  # m, the report's pass criterion for the match
@@ -26,4 +30,7 @@ camera:
   width_px: 640               # px
   height_px: 480              # px
   hfov_deg: 40.0              # deg, horizontal field of view (trajectory_gen's camera_hfov_deg)
+  make: turbine_inspection    # EXIF Make of the rendered stills
+  model: simulated gimbal camera  # EXIF Model
+  sensor_width_mm: 13.2       # mm, sensor width (1" type): with hfov_deg gives the EXIF focal length
 firmware_backend: auto        # auto (simavr ELF if available, else host build) | simavr | host

@@ -15,7 +15,7 @@ CASES = [
     ("trigger_bridge", ["_board/mode:=X"], "board/mode"),
     ("trigger_bridge", ["_gimbal_offset_m:=[1.0, 2.0]"], "gimbal_offset_m"),
     ("trigger_bridge", ["_clock/max_drift_ppm:=2000000.0"], "max_drift_ppm"),
-    ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_image_format:=bmp"], "image_format"),
+    ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_jpeg_quality:=0"], "jpeg_quality"),
     ("image_tagger", ["_output_dir:="], "output_dir is required"),
     ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_turbine/hub_height:=10.0"],
      "rotor_radius + 2 m must be < hub_height"),

@@ -7,13 +7,14 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional
 
-import cv2
 import numpy as np
 
 from . import rangefinder
 from .camera import CameraModel, Renderer, RotorModel, blade_nearest, visible_sections
 from .coverage import CoverageGrid
 from .geometry import transform
+
+from camera_trigger import geotag, shot_files
 
 
 @dataclass
@@ -25,7 +26,7 @@ class MissionConfig:
     rangefinder_rate_hz: float = 250.0  # Hz, Benewake frame rate
     window_margin_m: float = 2.0     # m, trigger window beyond the slab (as trigger_bridge)
     uart1_start_s: float = 0.5       # s of simulated time before the first range-finder frame
-    image_format: str = "png"        # png | jpg
+    jpeg_quality: int = 95           # 1..100, JPEG quality of the stored stills
     blur_threshold: float = 100.0    # variance of the Laplacian below which a still is "blurred"
     level_tolerance_m: float = 2.0   # m, tagger's on-level band around hub height
     safe_distance_m: float = 15.0    # m, required clearance (trajectory_gen's safe_distance)
@@ -46,8 +47,8 @@ class MissionConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 problems.append("%s must be a finite number >= 0, got %r" % (name, v))
-        if self.image_format not in ("png", "jpg"):
-            problems.append("image_format must be png or jpg, got %r" % self.image_format)
+        if not 1 <= self.jpeg_quality <= 100:
+            problems.append("jpeg_quality must be in [1, 100], got %r" % self.jpeg_quality)
         try:
             self.camera.validate()
         except ValueError as e:
@@ -149,14 +150,23 @@ class StationRunner:
     """Does one station's work: stream, firmware, stills, sidecars, coverage."""
 
     def __init__(self, cfg: MissionConfig, world: World, tools: Tools, out_dir: str, tagging,
-                 stamp_base_s=0.0, log=None):
+                 stamp_base_s=0.0, log=None, georef=None, camera_info=None, run_id=None):
+        """georef (camera_trigger.geotag.Georeference of world) and camera_info (CameraInfo):
+        the geotags of the stills; run_id: in every file name (never-overwrite, CONTRACTS 8.4)."""
+        from camera_trigger import geotag, store
         cfg.validate()
+        self.georef = georef
+        self.camera_info = camera_info or geotag.CameraInfo.from_hfov(
+            "turbine_inspection", "simulated gimbal camera", cfg.camera.hfov_deg,
+            cfg.camera.width_px, cfg.camera.height_px, 13.2)
+        self.ledger = store.StoreLedger()
         self.cfg, self.world, self.tools, self.tagging = cfg, world, tools, tagging
         self.out_dir = out_dir
         self.img_dir = os.path.join(out_dir, "images")
         self.work_dir = os.path.join(out_dir, "work")
         os.makedirs(self.img_dir, exist_ok=True)
         os.makedirs(self.work_dir, exist_ok=True)
+        self.run_id = run_id or store.unique_run_id(self.img_dir, "shot_")
         r = world.rotor
         self.turbine = tagging.Turbine(hub_height=r.hub_height, rotor_radius=r.rotor_radius,
                                        rotor_width=world.rotor_width_m,
@@ -215,8 +225,6 @@ class StationRunner:
             t_m = t_mission_start_s + t_stream
             rotor = w.rotor_angle_deg(t_m)
             img = self.renderer.render(st["position"], T_wb[:3, :3], st["gimbal_pitch_rad"], rotor)
-            name = "shot_b%03d_s%06d.%s" % (boot, p.seq, cfg.image_format)
-            cv2.imwrite(os.path.join(self.img_dir, name), img)
             sharp = self.tagging.laplacian_variance(img)
             vis = visible_sections(cfg.camera, w.rotor, w.T_world_turbine_phys, st["position"],
                                    T_wb[:3, :3], st["gimbal_pitch_rad"], rotor,
@@ -232,8 +240,9 @@ class StationRunner:
             hit = self.tagging.intersect_disc(self.turbine, w.T_world_turbine_match, o, d)
             station = {"station_id": st["id"], "side": st["side"], "level": st["level"],
                        "radial_m": st["radial_m"]}
+            base = shot_files.base_name(self.run_id, boot, p.seq)
             sidecar = self.tagging.make_sidecar(
-                shot=shot, image_file=name, image_stamp_s=stamp, sharpness=sharp,
+                shot=shot, image_file=base + ".jpg", image_stamp_s=stamp, sharpness=sharp,
                 blur_threshold=cfg.blur_threshold, T_world_base=T_wb,
                 T_world_turbine=w.T_world_turbine_match, turbine=self.turbine, hit=hit,
                 level_tolerance_m=cfg.level_tolerance_m,
@@ -242,13 +251,30 @@ class StationRunner:
                                     round(rotor % 360.0, 2), "blade_in_beam": blade,
                                     "blade_offset_from_aim_deg": round(off, 2),
                                     "sections_visible": {str(b): s for b, s in vis.items()}}
-            import yaml
-            with open(os.path.join(self.img_dir, name.rsplit(".", 1)[0] + ".yaml"), "w") as f:
-                yaml.safe_dump(sidecar, f, sort_keys=False)
-            res["images"].append({"file": "images/" + name, "seq": p.seq,
+            geo_tag = None
+            if self.georef is not None:
+                T_tb = np.linalg.inv(w.T_world_turbine_match) @ T_wb
+                geo_tag = geotag.geo_block(georef=self.georef, p_camera_world=T_wb[:3, 3],
+                                       R_world_base=T_wb[:3, :3], gimbal_yaw_rad=0.0,
+                                       gimbal_pitch_rad=st["gimbal_pitch_rad"],
+                                       relative_altitude_m=float(T_tb[2, 3]),
+                                       relative_altitude_basis="turbine ground")
+            n_failed = len(self.ledger.not_stored)
+            sidecar = shot_files.save_shot(folder=self.img_dir, base=base, image=img,
+                                           jpeg_quality=cfg.jpeg_quality, sidecar=sidecar,
+                                           geo=geo_tag, camera=self.camera_info, run_id=self.run_id,
+                                           ledger=self.ledger)
+            for e in self.ledger.not_stored[n_failed:]:
+                self.log("NOT STORED %s: %s" % (e["file"], e["error"]))
+            if sidecar["image"] is None:
+                res.setdefault("images_not_stored", []).append(
+                    {"base": base, "seq": p.seq, "boot_count": boot, "stamp": shot["stamp"],
+                     "error": sidecar.get("image_not_stored")})
+                continue
+            res["images"].append({"file": "images/" + sidecar["image"], "seq": p.seq,
                                   "t_mission_s": round(t_m, 3), "blade": blade,
                                   "blade_offset_deg": round(off, 2),
                                   "sharpness": round(sharp, 1),
                                   "distance_m": p.distance_cm / 100.0})
-        res["shots"] = len(fw.pulses)
+        res["shots"] = len(fw.pulses)  # fired; images stored: len(res["images"])
         return res

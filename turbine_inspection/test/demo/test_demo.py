@@ -4,6 +4,7 @@ the first 3 of the 14 stations, without pacing), on its own roscore on a free po
 report: accepted match within the matching accuracy (<= 0.5 m, <= 2 deg against the apparent
 pose), no clearance violation, every station with >= 1 shot, images with sidecars, the coverage
 picture. And that a bad parameter stops the mission at once with the reason."""
+import glob
 import json
 import os
 import socket
@@ -33,13 +34,21 @@ def _roslaunch(tmp, args, timeout_s):
 
 
 def test_short_demo_report(tmp_path):
-    out = tmp_path / "demo"
-    args = ["output:=%s" % out, "max_stations:=3", "time_scale:=0", "firmware_backend:=simavr"]
+    root = tmp_path / "demo"
+    args = ["output:=%s" % root, "max_stations:=3", "time_scale:=0", "firmware_backend:=simavr",
+            "turbine_id:=T01"]
     if os.environ.get("TI_FW_BUILD_DIR"):  # the tests' own firmware build
         args.append("firmware_build_dir:=" + os.environ["TI_FW_BUILD_DIR"])
     res = _roslaunch(tmp_path, args, 480)
     log = res.stdout[-6000:]
+    # campaign layout: OUTPUT/<farm>/<turbine_id>/<UTC date-time>/
+    runs = glob.glob(str(root / "pometeno_brdo" / "T01" / "2*"))
+    assert len(runs) == 1, (runs, log)
+    out = __import__("pathlib").Path(runs[0])
     assert (out / "report.json").is_file(), log
+    for name in ("report.html", "report.md", "coverage.png", "flown_path.png",
+                 "trajectory/trajectory_world.csv", "trajectory/trajectory_turbine.csv"):
+        assert (out / name).is_file(), name
     r = json.loads((out / "report.json").read_text())
     assert r["success"], (r.get("problems"), log)
     m = r["match"]
@@ -54,9 +63,9 @@ def test_short_demo_report(tmp_path):
     for s in r["stations"]:
         assert s["shots"] == len(s["images"])
         for im in s["images"]:
-            png = out / im["file"]
-            assert png.is_file()
-            side = yaml.safe_load(png.with_suffix(".yaml").read_text())
+            jpg = out / im["file"]
+            assert jpg.is_file() and jpg.suffix == ".jpg"
+            side = yaml.safe_load(jpg.with_suffix(".yaml").read_text())
             assert side["station_id"] == s["id"] and side["ray_on_disc"] is True
             # the blade the firmware fired on is at the aim point at the pulse (within its
             # half-chord as an angle, ~9 deg at the root)
@@ -64,6 +73,18 @@ def test_short_demo_report(tmp_path):
     assert (out / "coverage.png").read_bytes()[:4] == b"\x89PNG"
     assert "## Coverage" in (out / "report.md").read_text()
     assert "MISSION OK" in res.stdout
+    assert r["campaign"]["turbine_id"] == "T01" and r["images_not_stored"] == []
+    assert r["campaign"]["match_distance_from_prior_m"] < 1.0  # the farm position is the truth
+    # every image's EXIF/XMP, read back by exiftool and GExiv2, agrees with its sidecar; the GPS
+    # position reprojected to world lands within 0.1 m of the sidecar's camera position
+    from camera_trigger import tag_check
+    chk = tag_check.check_folder(str(out / "images"), tol_m=0.1)
+    assert chk["images"] == r["shots_total"] and not chk["problems"], chk
+    # the page in a real headless browser: renders, every image loads, every link resolves
+    from turbine_inspection import report_browser
+    page = report_browser.check(str(out / "report.html"), str(tmp_path / "shot.png"))
+    assert page["images"] > r["shots_total"] and page["broken"] == 0, page
+    assert not page["dead_links"], page
 
 
 def test_bad_parameter_refused(tmp_path):

@@ -82,9 +82,33 @@ def test_relative_output_is_relative_to_the_callers_directory(monkeypatch):
     monkeypatch.setenv("PWD", "/some/where")
     cfg = _load("demo.launch", ["output:=out/demo"])
     assert cfg.params["/mission/output_dir"].value == "/some/where/out/demo"
-    assert cfg.params["/trajectory_node/output_dir"].value == "/some/where/out/demo/trajectory"
+    # trajectory_gen writes into a staging folder unique to the launch; the mission files it into
+    # OUTPUT/<farm>/<turbine_id>/<date-time>/trajectory/
+    staging = cfg.params["/trajectory_node/output_dir"].value
+    assert staging.startswith("/some/where/out/demo/.staging/trajectory")
+    assert cfg.params["/mission/trajectory_dir"].value == staging
     cfg = _load("demo.launch", ["output:=/abs/demo"])
     assert cfg.params["/mission/output_dir"].value == "/abs/demo"
     monkeypatch.delenv("PWD")
     cfg = _load("demo.launch", ["output:=out/demo"])
     assert cfg.params["/mission/output_dir"].value == "./out/demo"
+
+
+def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
+    """turbine_id:= selects a row of the farm file; its dimensions reach the matcher and
+    trajectory_gen (a farm row with other dimensions than the defaults shows it)."""
+    src = os.path.join(os.path.dirname(PKG), "config", "farms", "pometeno_brdo_example.csv")
+    lines = open(src).read().splitlines()
+    row = [ln for ln in lines if ln.startswith("pometeno_brdo,T02,")][0].split(",")
+    row[1], row[5], row[6] = "BIG", "80.0", "45.0"  # hub_height, rotor_radius
+    farm = tmp_path / "farm.csv"
+    farm.write_text("\n".join(lines + [",".join(row)]) + "\n")
+    cfg = _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=BIG"])
+    for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/"):
+        assert cfg.params[ns + "hub_height"].value == 80.0, ns
+        assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
+    assert cfg.params["/trajectory_node/turbine/nacelle_length"].value == 10.0
+    assert cfg.params["/mission/turbine_id"].value == "BIG"
+    with pytest.raises(Exception) as e:
+        _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=NOPE"])
+    assert "hub_height" in str(e.value)  # the lookup command failed for the matcher's parameter
