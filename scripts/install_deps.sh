@@ -37,6 +37,11 @@ PKGS=(
   python3-numpy python3-yaml python3-pytest python3-matplotlib python3-scipy
   # --- camera side ---
   libopencv-dev libcv-bridge-dev python3-cv-bridge python3-opencv libimage-transport-dev
+  gir1.2-gexiv2-0.10 python3-gi  # libexiv2 via GExiv2: EXIF GPS + XMP (drone-dji and our namespace) in the JPEGs
+  python3-pyproj                # PROJ: world ENU <-> WGS 84 geodetic for the geotags and the farm prior
+  libimage-exiftool-perl        # exiftool: the tests read the tags back with an independent reader
+  # --- inspection report ---
+  chromium                      # headless browser test of report.html (renders, images load, screenshot)
   # --- visualisation ---
   rviz xvfb imagemagick x11-utils  # RVIZ under a virtual X server; `import` takes screenshots
   # --- turbine model ---
