@@ -86,6 +86,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/params/bad_params.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
   # The tagger node on synthetic images.
   add_rostest(test/tagger/tagger.test DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
+  # fault "disk full for the tagger": a tmpfs on its output folder (needs mount; skipped without)
+  add_rostest(test/tagger/disk_full.test DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
 
   # The bridge against the real firmware in simavr through a pty, built into this build tree by the
   # firmware's own target (or by its Makefile entry points if host_tests.cmake is absent); a

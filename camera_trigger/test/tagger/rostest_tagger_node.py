@@ -44,7 +44,7 @@ class TaggerTest(unittest.TestCase):
     def test_pairs_tags_and_flags_blur(self):
         rospy.init_node("test_tagger_node")
         out_dir = rospy.get_param("~output_dir")
-        for f in glob.glob(os.path.join(out_dir, "shot_*")):
+        for f in glob.glob(os.path.join(out_dir, "shot_*")):  # the test's own earlier files
             os.remove(f)
         img_pub = rospy.Publisher("/camera/image_raw", Image, queue_size=50)
         shot_pub = rospy.Publisher("/trigger_bridge/shots_out", Shot, queue_size=10)
@@ -117,9 +117,18 @@ class TaggerTest(unittest.TestCase):
         self.assertGreater(a["sharpness"], 10 * b["sharpness"])
         self.assertIsNone(c["image"])
         self.assertIsNone(c["sharpness"])
-        # The saved image is the one published.
+        # The saved image is the one published (JPEG q95 of saturated random colour blocks,
+        # chroma-subsampled: PSNR 23.9 dB against it, 8.0 dB against the neighbour frame).
         saved = cv2.imread(os.path.join(out_dir, a["image"]))
-        np.testing.assert_array_equal(saved, synthetic(3))
+        self.assertTrue(a["image"].endswith(".jpg"))
+        self.assertGreater(cv2.PSNR(saved, synthetic(3)), 20.0)
+        self.assertLess(cv2.PSNR(saved, synthetic(4)), 12.0)
+        # EXIF/XMP read back by exiftool and GExiv2 agree with the sidecars, GPS within 0.1 m
+        from camera_trigger import tag_check
+        chk = tag_check.check_folder(out_dir, tol_m=0.1)
+        self.assertEqual(chk["images"], 2, chk)
+        self.assertEqual(chk["problems"], [])
+        self.assertEqual(a["geo"]["source"], "georeference")
         # Blade index: first shot at the station 0; 0.6 s later at 20 rpm (1 s per blade) is not a
         # whole number of passes, so it is unknown rather than guessed.
         self.assertEqual(a["blade_index"], 0)
