@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs param_loader pcl_conversions pcl_ros rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs pcl_conversions pcl_ros rosbag message_generation param_loader)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)
@@ -31,6 +31,7 @@ add_library(turbine_matching_core
   src/matching.cpp
   src/odometry_tf.cpp
   src/pipeline.cpp
+  src/rotor_estimator.cpp
   src/segmentation.cpp
   src/tower_fit.cpp
   src/turbine_model.cpp
@@ -72,6 +73,9 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_cloud_layout test/test_cloud_layout.cpp)
   target_link_libraries(test_cloud_layout turbine_matching_core ${PCL_LIBRARIES})
+
+  catkin_add_gtest(test_rotor_estimator test/test_rotor_estimator.cpp)
+  target_link_libraries(test_rotor_estimator turbine_matching_core ${PCL_LIBRARIES})
 
   catkin_add_gtest(test_turbine_model test/test_turbine_model.cpp)
   target_link_libraries(test_turbine_model turbine_matching_core ${PCL_LIBRARIES})
