@@ -29,7 +29,6 @@
   <depend>tf2_eigen</depend>
   <depend>tf2_msgs</depend>
   <depend>nav_msgs</depend>
-  <depend>param_loader</depend>
   <depend>yaml-cpp</depend>
   <depend>pcl_conversions</depend>
   <depend>pcl_ros</depend>

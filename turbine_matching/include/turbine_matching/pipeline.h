@@ -36,7 +36,7 @@ enum class ScanVerdict : std::uint8_t {
   kPastStamp,      ///< stamp more than max_past_s behind the clock
   kBackwards,      ///< stamp more than time_jump_back_s older than the newest scan, clock did
                    ///< not go back: one stale message, dropped (the map is kept)
-  kBadLayout,      ///< the PointCloud2 layout check failed (cloudFromMsg)
+  kBadLayout,      ///< the PointCloud2 layout check failed (validateLayout, cloud_layout.h)
   kNoValidPoints,  ///< every point NaN / inf / (0, 0, 0)
   kNoTf,           ///< no odometry TF for the scan's stamp
   kCount
