@@ -102,6 +102,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/deskew_profile.test ARGS driver:=velodyne points:=/velodyne_points)
   add_rostest(test/rostest/deskew_profile.test ARGS driver:=livox_ros_driver2 points:=/livox/lidar)
   add_rostest(test/rostest/drone_ns.test)
+  add_rostest(test/rostest/bad_layout.test)
   catkin_add_gtest(test_odometry_tf test/test_odometry_tf.cpp)
   target_link_libraries(test_odometry_tf turbine_matching_core)
   # RVIZ with rviz/inspection.rviz under Xvfb on the paper bag: model (yellow) and match (red) overlap
@@ -110,7 +111,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

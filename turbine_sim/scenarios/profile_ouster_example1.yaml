@@ -1,7 +1,7 @@
-# paper_os1_64's turbine and flight, the LiDAR message exactly as ouster_example1 publishes it (os1-64);
+# paper_os1_64's turbine and flight, the LiDAR message exactly as ouster_example1 publishes it (os1-32: 32 x 512, a quarter of the data);
 # the still-UAV reference of profile_ouster_example1_yaw (docs/CONTRACTS.md 3, turbine_sim/README.md).
 base: paper_os1_64
 name: profile_ouster_example1
 lidar:
-  model: os1-64
+  model: os1-32
   driver: ouster_example1

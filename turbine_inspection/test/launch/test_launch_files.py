@@ -69,6 +69,8 @@ def test_every_arg_documented(path):
 
 def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node():
     for lidar, topic in (("velodyne", "/velodyne_points"), ("auto", "/os_cloud_node/points"),
+                         ("ouster_example1", "/os1_node/points"),
+                         ("ouster_example2", "/os_cloud_node/points"),
                          ("ouster_ros", "/ouster/points"), ("livox_ros_driver2", "/livox/lidar")):
         cfg = _load("drone.launch", ["lidar_driver:=" + lidar, "hub_height:=80", "rotor_radius:=45"])
         assert cfg.params["/turbine_matching/map_builder/lidar_driver"].value == lidar
@@ -78,6 +80,20 @@ def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node():
                    "/trigger_bridge/turbine/", "/image_tagger/turbine/"):
             assert cfg.params[ns + "hub_height"].value == 80.0, ns
             assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
+
+
+def test_ns_names_the_frames_and_odom_topic_starts_odometry_to_tf():
+    cfg = _load("drone.launch", ["ns:=red", "odom_topic:=/red/odometry"])
+    assert cfg.params["/turbine_matching/map_builder/world_frame"].value == "red/map"
+    assert cfg.params["/turbine_matching/map_builder/body_frame"].value == "red/base_link"
+    assert cfg.params["/turbine_matching/matcher/turbine_frame"].value == "red/turbine"
+    odo = [n for n in cfg.nodes if n.name == "odometry_to_tf"]
+    assert odo and ["~odom_in", "/red/odometry"] in [list(r) for r in odo[0].remap_args]
+    assert cfg.params["/odometry_to_tf/world_frame"].value == "red/map"
+    assert cfg.params["/odometry_to_tf/base_frame"].value == "red/base_link"
+    plain = _load("drone.launch", [])
+    assert not [n for n in plain.nodes if n.name == "odometry_to_tf"]
+    assert plain.params["/turbine_matching/map_builder/world_frame"].value == "world"
 
 
 def test_relative_output_is_relative_to_the_callers_directory(monkeypatch):
