@@ -65,10 +65,21 @@ def spoil(what):
     return m
 
 
-KINDS = ["field past point_step", "huge field offset", "field count past point_step",
-         "unknown datatype", "zero count", "row_step too short", "data shorter than row_step x height",
-         "width x point_step overflow", "height x row_step beyond the data", "big-endian", "x float64",
-         "no y", "zero point_step"]
+# kind -> what the reason must say
+REASONS = {"field past point_step": "does not fit in point_step",
+           "huge field offset": "does not fit in point_step",
+           "field count past point_step": "does not fit in point_step",
+           "unknown datatype": "unknown datatype",
+           "zero count": "count 0",
+           "row_step too short": "row_step",
+           "data shorter than row_step x height": "bytes",
+           "width x point_step overflow": "overflows",
+           "height x row_step beyond the data": "bytes",
+           "big-endian": "big-endian",
+           "x float64": "expected 1 x float32",
+           "no y": "no field 'y'",
+           "zero point_step": "point_step is 0"}
+KINDS = list(REASONS)
 
 
 class BadLayout(unittest.TestCase):
@@ -102,7 +113,8 @@ class BadLayout(unittest.TestCase):
                 time.sleep(0.1)
             self.assertEqual(vals.get("refused_bad_layout"), str(KINDS.index(kind) + 1),
                              f"'{kind}' not refused as a bad layout: {vals}")
-            self.assertIn("bad_layout", vals.get("last_refusal", ""), kind)
+            self.assertIn("malformed PointCloud2", vals.get("last_refusal", ""), kind)
+            self.assertIn(REASONS[kind], vals.get("last_refusal", ""), kind)
             rospy.loginfo("%s: %s", kind, vals.get("last_refusal"))
         master = rosgraph.Master("/check_bad_layout")
         nodes = {n for _, ns in master.getSystemState()[0] for n in ns}
