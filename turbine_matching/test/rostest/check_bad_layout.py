@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: every kind of malformed PointCloud2 layout is refused by the running map builder with
 its reason (/diagnostics refused_bad_layout, last_refusal), the manager survives, no garbage
-reaches the map, and valid scans still make a map afterwards."""
+reaches the map, and valid scans still make a map afterwards; point times outside the scan are
+counted on /diagnostics (WARN) and their points dropped, never clamped into the scan."""
 import struct
 import sys
 import time
@@ -133,6 +134,48 @@ class BadLayout(unittest.TestCase):
             time.sleep(0.1)
         self.assertGreater(len(maps), n0, "no map after valid scans")
         self.assertGreater(maps[-1].width * maps[-1].height, 50)
+        vals = {kv.key: kv.value for kv in diags[-1].values}
+        self.assertEqual(vals.get("point_times_out_of_scan"), "0", vals)
+        self.assertEqual(vals.get("point_time_field"), "time (s from the stamp)", vals)
+        # point times far outside the scan (3 s after the stamp): counted on /diagnostics, the
+        # points dropped (not clamped into the scan), WARN
+        wall_at = 35.0  # a wall nowhere else in the map
+        while rospy.Time.now() < start + rospy.Duration(2.6):  # stamps after the valid ones, not ahead of the clock
+            time.sleep(0.05)
+        for k in range(3):
+            m = velodyne_cloud(x=wall_at)
+            m.data = b"".join(struct.pack("<ffffHf", wall_at, (i % 20) * 0.5 - 5, (i // 20) * 0.5 - 2,
+                                          1.0, 0, 3.0) for i in range(200))
+            m.header.stamp = rospy.Time.now()
+            pub.publish(m)
+            time.sleep(0.1)
+        deadline = time.time() + 10
+        while time.time() < deadline:
+            vals = {kv.key: kv.value for kv in diags[-1].values}
+            if vals.get("point_times_out_of_scan") == "600":
+                break
+            time.sleep(0.2)
+        self.assertEqual(vals.get("point_times_out_of_scan"), "600", vals)
+        self.assertTrue(any(d.level == d.WARN and "outside the scan" in d.message for d in diags[-5:]),
+                        [(d.level, d.message) for d in diags[-5:]])
+        n1 = len(maps)
+        while rospy.Time.now() < start + rospy.Duration(4.0):
+            time.sleep(0.05)
+        m = velodyne_cloud()  # a valid scan later: the map is published after the bad ones
+        m.header.stamp = rospy.Time.now()
+        pub.publish(m)
+        deadline = time.time() + 10
+        while len(maps) <= n1 and time.time() < deadline:
+            time.sleep(0.1)
+        self.assertGreater(len(maps), n1, "no map after the scan following the out-of-scan times")
+        far = [p for p in self.points(maps[-1]) if p[0] > wall_at - 1]
+        self.assertEqual(far, [], "points with out-of-scan times reached the map")
+
+    @staticmethod
+    def points(msg):
+        off = {f.name: f.offset for f in msg.fields}
+        return [tuple(struct.unpack_from("<f", msg.data, i * msg.point_step + off[k])[0] for k in "xyz")
+                for i in range(msg.width * msg.height)]
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest: de-skew for one LiDAR driver profile (issue 16, docs/CONTRACTS.md 8.3).
 
-Bags (the first 20 s of the climb): profile_<driver>_yaw (the UAV turns at 40 deg/s during the climb) and
+Bags (the first 16 s of the climb): profile_<driver>_yaw (the UAV turns at 40 deg/s during the climb) and
 profile_<driver> (still UAV, same flight otherwise), both in the driver's exact layout.
 1. Side by side, offline (match_bag --map-only with config/matching.yaml, the launch defaults): the
    accumulated tower's circle-fit RMS of the turning UAV stays within the still UAV's
@@ -27,7 +27,7 @@ sys.path.insert(0, HERE)
 from sim_bags import make_bag  # noqa: E402
 from check_match import errors, WRONG_H_M, WRONG_YAW_DEG, FINAL_H_M, FINAL_V_M, FINAL_YAW_DEG  # noqa: E402
 
-BAG_S = 20.0  # s: hold 1 s + the first 19 s of the climb (CI time); the TF must come within it
+BAG_S = 16.0  # s: hold 1 s + the first 15 s of the climb (CI time); the TF must come within it
 
 
 def match_bag(bag, *args):

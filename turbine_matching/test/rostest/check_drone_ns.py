@@ -38,7 +38,7 @@ class CheckDroneNs(unittest.TestCase):
 
     def test_namespaced_frames_and_odometry_topic(self):
         seed = int(rospy.get_param("~seed", 1))
-        bag, truth = make_bag("profile_ouster_ros_yaw", seed, 20.0,
+        bag, truth = make_bag("profile_ouster_ros_yaw", seed, 16.0,
                               ("--frame-prefix", "red/", "--odometry-topic", "/red/odometry"))
         self.assertEqual((truth["odom_frame"], truth["base_frame"], truth["sensor_frame"]),
                          ("red/map", "red/base_link", "red/os_lidar"))
@@ -47,7 +47,7 @@ class CheckDroneNs(unittest.TestCase):
         self.assertEqual(proc.returncode, 0, proc.stderr.decode()[-2000:])
         time.sleep(2.0)
         where = f"drone.launch ns:=red seed {seed}"
-        self.assertGreater(len(self.odom), 900, f"{where}: odometry_to_tf broadcast too little")
+        self.assertGreater(len(self.odom), 700, f"{where}: odometry_to_tf broadcast too little")
         stamps = [t.header.stamp.to_sec() for t in self.odom]
         self.assertTrue(all(b > a for a, b in zip(stamps, stamps[1:])), "odometry TF stamps not increasing")
         self.assertAlmostEqual(stamps[0], truth["start_time"], delta=0.05)  # the message stamps
