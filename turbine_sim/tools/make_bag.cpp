@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
     const double t_arrival = scan.t_start_s + lidar.scan_period_s;
     write_tf_until(t_arrival);
     turbine_sim::packCloud(lidar, driver, scan, t0, &cloud);  // the driver's stamp convention
-    cloud.header.frame_id = out_topic.frame_id;  // with --frame-prefix
+    cloud.header.frame_id = out_topic.frame_id;               // with --frame-prefix
     cloud.header.seq = static_cast<uint32_t>(k);
     bag.write(out_topic.topic, stamp(t_arrival), cloud);
     total_points += scan.valid_count;
