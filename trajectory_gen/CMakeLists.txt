@@ -20,5 +20,7 @@ if(CATKIN_ENABLE_TESTING)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test)
   # The node against the core, the regenerate service and a TF move (own roscore).
   add_rostest(test/rostest/trajectory_node.test)
+  # The node under simulated time jumping back (bag loop) and forward.
+  add_rostest(test/rostest/time_jump.test)
   roslaunch_add_file_check(launch)
 endif()

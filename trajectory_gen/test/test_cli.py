@@ -34,7 +34,7 @@ def test_cli_rejects_infeasible(tmp_path):
     r = run(["--overlap", "1.5", "--camera-hfov-deg", "200", "--out", str(out)])
     assert r.returncode == 2 and "overlap" in r.stderr and "camera_hfov_deg" in r.stderr
     r = run(["--hub-height", "abc", "--out", str(out)])
-    assert r.returncode != 0 and "invalid float value" in r.stderr
+    assert r.returncode == 2 and "--hub-height: not a number: 'abc'" in r.stderr
 
 
 def test_cli_world_pose_and_plot(tmp_path):
@@ -42,3 +42,35 @@ def test_cli_world_pose_and_plot(tmp_path):
     assert main(["--turbine-pose", "10", "20", "0", "1.0", "--out", str(out), "--plot",
                  str(png)]) == 0
     assert out.stat().st_size > 0 and png.stat().st_size > 10000
+
+
+def test_cli_strict_numbers_and_unwritable_output(tmp_path):
+    """CLI hygiene (issue 11): no partial parse, no NaN/inf, an unwritable output is one line and
+    exit 2, never a traceback; nothing is written on any of these."""
+    out = tmp_path / "traj.csv"
+    for args, msg in (
+            (["--turbine-pose", "nan", "0", "0", "0"], "not a number: 'nan'"),
+            (["--turbine-pose", "0", "inf", "0", "0"], "not a number: 'inf'"),
+            (["--turbine-pose", "0", "0", "1e999", "0"], "not a finite number: '1e999'"),
+            (["--v-max", "5x"], "not a number: '5x'"),
+            (["--v-max", " 2"], "not a number: ' 2'"),
+            (["--hub-height", "2abc"], "not a number: '2abc'"),
+            (["--blades", "3.0"], "not an integer: '3.0'"),
+            (["--blades", "1_0"], "not an integer: '1_0'"),
+            (["--v-max", "-1"], "v_max"),  # parsed, then refused as infeasible
+    ):
+        r = run(args + ["--out", str(out)])
+        assert r.returncode == 2, (args, r.returncode, r.stderr)
+        assert msg in r.stderr, (args, r.stderr)
+        assert "Traceback" not in r.stderr, r.stderr
+        assert not out.exists(), args
+    for flag in ("--out", "--plot"):
+        bad = str(tmp_path / "no_such_dir" / "x")
+        args = ["--out", bad] if flag == "--out" else ["--out", str(out), "--plot", bad]
+        r = run(args)
+        assert r.returncode == 2, (flag, r.returncode, r.stderr)
+        assert r.stderr.strip().splitlines() == [
+            f"generate_trajectory: cannot write {flag} '{bad}': No such file or directory"], r.stderr
+        assert not out.exists()
+    r = run(["--out", str(tmp_path)])  # a directory
+    assert r.returncode == 2 and "is a directory" in r.stderr and "Traceback" not in r.stderr

@@ -1,6 +1,8 @@
 """`generate_trajectory`: writes the checked inspection trajectory as CSV, no ROS needed."""
 import argparse
 import math
+import os
+import re
 import sys
 from dataclasses import fields
 
@@ -32,6 +34,43 @@ HELP = {
 }
 
 
+_INT = re.compile(r"[+-]?[0-9]+")
+_FLOAT = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def finite_float(text):
+    """argparse type: the whole text as a finite number (no '5x', ' 5', 'nan', 'inf', '1e999')."""
+    if not _FLOAT.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+    v = float(text)
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return v
+
+
+def strict_int(text):
+    """argparse type: the whole text as a base-10 integer (no '5x', '2.0', '1_000', ' 5')."""
+    if not _INT.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
+    return int(text)
+
+
+def cannot_write(path):
+    """None if `path` can be written (created or appended to), else the reason. Leaves no file
+    behind and never truncates an existing one."""
+    if os.path.isdir(path):
+        return "is a directory"
+    existed = os.path.lexists(path)
+    try:
+        with open(path, "a"):
+            pass
+    except OSError as e:
+        return e.strerror or str(e)
+    if not existed:
+        os.unlink(path)
+    return None
+
+
 def build_parser():
     ap = argparse.ArgumentParser(
         prog="generate_trajectory",
@@ -43,8 +82,9 @@ def build_parser():
         g = ap.add_argument_group(group)
         for f in fields(cls):
             g.add_argument("--" + f.name.replace("_", "-"), dest=f.name, default=f.default,
-                           type=int if f.type in (int, "int") else float, help=HELP[f.name])
-    ap.add_argument("--turbine-pose", nargs=4, type=float, metavar=("X", "Y", "Z", "YAW"),
+                           type=strict_int if f.type in (int, "int") else finite_float,
+                           help=HELP[f.name])
+    ap.add_argument("--turbine-pose", nargs=4, type=finite_float, metavar=("X", "Y", "Z", "YAW"),
                     help="write in world: the turbine pose [m, m, m, rad] (default: turbine frame)")
     ap.add_argument("--out", required=True, help="output CSV file")
     ap.add_argument("--plot", help="also render the trajectory around the model to this PNG")
@@ -69,7 +109,13 @@ def summary(traj):
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    ap = build_parser()
+    args = ap.parse_args(argv)  # a bad value: one usage line and exit status 2
+    for flag, path in (("--out", args.out), ("--plot", args.plot)):
+        why = cannot_write(path) if path is not None else None
+        if why:
+            print(f"generate_trajectory: cannot write {flag} {path!r}: {why}", file=sys.stderr)
+            return 2
     turbine = TurbineParams(**{f.name: getattr(args, f.name) for f in fields(TurbineParams)})
     insp = InspectionParams(**{f.name: getattr(args, f.name) for f in fields(InspectionParams)})
     try:
@@ -83,12 +129,22 @@ def main(argv=None):
     out = traj
     if args.turbine_pose is not None:
         out = transformed(traj, pose4_to_matrix(*args.turbine_pose))
-    write_csv(args.out, out)
+    try:
+        write_csv(args.out, out)
+    except OSError as e:
+        print(f"generate_trajectory: cannot write --out {args.out!r}: {e.strerror or e}",
+              file=sys.stderr)
+        return 2
     print(summary(traj))
     print(f"wrote {args.out} ({out.frame} frame)")
     if args.plot:
         from .plot import render
-        render(turbine, traj, args.plot)
+        try:
+            render(turbine, traj, args.plot)
+        except OSError as e:
+            print(f"generate_trajectory: cannot write --plot {args.plot!r}: {e.strerror or e}",
+                  file=sys.stderr)
+            return 2
         print(f"wrote {args.plot}")
     return 0
 
