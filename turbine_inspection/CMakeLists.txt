@@ -4,7 +4,7 @@ project(turbine_inspection)
 # The ROS-free mission core (Python, src/turbine_inspection), a rospy node, and fw_host: the
 # firmware's portable library (firmware/lib/trigger, not a catkin package) built for the host as
 # the mission's fallback when simavr or the AVR ELF is missing.
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
+find_package(catkin REQUIRED COMPONENTS message_generation param_loader std_msgs)
 catkin_python_setup()
 # The executive's state message (~state): code + name + reason + station progress.
 add_message_files(FILES ExecutiveState.msg)
@@ -20,7 +20,7 @@ add_executable(${PROJECT_NAME}_fw_host tools/fw_host.cpp
   ${FW_LIB_DIR}/frame_parser.cpp ${FW_LIB_DIR}/line_io.cpp ${FW_LIB_DIR}/period_estimator.cpp
   ${FW_LIB_DIR}/shutter.cpp)
 #catkin_lint: ignore_once external_directory
-target_include_directories(${PROJECT_NAME}_fw_host PRIVATE ${FW_LIB_DIR})
+target_include_directories(${PROJECT_NAME}_fw_host PRIVATE ${FW_LIB_DIR} ${catkin_INCLUDE_DIRS})
 target_compile_options(${PROJECT_NAME}_fw_host PRIVATE -Wall -Wextra)
 set_target_properties(${PROJECT_NAME}_fw_host PROPERTIES OUTPUT_NAME fw_host)
 install(TARGETS ${PROJECT_NAME}_fw_host RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

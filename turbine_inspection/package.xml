@@ -19,7 +19,7 @@
   <exec_depend>message_runtime</exec_depend>
   <depend>std_msgs</depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>param_loader</exec_depend>
+  <depend>param_loader</depend>
 
   <exec_depend>rospy</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>

@@ -6,14 +6,14 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  geometry_msgs rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros)
+  geometry_msgs param_loader rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core
-  CATKIN_DEPENDS geometry_msgs rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros
+  CATKIN_DEPENDS geometry_msgs param_loader rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros
   DEPENDS EIGEN3)
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
@@ -45,7 +45,7 @@ add_dependencies(${PROJECT_NAME}_sim_node ${catkin_EXPORTED_TARGETS})
 
 # Benchmark (prints figures; not a test).
 add_executable(${PROJECT_NAME}_bench_scan tools/bench_scan.cpp)
-target_link_libraries(${PROJECT_NAME}_bench_scan ${PROJECT_NAME}_core)
+target_link_libraries(${PROJECT_NAME}_bench_scan ${PROJECT_NAME}_core)  # strict_cli.h: header only
 
 foreach(_tool make_bag make_rangefinder_stream sim_node bench_scan)
   set_target_properties(${PROJECT_NAME}_${_tool} PROPERTIES OUTPUT_NAME ${_tool})

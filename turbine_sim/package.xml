@@ -13,6 +13,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
 
+  <depend>param_loader</depend>
   <depend>roscpp</depend>
   <depend>roslib</depend>
   <depend>rosbag</depend>

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "camera_trigger/clock_mapping.h"
+#include "param_loader/strict_cli.h"
 
 namespace {
 
@@ -27,9 +28,22 @@ struct Errors {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int runs = argc > 1 ? std::atoi(argv[1]) : 20;
-  const double up_ms = argc > 2 ? std::atof(argv[2]) : 4.0;
-  const double down_ms = argc > 3 ? std::atof(argv[3]) : up_ms;
+  namespace cli = param_loader::cli;
+  int runs = 20;
+  double up_ms = 4.0, down_ms = 4.0;
+  try {
+    if (argc > 4) throw cli::UsageError("too many arguments");
+    if (argc > 1) runs = static_cast<int>(cli::toInteger("runs", argv[1], 1, 100000));
+    if (argc > 2)
+      up_ms = down_ms =
+          cli::toNumber("up_jitter_mean_ms", argv[2], param_loader::Range::above(0.0));
+    if (argc > 3)
+      down_ms = cli::toNumber("down_jitter_mean_ms", argv[3], param_loader::Range::above(0.0));
+  } catch (const cli::UsageError& e) {
+    return cli::usageError("clock_benchmark", e,
+                           "usage: clock_benchmark [runs] [up_jitter_mean_ms] "
+                           "[down_jitter_mean_ms]\n");
+  }
   const double drift = 150e-6;  // board crystal 150 ppm fast
   Errors ours, baseline;
   for (int run = 0; run < runs; ++run) {

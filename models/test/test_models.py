@@ -326,6 +326,9 @@ def test_committed_obj_is_regenerated_by_the_documented_command(tmp_path):
     (["--hub-height", "45", "--density", "1"], "at least --hub-height, --rotor-radius", 2),
     (["--bogus", "1"], "unknown option '--bogus'", 2),
     (["--matching-model", "-1"], "--matching-model must be > 0 m", 2),
+    (["--obj", "X.obj", "--density", " 1"], "--density expects a finite number, got ' 1'", 2),
+    (["--obj", "X.obj", "--density", "1x"], "--density expects a finite number, got '1x'", 2),
+    (["--obj", "X.obj", "--density", "1", "--seed", "2.0"], "--seed expects an integer", 2),
 ])
 def test_sample_model_bad_input(sample_model, tmp_path, args, message, code):
     proc = run_sampler(sample_model, args + ["--out", tmp_path / "a.pcd"])
@@ -342,7 +345,7 @@ def test_sample_model_garbage_obj_and_unwritable_out(sample_model, tmp_path):
     assert "out of range" in proc.stderr or "has no faces" in proc.stderr, proc.stderr
     proc = run_sampler(sample_model, ["--obj", MODELS_DIR / "pometeno_brdo.obj", "--density", 1,
                                       "--out", tmp_path / "no" / "dir" / "a.pcd"])
-    assert proc.returncode == 1
+    assert proc.returncode == 2  # CLI hygiene (issue 11): an unwritable output is exit 2
     assert "cannot write" in proc.stderr
 
 

@@ -9,7 +9,8 @@
 // (10 bits at 115200 baud). Host commands `<t_s> <command>` are sent byte-paced at t_s. The
 // loop runs every 10 us of simulated time; the board's micros() is the simulated time (no
 // instruction timing: the AVR's loop latency is not modelled). Output lines `<t_us> <line>`,
-// pin edges `t_us,level`. Exit 0, 1 for an unreadable / unwritable file, 2 for a usage error.
+// pin edges `t_us,level`. Exit 0, 1 for an unreadable input, 2 for a usage error or an unwritable
+// output (checked before the run). Numbers are parsed whole and must be finite.
 #include <config.h>
 #include <controller.h>
 
@@ -24,6 +25,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "param_loader/strict_cli.h"
 
 namespace {
 
@@ -54,10 +57,9 @@ int usage(const char* msg) {
   return 2;
 }
 
+/// Strict: the whole text, a finite number ("5x", "nan", "inf" are refused).
 bool parseDouble(const char* s, double* out) {
-  char* end = nullptr;
-  *out = std::strtod(s, &end);
-  return end != s && *end == '\0' && *out == *out;
+  return param_loader::cli::parseDouble(s, out);
 }
 
 }  // namespace
@@ -89,13 +91,22 @@ int main(int argc, char** argv) {
     } else if (a == "--duration-s") {
       ok = parseDouble(v, &duration_s) && duration_s > 0 && duration_s < 4000;
     } else if (a == "--uart1-chunk") {
-      ok = parseDouble(v, &chunk_d) && chunk_d >= 1;
+      long long chunk_i = 0;
+      ok = param_loader::cli::parseInt(v, &chunk_i) && chunk_i >= 1 && chunk_i <= 1000000;
+      chunk_d = static_cast<double>(chunk_i);
     } else {
       return usage(("unknown option " + a).c_str());
     }
     if (!ok) return usage(("bad value for " + a).c_str());
   }
   if (uart1_in.empty()) return usage("--uart1-in is required");
+  for (const std::string* path : {&uart0_out, &pin8_csv}) {
+    const std::string why = path->empty() ? "" : param_loader::cli::cannotWrite(*path);
+    if (!why.empty()) {
+      std::cerr << "fw_host: cannot write '" << *path << "': " << why << "\n";
+      return 2;
+    }
+  }
 
   std::ifstream f1(uart1_in, std::ios::binary);
   if (!f1) {
@@ -148,7 +159,7 @@ int main(int argc, char** argv) {
   probe.csv = pin8_csv.empty() ? nullptr : std::fopen(pin8_csv.c_str(), "w");
   if ((!uart0_out.empty() && out0 == nullptr) || (!pin8_csv.empty() && probe.csv == nullptr)) {
     std::cerr << "fw_host: cannot write the output files\n";
-    return 1;
+    return 2;
   }
   if (probe.csv != nullptr) std::fprintf(probe.csv, "t_us,level\n");
 

@@ -23,9 +23,11 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "../src/ros/cloud_conversion.h"
+#include "param_loader/strict_cli.h"
 #include "turbine_matching/config_keys.h"
 
 using namespace turbine_matching;
@@ -220,33 +222,36 @@ class Baseline {
 
 int main(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
+  try {
+    namespace cli = param_loader::cli;
+    cli::Args args(argc, argv);
+    while (args.next()) {
+      if (args.is("-h") || args.is("--help")) {
         usage();
-        std::exit(2);
+        return 0;
+      } else if (args.is("--bag")) {
+        a.bag = args.text();
+      } else if (args.is("--truth")) {
+        a.truth = args.text();
+      } else if (args.is("--config")) {
+        a.config = args.text();
+      } else if (args.is("--pipeline")) {
+        a.pipeline = args.text();  // checked below
+      } else if (args.is("--json")) {
+        a.json = args.output();
+      } else if (args.is("--max-scans")) {
+        a.max_scans = static_cast<long>(args.integer(1, std::numeric_limits<long>::max()));
+      } else if (args.is("--verbose")) {
+        a.verbose = true;
+      } else {
+        args.unknown();
       }
-      return argv[++i];
-    };
-    if (k == "--bag")
-      a.bag = next();
-    else if (k == "--truth")
-      a.truth = next();
-    else if (k == "--config")
-      a.config = next();
-    else if (k == "--pipeline")
-      a.pipeline = next();
-    else if (k == "--json")
-      a.json = next();
-    else if (k == "--max-scans")
-      a.max_scans = std::stol(next());
-    else if (k == "--verbose")
-      a.verbose = true;
-    else {
-      usage();
-      return 2;
     }
+    if (a.bag.empty()) throw cli::UsageError("--bag is required");
+  } catch (const param_loader::cli::UsageError& e) {
+    const int status = param_loader::cli::usageError("match_bag", e);
+    usage();
+    return status;
   }
   if (a.bag.empty() || (a.pipeline != "ours" && a.pipeline != "baseline")) {
     usage();
@@ -513,6 +518,11 @@ int main(int argc, char** argv) {
       first = false;
     }
     j << "}\n";
+    j.close();
+    if (!j) {
+      std::cerr << "match_bag: cannot write --json '" << a.json << "'\n";
+      return 2;
+    }
   }
   return 0;
 }

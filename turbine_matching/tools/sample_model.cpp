@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "param_loader/strict_cli.h"
 #include "turbine_matching/turbine_model.h"
 
 namespace tmod = turbine_matching;
@@ -65,24 +66,20 @@ class UsageError : public std::runtime_error {
 };
 
 double parseDouble(const std::string& flag, const char* text) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+  double v = 0;
+  if (!param_loader::cli::parseDouble(text, &v)) {  // whole, finite (no " 5", "5x", "nan")
     throw UsageError(flag + " expects a finite number, got '" + text + "'");
   }
   return v;
 }
 
 long parseInt(const std::string& flag, const char* text, long lo, long hi) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
+  long long v = 0;
+  if (!param_loader::cli::parseInt(text, &v) || v < lo || v > hi) {
     throw UsageError(flag + " expects an integer in [" + std::to_string(lo) + ", " +
                      std::to_string(hi) + "], got '" + text + "'");
   }
-  return v;
+  return static_cast<long>(v);
 }
 
 Options parseArgs(int argc, char** argv) {
@@ -241,7 +238,7 @@ int main(int argc, char** argv) {
     if (!probe) {
       std::cerr << "sample_model: error: cannot write '" << o.out_path
                 << "': " << std::strerror(errno) << "\n";
-      return 1;
+      return 2;
     }
   }
   auto discard = [&]() {

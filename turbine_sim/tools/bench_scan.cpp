@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <string>
 
+#include "param_loader/strict_cli.h"
 #include "turbine_sim/simulation.h"
 
 namespace {
@@ -22,23 +23,22 @@ double cpuNow() {
 int main(int argc, char** argv) {
   std::string dir = TURBINE_SIM_SOURCE_DIR "/scenarios", name = "paper_os1_64";
   int scans = 40;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--scenario-dir") {
-      dir = v;
-    } else if (a == "--scenario") {
-      name = v;
-    } else if (a == "--scans") {
-      scans = std::atoi(v.c_str());
-    } else {
-      std::fprintf(stderr,
-                   "usage: bench_scan [--scenario-dir DIR] [--scenario NAME] [--scans N]\n");
-      return 2;
+  const char* usage = "usage: bench_scan [--scenario-dir DIR] [--scenario NAME] [--scans N]\n";
+  try {
+    param_loader::cli::Args args(argc, argv);
+    while (args.next()) {
+      if (args.is("--scenario-dir")) {
+        dir = args.text();
+      } else if (args.is("--scenario")) {
+        name = args.text();
+      } else if (args.is("--scans")) {
+        scans = static_cast<int>(args.integer(1, 1000000));
+      } else {
+        args.unknown();
+      }
     }
-  }
-  if (scans < 1) {
-    std::fprintf(stderr, "bench_scan: --scans must be >= 1\n");
-    return 2;
+  } catch (const param_loader::cli::UsageError& e) {
+    return param_loader::cli::usageError("bench_scan", e, usage);
   }
   turbine_sim::Scenario sc;
   try {

@@ -17,8 +17,10 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <string>
 
+#include "param_loader/strict_cli.h"
 #include "turbine_sim/cloud_packing.h"
 #include "turbine_sim/simulation.h"
 
@@ -27,11 +29,52 @@ namespace {
 using turbine_sim::Scenario;
 using turbine_sim::Simulation;
 
-void usage() {
-  std::fprintf(stderr,
-               "usage: make_bag --scenario NAME_OR_YAML --out FILE.bag [--seed N] "
-               "[--duration-s T] [--compression lz4|bz2|none]\n"
-               "  writes FILE.bag and FILE.truth.yaml; NAME is a file in turbine_sim/scenarios\n");
+constexpr const char* kUsage =
+    "usage: make_bag --scenario NAME_OR_YAML --out FILE.bag [--seed N] [--duration-s T] "
+    "[--compression lz4|bz2|none]\n"
+    "  writes FILE.bag and FILE.truth.yaml; NAME is a file in turbine_sim/scenarios;\n"
+    "  --seed >= 0 overrides the scenario's seed; --duration-s > 0 cuts the flight (s)\n";
+
+/// FILE.bag -> FILE.truth.yaml (docs/CONTRACTS.md section 4).
+std::string truthPath(std::string out) {
+  if (out.size() > 4 && out.compare(out.size() - 4, 4, ".bag") == 0) out.resize(out.size() - 4);
+  return out + ".truth.yaml";
+}
+
+struct Options {
+  std::string scenario, out, compression = "lz4";
+  long long seed = -1;         ///< -1: the scenario's own seed
+  double max_duration_s = -1;  ///< -1: the whole flight
+  bool help = false;
+};
+
+/// Strict: every value whole and finite, in range; the outputs writable. Throws UsageError.
+Options parseArgs(int argc, char** argv) {
+  namespace cli = param_loader::cli;
+  Options o;
+  cli::Args args(argc, argv);
+  while (args.next()) {
+    if (args.is("-h") || args.is("--help")) {
+      o.help = true;
+      return o;
+    } else if (args.is("--scenario")) {
+      o.scenario = args.text();
+    } else if (args.is("--out")) {
+      o.out = args.output();
+    } else if (args.is("--seed")) {
+      o.seed = args.integer(0, std::numeric_limits<int64_t>::max());
+    } else if (args.is("--duration-s")) {
+      o.max_duration_s = args.number(param_loader::Range::above(0.0));
+    } else if (args.is("--compression")) {
+      o.compression = args.choice({"lz4", "bz2", "none"});
+    } else {
+      args.unknown();
+    }
+  }
+  if (o.scenario.empty() || o.out.empty())
+    throw cli::UsageError("--scenario and --out are required");
+  cli::requireWritable("the truth file", truthPath(o.out));
+  return o;
 }
 
 std::string scenarioDir() {
@@ -59,54 +102,21 @@ void emitPose4(YAML::Emitter* e, const char* key, const Eigen::Vector4d& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_arg, out, compression = "lz4";
-  long long seed = -1;
-  double max_duration_s = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "make_bag: %s needs a value\n", a.c_str());
-        usage();
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    try {
-      if (a == "--scenario") {
-        scenario_arg = next();
-      } else if (a == "--out") {
-        out = next();
-      } else if (a == "--seed") {
-        seed = std::stoll(next());
-      } else if (a == "--duration-s") {
-        max_duration_s = std::stod(next());
-      } else if (a == "--compression") {
-        compression = next();
-      } else if (a == "-h" || a == "--help") {
-        usage();
-        return 0;
-      } else {
-        std::fprintf(stderr, "make_bag: unknown argument '%s'\n", a.c_str());
-        usage();
-        return 2;
-      }
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "make_bag: bad value for %s\n", a.c_str());
-      return 2;
-    }
+  Options opt;
+  try {
+    opt = parseArgs(argc, argv);
+  } catch (const param_loader::cli::UsageError& e) {
+    return param_loader::cli::usageError("make_bag", e, kUsage);
   }
-  if (scenario_arg.empty() || out.empty()) {
-    usage();
-    return 2;
+  if (opt.help) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
-  if (seed < -1 || (max_duration_s != -1 && !(max_duration_s > 0)) ||
-      (compression != "lz4" && compression != "bz2" && compression != "none")) {
-    std::fprintf(stderr,
-                 "make_bag: --seed must be >= 0, --duration-s > 0, --compression one of "
-                 "lz4, bz2, none\n");
-    return 2;
-  }
+  const std::string& scenario_arg = opt.scenario;
+  const std::string& out = opt.out;
+  const std::string& compression = opt.compression;
+  const long long seed = opt.seed;
+  const double max_duration_s = opt.max_duration_s;
 
   Scenario sc;
   try {
@@ -127,8 +137,8 @@ int main(int argc, char** argv) {
   try {
     bag.open(out, rosbag::bagmode::Write);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "make_bag: cannot open '%s': %s\n", out.c_str(), e.what());
-    return 1;
+    std::fprintf(stderr, "make_bag: cannot write --out '%s': %s\n", out.c_str(), e.what());
+    return 2;
   }
   bag.setCompression(compression == "lz4"   ? rosbag::compression::LZ4
                      : compression == "bz2" ? rosbag::compression::BZ2
@@ -208,11 +218,7 @@ int main(int argc, char** argv) {
   bag.close();
 
   // Truth file beside the bag.
-  std::string truth_path = out;
-  if (truth_path.size() > 4 && truth_path.compare(truth_path.size() - 4, 4, ".bag") == 0) {
-    truth_path.resize(truth_path.size() - 4);
-  }
-  truth_path += ".truth.yaml";
+  const std::string truth_path = truthPath(out);
   const Eigen::Vector4d pose_true = turbine_sim::toPose4(sim.T_world_turbine());
   const Eigen::Vector4d pose_apparent = apparent.empty() ? pose_true : apparent.mean();
   YAML::Emitter e;
@@ -309,8 +315,8 @@ int main(int argc, char** argv) {
     << "# m, m, m, rad: the turbine frame in world.\n"
     << e.c_str() << "\n";
   if (!f) {
-    std::fprintf(stderr, "make_bag: cannot write '%s'\n", truth_path.c_str());
-    return 1;
+    std::fprintf(stderr, "make_bag: cannot write the truth file '%s'\n", truth_path.c_str());
+    return 2;
   }
   f.close();
   std::ifstream sz(out, std::ios::binary | std::ios::ate);

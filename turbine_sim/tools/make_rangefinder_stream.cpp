@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 
+#include "param_loader/strict_cli.h"
 #include "turbine_sim/flight.h"
 #include "turbine_sim/rangefinder.h"
 #include "turbine_sim/scenario.h"
@@ -41,73 +43,49 @@ int main(int argc, char** argv) {
   double rpm = std::nan(""), rate_hz = std::nan(""), corrupt_prob = 0;
   long long seed = -1;
   bool have_d = false, have_r = false, have_t = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      usage();
-      return 0;
-    }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "make_rangefinder_stream: %s needs a value\n", a.c_str());
-      usage();
-      return 2;
-    }
-    const std::string v = argv[++i];
-    try {
-      size_t used = 0;
-      auto num = [&]() {
-        const double x = std::stod(v, &used);
-        if (used != v.size() || !std::isfinite(x)) throw std::invalid_argument(v);
-        return x;
-      };
-      if (a == "--scenario") {
-        scenario_arg = v;
-      } else if (a == "--distance-m") {
-        setup.distance_m = num();
-        have_d = true;
-      } else if (a == "--radial-m") {
-        setup.radial_m = num();
-        have_r = true;
-      } else if (a == "--rpm") {
-        rpm = num();
-      } else if (a == "--duration-s") {
-        setup.duration_s = num();
-        have_t = true;
-      } else if (a == "--rate-hz") {
-        rate_hz = num();
-      } else if (a == "--aim-angle-deg") {
-        setup.aim_angle_deg = num();
-      } else if (a == "--corrupt-prob") {
-        corrupt_prob = num();
-      } else if (a == "--seed") {
-        seed = std::stoll(v);
-      } else if (a == "--out") {
-        out = v;
-      } else if (a == "--csv") {
-        csv = v;
-      } else {
-        std::fprintf(stderr, "make_rangefinder_stream: unknown argument '%s'\n", a.c_str());
+  namespace cli = param_loader::cli;
+  using param_loader::Range;
+  try {
+    cli::Args args(argc, argv);
+    while (args.next()) {
+      if (args.is("-h") || args.is("--help")) {
         usage();
-        return 2;
+        return 0;
+      } else if (args.is("--scenario")) {
+        scenario_arg = args.text();
+      } else if (args.is("--distance-m")) {
+        setup.distance_m = args.number(Range::above(0.0));
+        have_d = true;
+      } else if (args.is("--radial-m")) {
+        setup.radial_m = args.number(Range::atLeast(0.0));
+        have_r = true;
+      } else if (args.is("--rpm")) {
+        rpm = args.number(Range::atLeast(0.0));
+      } else if (args.is("--duration-s")) {
+        setup.duration_s = args.number(Range::above(0.0));
+        have_t = true;
+      } else if (args.is("--rate-hz")) {
+        rate_hz = args.number(Range::above(0.0));
+      } else if (args.is("--aim-angle-deg")) {
+        setup.aim_angle_deg = args.number();
+      } else if (args.is("--corrupt-prob")) {
+        corrupt_prob = args.number(Range::halfOpen(0.0, 1.0));
+      } else if (args.is("--seed")) {
+        seed = args.integer(0, std::numeric_limits<int64_t>::max());
+      } else if (args.is("--out")) {
+        out = args.output();
+      } else if (args.is("--csv")) {
+        csv = args.output();
+      } else {
+        args.unknown();
       }
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "make_rangefinder_stream: bad value '%s' for %s\n", v.c_str(),
-                   a.c_str());
-      return 2;
     }
-  }
-  if (out.empty() || !have_d || !have_r || !have_t) {
-    std::fprintf(stderr,
-                 "make_rangefinder_stream: --distance-m, --radial-m, --duration-s and "
-                 "--out are required\n");
+    if (out.empty() || !have_d || !have_r || !have_t)
+      throw cli::UsageError("--distance-m, --radial-m, --duration-s and --out are required");
+  } catch (const cli::UsageError& e) {
+    const int status = cli::usageError("make_rangefinder_stream", e);
     usage();
-    return 2;
-  }
-  if (seed < -1 || !(corrupt_prob >= 0 && corrupt_prob < 1)) {
-    std::fprintf(stderr,
-                 "make_rangefinder_stream: --seed must be >= 0 and --corrupt-prob in "
-                 "[0, 1)\n");
-    return 2;
+    return status;
   }
   turbine_sim::Scenario sc;
   try {
@@ -134,7 +112,7 @@ int main(int argc, char** argv) {
   if (!bin || (!csv.empty() && !table)) {
     std::fprintf(stderr, "make_rangefinder_stream: cannot write '%s' / '%s'\n", out.c_str(),
                  csv.c_str());
-    return 1;
+    return 2;
   }
   std::mt19937_64 rng(turbine_sim::mixSeed(sc.seed, 0xBAD));
   std::uniform_real_distribution<double> uni(0.0, 1.0);

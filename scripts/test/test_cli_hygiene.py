@@ -1,0 +1,144 @@
+"""CLI hygiene of the stack's C++ command-line tools (issue 11), on the built binaries in devel/:
+every number is parsed whole and must be finite and in range, an output that cannot be written
+is found before any work, and every such problem is one clear line on stderr with exit status 2,
+never an abort ("terminate called ...") or a traceback; nothing is left behind.
+
+(generate_trajectory: trajectory_gen/test/test_cli.py; fw_sim: firmware/test/sim/test_fw_sim.py;
+sample_model: models/test/test_models.py.)
+"""
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DEVEL_LIB = ROOT / "devel" / "lib"
+
+
+def binary(pkg, name):
+    path = DEVEL_LIB / pkg / name
+    if not path.is_file():
+        pytest.fail(f"{path} not built (scripts/build.sh)")
+    return str(path)
+
+
+def run(cmd, timeout=120):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def assert_clean_refusal(proc, fragment, what):
+    err = proc.stderr
+    assert proc.returncode == 2, (what, proc.returncode, err)
+    assert fragment in err, (what, err)
+    for bad in ("terminate called", "Traceback", "Aborted", "what():"):
+        assert bad not in err, (what, err)
+    # the first line says what is wrong; a usage text may follow
+    assert fragment in err.strip().splitlines()[0], (what, err)
+
+
+BAD_NUMBERS = ["5x", "2abc", " 5", "nan", "inf", "-inf", "1e999", ""]
+
+
+@pytest.fixture
+def nodir(tmp_path):
+    return str(tmp_path / "no_such_dir" / "out")
+
+
+# ------------------------------------------------------------------------------------ make_bag
+def test_make_bag(tmp_path, nodir):
+    exe = binary("turbine_sim", "make_bag")
+    out = tmp_path / "a.bag"
+    base = [exe, "--scenario", "paper_os1_64", "--out", str(out)]
+    for v in BAD_NUMBERS:
+        assert_clean_refusal(run(base + ["--duration-s", v]), "--duration-s '%s'" % v, v)
+        assert_clean_refusal(run(base + ["--seed", v]), "--seed '%s'" % v, v)
+    for v in ("-1", "0"):
+        assert_clean_refusal(run(base + ["--duration-s", v]), "must be in (0, inf]", v)
+    assert_clean_refusal(run(base + ["--seed", "-2"]), "--seed '-2': must be in [0,", "seed")
+    assert_clean_refusal(run(base + ["--seed", "2.0"]), "not an integer", "seed 2.0")
+    assert_clean_refusal(run(base + ["--compression", "zip"]), "must be one of {lz4, bz2, none}",
+                         "compression")
+    assert_clean_refusal(run(base + ["--seed"]), "--seed needs a value", "missing value")
+    assert_clean_refusal(run(base + ["--bogus", "1"]), "unknown argument '--bogus'", "unknown")
+    assert_clean_refusal(run([exe, "--out", str(out)]), "--scenario and --out are required", "req")
+    assert_clean_refusal(run([exe, "--scenario", "paper_os1_64", "--out", nodir]),
+                         "cannot write --out '%s'" % nodir, "unwritable")
+    assert_clean_refusal(run([exe, "--scenario", "paper_os1_64", "--out", str(tmp_path)]),
+                         "is a directory", "directory")
+    assert not out.exists() and not (tmp_path / "a.truth.yaml").exists()
+    # and a good command line still works (3 scans)
+    ok = run(base + ["--duration-s", "0.3", "--seed", "7", "--compression", "none"])
+    assert ok.returncode == 0, ok.stderr
+    assert out.is_file() and (tmp_path / "a.truth.yaml").is_file()
+
+
+# ------------------------------------------------------------------------ make_rangefinder_stream
+def test_make_rangefinder_stream(tmp_path, nodir):
+    exe = binary("turbine_sim", "make_rangefinder_stream")
+    out = tmp_path / "a.bin"
+    base = [exe, "--distance-m", "20", "--radial-m", "10", "--rpm", "15", "--duration-s", "1",
+            "--out", str(out)]
+    for flag in ("--distance-m", "--radial-m", "--rpm", "--duration-s", "--rate-hz",
+                 "--aim-angle-deg", "--corrupt-prob"):
+        for v in ("5x", "nan", "inf", " 1"):
+            assert_clean_refusal(run(base + [flag, v]), "%s '%s'" % (flag, v), (flag, v))
+    for flag, v in (("--duration-s", "-1"), ("--rate-hz", "0"), ("--corrupt-prob", "1"),
+                    ("--distance-m", "0"), ("--rpm", "-3")):
+        assert_clean_refusal(run(base + [flag, v]), "%s '%s': must be in" % (flag, v), (flag, v))
+    assert_clean_refusal(run(base + ["--seed", "-3"]), "--seed '-3': must be in", "seed")
+    assert_clean_refusal(run(base + ["--seed", "1.5"]), "--seed '1.5': not an integer", "seed")
+    assert_clean_refusal(run(base + ["--csv", nodir]), "cannot write --csv", "csv")
+    assert_clean_refusal(run(base[:-2] + ["--out", nodir]), "cannot write --out", "out")
+    assert not out.exists()
+    ok = run(base + ["--csv", str(tmp_path / "a.csv")])
+    assert ok.returncode == 0, ok.stderr
+    assert out.stat().st_size > 0
+
+
+# ---------------------------------------------------------------------------------- bench_scan
+def test_bench_scan():
+    exe = binary("turbine_sim", "bench_scan")
+    for v in ("5x", "0", "-1", "2.5", "nan"):
+        assert_clean_refusal(run([exe, "--scans", v]), "--scans '%s'" % v, v)
+    assert_clean_refusal(run([exe, "--bogus", "1"]), "unknown argument '--bogus'", "unknown")
+
+
+# ----------------------------------------------------------------------------------- match_bag
+def test_match_bag_arguments(tmp_path, nodir):
+    exe = binary("turbine_matching", "match_bag")
+    bag = str(tmp_path / "none.bag")
+    for v in ("2abc", "0", "-5", "1e3", "nan"):
+        assert_clean_refusal(run([exe, "--bag", bag, "--max-scans", v]), "--max-scans '%s'" % v, v)
+    assert_clean_refusal(run([exe, "--bag", bag, "--json", nodir]), "cannot write --json", "json")
+    assert_clean_refusal(run([exe]), "--bag is required", "bag")
+    assert_clean_refusal(run([exe, "--bag", bag, "--bogus"]), "unknown argument '--bogus'", "unk")
+    assert_clean_refusal(run([exe, "--bag"]), "--bag needs a value", "missing")
+
+
+# ------------------------------------------------------------------------------------- fw_host
+def test_fw_host(tmp_path, nodir):
+    exe = binary("turbine_inspection", "fw_host")
+    stream = tmp_path / "in.bin"
+    stream.write_bytes(b"\x59\x59" + bytes(7))
+    base = [exe, "--uart1-in", str(stream), "--duration-s", "0.1"]
+    for flag in ("--duration-s", "--uart1-rate-hz", "--uart1-start-s", "--uart1-chunk"):
+        for v in ("5x", "nan", "inf", "1e999", " 1", "-1"):
+            assert_clean_refusal(run(base + [flag, v]), "bad value for " + flag, (flag, v))
+    assert_clean_refusal(run(base + ["--uart1-chunk", "2.5"]), "bad value for --uart1-chunk", "c")
+    for flag in ("--uart0-out", "--pin8-csv"):
+        assert_clean_refusal(run(base + [flag, nodir]), "fw_host: cannot write '%s'" % nodir, flag)
+    ok = run(base + ["--uart0-out", str(tmp_path / "out.txt")])
+    assert ok.returncode == 0, ok.stderr
+
+
+# ----------------------------------------------------------------------------- clock_benchmark
+def test_clock_benchmark():
+    exe = binary("camera_trigger", "clock_benchmark")
+    for args, fragment in ((["5x"], "runs '5x': not an integer"), (["0"], "runs '0': must be in"),
+                           (["1", "nan"], "up_jitter_mean_ms 'nan'"),
+                           (["1", "-4"], "up_jitter_mean_ms '-4': must be in"),
+                           (["1", "4", "inf"], "down_jitter_mean_ms 'inf'"),
+                           (["1", "4", "4", "9"], "too many arguments")):
+        assert_clean_refusal(run([exe] + args), fragment, args)
+    ok = run([exe, "1", "4", "4"])
+    assert ok.returncode == 0, ok.stderr
