@@ -1,4 +1,5 @@
-# image_tagger parameters (private namespace). Units in the comments; validated at start.
+# image_tagger parameters (private namespace). Units in the comments. Loaded strictly (param_loader):
+# every key is required, typed and ranged; an unknown key stops the node (exit 2).
 output_dir: /tmp/camera_trigger_images   # where images + sidecars go (created)
 jpeg_quality: 95            # 1..100, JPEG quality of the stored images
 pair_tolerance_s: 0.05      # s, an image further than this from its shot is not paired

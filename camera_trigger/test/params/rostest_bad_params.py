@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """rostest: trigger_bridge and image_tagger reject bad parameters at start, saying which one.
 
-trigger_bridge loads through param_loader (docs/CONTRACTS.md 8.1): its YAML is loaded into the
-node's namespace first, then one value is spoiled (or a key is added or removed); it must exit
-with status 2 naming the key."""
+Both load through param_loader (docs/CONTRACTS.md 8.1): the node's YAML is loaded into its
+namespace first, then one value is spoiled (or a key is added or removed); it must exit with
+status 2 naming the key."""
 import os
 import subprocess
 import unittest
@@ -13,8 +13,9 @@ import rospkg
 import rospy
 import rostest
 
-BRIDGE_YAML = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config",
-                           "trigger_bridge.yaml")
+CONFIG = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config")
+YAML = {"trigger_bridge": os.path.join(CONFIG, "trigger_bridge.yaml"),
+        "image_tagger": os.path.join(CONFIG, "image_tagger.yaml")}
 
 CASES = [
     ("trigger_bridge", ["_baud:=12345"], "baud 12345 unsupported"),
@@ -29,10 +30,13 @@ CASES = [
     ("trigger_bridge", ["_board/mode:=X"], "board/mode"),
     ("trigger_bridge", ["_gimbal_offset_m:=[1.0, 2.0]"], "gimbal_offset_m"),
     ("trigger_bridge", ["_clock/max_drift_ppm:=2000000.0"], "max_drift_ppm"),
-    ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_jpeg_quality:=0"], "jpeg_quality"),
-    ("image_tagger", ["_output_dir:="], "output_dir is required"),
-    ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_turbine/hub_height:=10.0"],
-     "rotor_radius + 2 m must be < hub_height"),
+    ("image_tagger", ["_jpeg_quality:=0"], "jpeg_quality = 0: must be >= 1"),
+    ("image_tagger", ["DELETE:output_dir"], "output_dir: required parameter missing"),
+    ("image_tagger", ["_turbine/hub_height:=10.0"], "rotor_radius + 2 m must be < hub_height"),
+    ("image_tagger", ["_max_wait:=1.0"], "max_wait: unknown parameter"),
+    ("image_tagger", ["DELETE:blur_threshold"], "blur_threshold: required parameter missing"),
+    ("image_tagger", ["_pair_tolerance_s:=fast"], "pair_tolerance_s = 'fast': wrong type"),
+    ("image_tagger", ["_trajectory_frame:=map"], "trajectory_frame = 'map': must be one of"),
 ]
 
 
@@ -41,19 +45,19 @@ class BadParams(unittest.TestCase):
         rospy.init_node("bad_params")
         for i, (node, args, expected) in enumerate(CASES):
             name = "%s_bad_%d" % (node, i)
-            if node == "trigger_bridge":
-                for params, ns in rosparam.load_file(BRIDGE_YAML, default_namespace="/" + name):
-                    rosparam.upload_params(ns, params)
-                for a in [a for a in args if a.startswith("DELETE:")]:
-                    rosparam.delete_param("/%s/%s" % (name, a[len("DELETE:"):]))
-                args = [a for a in args if not a.startswith("DELETE:")]
+            for params, ns in rosparam.load_file(YAML[node], default_namespace="/" + name):
+                rosparam.upload_params(ns, params)
+            if node == "image_tagger":  # never the default folder
+                rosparam.set_param("/%s/output_dir" % name, "/tmp/camera_trigger_bad_%d" % i)
+            for a in [a for a in args if a.startswith("DELETE:")]:
+                rosparam.delete_param("/%s/%s" % (name, a[len("DELETE:"):]))
+            args = [a for a in args if not a.startswith("DELETE:")]
             proc = subprocess.run(["rosrun", "camera_trigger", node, "__name:=" + name] + args,
                                   capture_output=True, text=True, timeout=30)
             out = proc.stdout + proc.stderr
             self.assertNotEqual(proc.returncode, 0, "%s %s started: %s" % (node, args, out[-500:]))
-            if node == "trigger_bridge":
-                self.assertEqual(proc.returncode, 2, "%s %s: %s" % (node, args, out[-500:]))
-                self.assertEqual(out.count("NOT starting"), 1, out[-800:])  # exactly one error
+            self.assertEqual(proc.returncode, 2, "%s %s: %s" % (node, args, out[-500:]))
+            self.assertEqual(out.count("NOT starting"), 1, out[-800:])  # exactly one error
             self.assertIn(expected, out, "%s %s: %s" % (node, args, out[-800:]))
 
 
