@@ -69,6 +69,7 @@ if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch)
   add_rostest(test/sim_node.test DEPENDENCIES ${PROJECT_NAME}_sim_node)
   add_rostest(test/sim_node_pose.test DEPENDENCIES ${PROJECT_NAME}_sim_node)
+  add_rostest(test/sim_node_params.test DEPENDENCIES ${PROJECT_NAME}_sim_node)
 
   catkin_add_gtest(test_${PROJECT_NAME}_core
     test/test_geometry.cpp

@@ -4,6 +4,7 @@
 // ~uav_pose_in (geometry_msgs/PoseStamped in world) when ~use_pose_topic is true.
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <param_loader/strict_loader.h>
 #include <ros/callback_queue.h>
 #include <ros/package.h>
 #include <ros/ros.h>
@@ -171,18 +172,18 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "turbine_sim");
   ros::NodeHandle nh, pnh("~");
   NodeConfig cfg;
-  pnh.param("scenario", cfg.scenario, cfg.scenario);
-  pnh.param("seed", cfg.seed, cfg.seed);
-  pnh.param("publish_clock", cfg.publish_clock, cfg.publish_clock);
-  pnh.param("use_pose_topic", cfg.use_pose_topic, cfg.use_pose_topic);
-  pnh.param("world_frame", cfg.world_frame, cfg.world_frame);
-  pnh.param("base_frame", cfg.base_frame, cfg.base_frame);
-  if (cfg.seed < -1 || cfg.world_frame.empty() || cfg.base_frame.empty() ||
-      cfg.world_frame == cfg.base_frame) {
-    ROS_FATAL_NAMED(kLog,
-                    "bad parameters: ~seed must be >= -1, ~world_frame and ~base_frame "
-                    "non-empty and different");
-    return 1;
+  {
+    // Every key required, typed, no unknown key (param_loader, docs/CONTRACTS.md 8.1): the
+    // defaults live only in config/sim_node.yaml.
+    auto p = param_loader::StrictLoader::fromNodeHandle(pnh, "turbine_sim");
+    p.get("scenario", &cfg.scenario, /*allow_empty=*/false);
+    p.get("seed", &cfg.seed, param_loader::Range::atLeast(-1));
+    p.get("publish_clock", &cfg.publish_clock);
+    p.get("use_pose_topic", &cfg.use_pose_topic);
+    p.get("world_frame", &cfg.world_frame, /*allow_empty=*/false);
+    p.get("base_frame", &cfg.base_frame, /*allow_empty=*/false);
+    p.check(cfg.world_frame != cfg.base_frame ? "" : "world_frame and base_frame must differ");
+    if (!p.finish()) return 2;
   }
   if (cfg.publish_clock) {
     bool sim_time = false;
