@@ -18,10 +18,17 @@ import tty
 class Board:
     def __init__(self, args):
         self.args = args
+        self.log = open(args.event_log, "a", buffering=1) if args.event_log else None
         self.boot()
+
+    def event(self, text):
+        """One line `<CLOCK_MONOTONIC s> <text>` in --event-log (what the board did, for tests)."""
+        if self.log is not None:
+            self.log.write("%.6f %s\n" % (time.monotonic(), text))
 
     def boot(self):
         self.boot_host = time.monotonic()
+        self.event("BOOT disarmed")
         self.armed = False
         self.win = (300, 2500)
         self.seq = 0
@@ -47,8 +54,12 @@ class Board:
         if kw == "PING" and len(parts) == 1:
             return "PONG %d" % self.micros()
         if kw == "ARM" and len(parts) == 1:
+            if not self.armed:
+                self.event("ARM")
             self.armed = True
         elif kw == "DISARM" and len(parts) == 1:
+            if self.armed:
+                self.event("DISARM")
             self.armed = False
         elif kw == "STATUS" and len(parts) == 1:
             return self.status()
@@ -75,6 +86,7 @@ class Board:
             d_cm = int(round(dists[k % len(dists)] * 100))
             if self.armed and self.win[0] <= d_cm <= self.win[1]:
                 out.append("EVT %d %d %d R" % (self.seq, self.micros(t), d_cm))
+                self.event("EVT %d" % self.seq)
                 self.seq += 1
                 self.shots += 1
         return out
@@ -87,6 +99,8 @@ def main():
     ap.add_argument("--distances-m", default="20.0,10.0")
     ap.add_argument("--drift-ppm", type=float, default=200.0)
     ap.add_argument("--start-us", type=float, default=4294967296.0 - 20e6)  # wraps after 20 s
+    ap.add_argument("--event-log", default="",
+                    help="append '<monotonic s> BOOT|ARM|DISARM|EVT <seq>' lines to this file")
     args = ap.parse_args()
 
     master, slave = os.openpty()
