@@ -67,16 +67,22 @@ class TestTimeJump(unittest.TestCase):
         self.clock.jump_to(100.0)
         self.assertTrue(self.rosout.wait_for("ROS time moved backwards", WAIT_S),
                         "the node did not report the backward time jump")
+        t_move = time.time()
         self.tf.poses[("world", "turbine")] = POSE1
         msg = self.wait_for(2, "trajectory after the backward jump and a TF move")
+        rospy.loginfo("FAULT time jump back: new trajectory %.2f s (wall) after the TF moved",
+                      time.time() - t_move)
         self.assert_at(msg, POSE1)
         self.assertLess(msg.header.stamp.to_sec(), stamp0, "stamped with the old clock")
 
         # Forward jump by ~5000 s; then the turbine TF moves again.
         self.clock.jump_to(5000.0)
         time.sleep(0.5)
+        t_move = time.time()
         self.tf.poses[("world", "turbine")] = POSE2
         msg = self.wait_for(3, "trajectory after the forward jump and a TF move")
+        rospy.loginfo("FAULT time jump forward: new trajectory %.2f s (wall) after the TF moved",
+                      time.time() - t_move)
         self.assert_at(msg, POSE2)
         self.assertGreaterEqual(msg.header.stamp.to_sec(), 5000.0)
 
