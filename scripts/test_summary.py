@@ -14,6 +14,8 @@ Counting rules (docs/CONTRACTS.md 8.5):
 - A passing wrapper case whose inner file is missing or holds no test case is a failure: the
   rostest checked nothing (e.g. two wrappers sharing one test-name overwrite each other's results).
 - A results file that cannot be parsed, or holds no test case at all, is a failure.
+Limit: rosunit's XML writer for Python rostest nodes has no "skipped": a skipTest() inside a
+rostest node is written (and so counted) as a pass. Do not skip inside rostests; assert instead.
 """
 import sys
 import xml.etree.ElementTree as ET
