@@ -7,12 +7,16 @@
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 cd "$REPO_ROOT"
+OUT="$(realpath -m "${1:-out/demo}")"
+shift || true
+# An unwritable output folder: one line and exit 2, before installing or building anything.
+if ! mkdir -p "$OUT" 2>/dev/null || [ ! -w "$OUT" ]; then
+  echo "demo.sh: cannot write the output folder $OUT" >&2
+  exit 2
+fi
 [ "${SKIP_INSTALL:-0}" = 1 ] || bash scripts/install_deps.sh
 bash scripts/build.sh
 source_devel
-OUT="$(realpath -m "${1:-out/demo}")"
-shift || true
-mkdir -p "$OUT"
 echo "demo: running launch/demo.launch, output in $OUT"
 roslaunch launch/demo.launch output:="$OUT" "$@"
 echo "demo: done; report: $OUT/report.md"

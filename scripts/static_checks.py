@@ -19,6 +19,15 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--results", required=True)
     args = ap.parse_args()
+    out_dir = Path(args.results)
+    try:  # an unwritable results folder: one line and exit 2, before the checks run
+        out_dir.mkdir(parents=True, exist_ok=True)
+        with open(out_dir / "static_checks.xml", "a"):
+            pass
+    except OSError as e:
+        print(f"static_checks.py: cannot write --results {str(out_dir)!r}: {e.strerror or e}",
+              file=sys.stderr)
+        return 2
     cases = []
     packages = sorted(p.parent for p in ROOT.glob("*/package.xml"))
     for pkg in packages:
@@ -33,8 +42,6 @@ def main() -> int:
     for src in sorted(sources):
         rc, out = run(["clang-format", "--dry-run", "--Werror", str(src)])
         cases.append((f"clang_format.{src.relative_to(ROOT)}", rc == 0, out[:2000]))
-    out_dir = Path(args.results)
-    out_dir.mkdir(parents=True, exist_ok=True)
     failed = sum(1 for _, ok, _ in cases if not ok)
     with open(out_dir / "static_checks.xml", "w") as f:
         f.write(f'<testsuite name="static_checks" tests="{len(cases)}" failures="{failed}">\n')

@@ -142,3 +142,49 @@ def test_clock_benchmark():
         assert_clean_refusal(run([exe] + args), fragment, args)
     ok = run([exe, "1", "4", "4"])
     assert ok.returncode == 0, ok.stderr
+
+
+# ------------------------------------------------------------------------ Python tools, scripts/
+PY = "/usr/bin/python3"
+
+
+def assert_one_line_refusal(proc, fragment, what, code=2):
+    assert proc.returncode == code, (what, proc.returncode, proc.stderr)
+    assert fragment in proc.stderr, (what, proc.stderr)
+    assert "Traceback" not in proc.stderr, (what, proc.stderr)
+
+
+def test_render_bag(tmp_path, nodir):
+    script = str(ROOT / "turbine_sim" / "scripts" / "render_bag.py")
+    bag = str(tmp_path / "none.bag")
+    out = str(tmp_path / "a.png")
+    for flag in ("--every", "--max-points", "--dpi"):
+        for v in ("5x", "0", "-1", "2.0", " 5", "1_0"):
+            assert_one_line_refusal(run([PY, script, bag, "--out", out, flag, v]),
+                                    "not an integer >= 1: %r" % v, (flag, v))
+    assert_one_line_refusal(run([PY, script, bag, "--out", nodir]), "cannot write --out", "out")
+    assert_one_line_refusal(run([PY, script, bag, "--out", out]), "cannot read", "bag", code=1)
+    assert not (tmp_path / "a.png").exists()
+
+
+def test_static_checks_unwritable_results(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    proc = run([PY, str(ROOT / "scripts" / "static_checks.py"), "--results",
+                str(blocker / "sub")])
+    assert_one_line_refusal(proc, "cannot write --results", "static_checks")
+
+
+def test_demo_unwritable_output(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    proc = run(["bash", str(ROOT / "scripts" / "demo.sh"), str(blocker / "out")])
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip() == "demo.sh: cannot write the output folder %s" % (blocker / "out")
+
+
+def test_test_summary_usage(tmp_path):
+    script = str(ROOT / "scripts" / "test_summary.py")
+    assert_one_line_refusal(run([PY, script]), "usage: test_summary.py RESULTS_DIR", "usage")
+    assert_one_line_refusal(run([PY, script, str(tmp_path / "none")]), "no results folder",
+                            "missing", code=1)
