@@ -585,6 +585,265 @@ TEST(Pipeline, TimeJumpBackwardsResets) {
   EXPECT_FALSE(r.evaluation.accepted);
 }
 
+// ------------------------------------------------------------------ match states (CONTRACTS 8.2)
+namespace {
+Scene turbineScene(const Pose4D& truth, std::uint32_t seed, double noise = 0.05) {
+  TurbineDimensions d;
+  std::mt19937 rng(seed);
+  Cloud world = transformed(syntheticTurbine(d, rng, noise), truth);
+  addGround(&world, truth.x, truth.y, truth.z, 0, 0.05, 60, rng, 0.7);
+  return segment(world);
+}
+Scene groundOnly(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  Cloud world;
+  addGround(&world, 10, 20, 0, 0, 0.05, 60, rng, 0.7);
+  return segment(world);
+}
+}  // namespace
+
+TEST(States, SearchingCandidateTrackingWithTheEvidenceStamp) {
+  SCOPED_TRACE("seed 2");
+  MatcherConfig cfg = matcherConfig();
+  TurbineMatcher matcher(cfg);
+  EXPECT_EQ(matcher.state(), MatchState::kSearching);
+  const Scene none = groundOnly(2);
+  Evaluation ev = matcher.evaluate(none.cloud, none.clusters, &none.ground, 100.0);
+  EXPECT_EQ(ev.state, MatchState::kSearching) << ev.status;
+  const Pose4D truth{10, 20, 0, 0.3};
+  const Scene s = turbineScene(truth, 2);
+  for (int k = 1; k <= cfg.stable_evaluations; ++k) {
+    ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, 100.0 + k);
+    const MatchState want =
+        k < cfg.stable_evaluations ? MatchState::kCandidate : MatchState::kTracking;
+    EXPECT_EQ(ev.state, want) << "evaluation " << k << ": " << ev.status;
+    EXPECT_EQ(ev.accepted, isAccepted(ev.state));
+  }
+  EXPECT_TRUE(ev.new_evidence);
+  EXPECT_DOUBLE_EQ(ev.evidence_stamp_s, 100.0 + cfg.stable_evaluations);
+  EXPECT_DOUBLE_EQ(matcher.evidenceAge(), 0.0);
+  matcher.noteScan(104.5);  // newer scans reach the map: the evidence ages
+  EXPECT_NEAR(matcher.evidenceAge(), 104.5 - (100.0 + cfg.stable_evaluations), 1e-9);
+  ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, 105.0);
+  EXPECT_EQ(ev.state, MatchState::kTracking);
+  EXPECT_DOUBLE_EQ(ev.evidence_stamp_s, 105.0);
+  EXPECT_STREQ(toString(MatchState::kStale), "STALE");
+}
+
+TEST(States, ScanGapIsLostThenTheWholeMapIsSearchedAgain) {
+  SCOPED_TRACE("seed 3");
+  MatcherConfig cfg = matcherConfig();
+  TurbineMatcher matcher(cfg);
+  const Pose4D truth{-15, 40, 1, -2.0};
+  const Scene s = turbineScene(truth, 3);
+  for (int k = 1; k <= cfg.stable_evaluations; ++k)
+    matcher.evaluate(s.cloud, s.clusters, &s.ground, 10.0 + k);
+  ASSERT_EQ(matcher.state(), MatchState::kTracking);
+  matcher.noteScan(13.1);
+  EXPECT_FALSE(matcher.checkClock(13.1 + cfg.max_scan_gap_s - 0.05));
+  EXPECT_EQ(matcher.state(), MatchState::kTracking);
+  EXPECT_TRUE(matcher.checkClock(13.1 + cfg.max_scan_gap_s + 0.05));
+  EXPECT_EQ(matcher.state(), MatchState::kLost);
+  EXPECT_EQ(matcher.lostReason(), LostReason::kScanGap);
+  EXPECT_FALSE(matcher.accepted());
+  // Scans again: a new acceptance needs stable_evaluations evaluations of the whole map.
+  for (int k = 1; k <= cfg.stable_evaluations; ++k) {
+    const Evaluation ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, 20.0 + k);
+    EXPECT_TRUE(ev.searched_globally);
+    EXPECT_EQ(ev.accepted, k == cfg.stable_evaluations) << ev.status;
+  }
+  EXPECT_EQ(matcher.state(), MatchState::kTracking);
+  EXPECT_EQ(matcher.lostReason(), LostReason::kNone);
+}
+
+TEST(States, StaleThenLostWhenReverificationKeepsFailing) {
+  SCOPED_TRACE("seed 4");
+  MatcherConfig cfg = matcherConfig();
+  TurbineMatcher matcher(cfg);
+  const Pose4D truth{30, -10, 0.5, 1.0};
+  const Scene s = turbineScene(truth, 4), none = groundOnly(4);
+  for (int k = 1; k <= cfg.stable_evaluations; ++k)
+    matcher.evaluate(s.cloud, s.clusters, &s.ground, double(k));
+  ASSERT_EQ(matcher.state(), MatchState::kTracking);
+  const double evidence = matcher.evidenceStamp();
+  // The turbine is gone from the map (re-verification fails): accepted, the evidence ages ...
+  Evaluation ev = matcher.evaluate(none.cloud, none.clusters, &none.ground, evidence + 1.0);
+  EXPECT_EQ(ev.state, MatchState::kTracking) << ev.status;
+  EXPECT_FALSE(ev.new_evidence);
+  ev =
+      matcher.evaluate(none.cloud, none.clusters, &none.ground, evidence + cfg.stale_after_s + 0.5);
+  EXPECT_EQ(ev.state, MatchState::kStale) << ev.status;
+  EXPECT_TRUE(ev.accepted);
+  EXPECT_DOUBLE_EQ(ev.evidence_stamp_s, evidence);
+  // ... and the lost_after_evaluations-th failure drops it.
+  ev =
+      matcher.evaluate(none.cloud, none.clusters, &none.ground, evidence + cfg.stale_after_s + 1.5);
+  EXPECT_EQ(ev.state, MatchState::kLost) << ev.status;
+  EXPECT_EQ(ev.lost_reason, LostReason::kVerification);
+  EXPECT_FALSE(ev.accepted);
+  // Nothing found afterwards: it stays LOST (not SEARCHING) until a candidate appears.
+  ev = matcher.evaluate(none.cloud, none.clusters, &none.ground, evidence + 10);
+  EXPECT_EQ(ev.state, MatchState::kLost);
+  EXPECT_EQ(ev.lost_reason, LostReason::kVerification);
+}
+
+TEST(States, AYawingTurbineIsFollowedAndAJumpIsLostThenReacquired) {
+  const std::uint32_t seed = 5;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  MatcherConfig cfg = matcherConfig();
+  TurbineMatcher matcher(cfg);
+  Pose4D truth{5, 5, 0, 0.2};
+  double t = 0;
+  for (int k = 1; k <= cfg.stable_evaluations; ++k) {
+    const Scene s = turbineScene(truth, seed + k);
+    matcher.evaluate(s.cloud, s.clusters, &s.ground, t += 1.0);
+  }
+  ASSERT_EQ(matcher.state(), MatchState::kTracking);
+  // 3 deg per evaluation (1 s apart): 3 deg/s, above the 2 deg/s of issue 12, for 20 deg.
+  for (int k = 0; k < 7; ++k) {
+    truth.yaw += 3.0 * M_PI / 180;
+    const Scene s = turbineScene(truth, seed + 10 + k);
+    const Evaluation ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, t += 1.0);
+    ASSERT_EQ(ev.state, MatchState::kTracking) << "step " << k << ": " << ev.status;
+    EXPECT_TRUE(ev.new_evidence);
+    EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, truth.yaw) * 180 / M_PI, 0.5) << "step " << k;
+    EXPECT_LT(std::hypot(ev.T_world_turbine.x - truth.x, ev.T_world_turbine.y - truth.y), 0.3);
+  }
+  // A 40 deg jump: never a silent TF jump. LOST within lost_after_evaluations evaluations, the
+  // accepted pose meanwhile stays the old one; then re-acquired at the new yaw.
+  const double old_yaw = matcher.acceptedPose().yaw;
+  truth.yaw += 40.0 * M_PI / 180;
+  const Scene jumped = turbineScene(truth, seed + 30);
+  int evaluations_to_lost = 0;
+  for (int k = 1; k <= cfg.lost_after_evaluations && matcher.state() != MatchState::kLost; ++k) {
+    const Evaluation ev = matcher.evaluate(jumped.cloud, jumped.clusters, &jumped.ground, t += 1);
+    evaluations_to_lost = k;
+    if (ev.accepted) {
+      EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, old_yaw) * 180 / M_PI, cfg.track_gate_yaw_deg);
+    }
+  }
+  EXPECT_EQ(matcher.state(), MatchState::kLost);
+  EXPECT_TRUE(matcher.lostReason() == LostReason::kJump ||
+              matcher.lostReason() == LostReason::kVerification)
+      << toString(matcher.lostReason());
+  std::printf("[seed %u] 40 deg yaw jump: LOST after %d evaluation(s) (%s)\n", seed,
+              evaluations_to_lost, toString(matcher.lostReason()));
+  Evaluation ev;
+  for (int k = 1; k <= cfg.stable_evaluations; ++k)
+    ev = matcher.evaluate(jumped.cloud, jumped.clusters, &jumped.ground, t += 1);
+  ASSERT_EQ(ev.state, MatchState::kTracking) << ev.status;
+  EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, truth.yaw) * 180 / M_PI, 0.5);
+}
+
+TEST(States, AWrongLockIsDroppedAndTheTurbineReacquired) {
+  // A decoy (the same shape, rougher: scores worse) is accepted while the turbine is hidden; once
+  // the turbine is in the map, the periodic whole-map search finds the clearly better match.
+  const std::uint32_t seed = 6;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  MatcherConfig cfg = matcherConfig();
+  cfg.recheck_every_evaluations = 1;
+  TurbineMatcher matcher(cfg);
+  TurbineDimensions d;
+  std::mt19937 rng(seed);
+  const Pose4D decoy{-60, 10, 0, 1.2}, truth{40, -20, 0.3, -0.7};
+  Cloud decoy_pts = transformed(syntheticTurbine(d, rng, 0.8), decoy);
+  Cloud only_decoy = decoy_pts;
+  addGround(&only_decoy, -10, 0, 0, 0, 0.05, 90, rng, 0.9);
+  const Scene a = segment(only_decoy);
+  Evaluation ev;
+  double t = 0;
+  for (int k = 1; k <= cfg.stable_evaluations; ++k)
+    ev = matcher.evaluate(a.cloud, a.clusters, &a.ground, t += 1);
+  ASSERT_EQ(ev.state, MatchState::kTracking) << "the decoy should be accepted: " << ev.status;
+  ASSERT_LT(std::hypot(ev.T_world_turbine.x - decoy.x, ev.T_world_turbine.y - decoy.y), 1.0);
+  Cloud both = transformed(syntheticTurbine(d, rng, 0.05), truth);
+  both += decoy_pts;
+  addGround(&both, -10, 0, 0, 0, 0.05, 90, rng, 0.9);
+  const Scene b = segment(both);
+  int to_lost = 0;
+  for (int k = 1; k <= 2 * cfg.lost_after_evaluations && ev.state != MatchState::kLost; ++k) {
+    ev = matcher.evaluate(b.cloud, b.clusters, &b.ground, t += 1);
+    to_lost = k;
+  }
+  ASSERT_EQ(ev.state, MatchState::kLost) << ev.status;
+  EXPECT_EQ(ev.lost_reason, LostReason::kBetterElsewhere);
+  EXPECT_EQ(to_lost, cfg.lost_after_evaluations);
+  for (int k = 1; k <= cfg.stable_evaluations; ++k)
+    ev = matcher.evaluate(b.cloud, b.clusters, &b.ground, t += 1);
+  ASSERT_EQ(ev.state, MatchState::kTracking) << ev.status;
+  EXPECT_LT(std::hypot(ev.T_world_turbine.x - truth.x, ev.T_world_turbine.y - truth.y), 0.3);
+  EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, truth.yaw) * 180 / M_PI, 0.5);
+}
+
+TEST(States, RejectionsAreEnumsWithAHumanString) {
+  TurbineMatcher matcher(matcherConfig());
+  Cloud tiny;
+  for (int i = 0; i < 5; ++i) tiny.push_back(pcl::PointXYZ(float(i), 0, 0));
+  EXPECT_EQ(matcher.matchCluster(tiny, nullptr).rejection, Rejection::kTooFewPoints);
+  std::mt19937 rng(7);
+  Cloud mast;
+  addMast(&mast, 0, 0, 0, 48, rng);
+  const ClusterMatch m = matcher.matchCluster(mast, nullptr);
+  EXPECT_FALSE(m.plausible);
+  EXPECT_NE(m.rejection, Rejection::kNone);
+  EXPECT_STRNE(toString(m.rejection), "?");
+  Cloud low;
+  for (int i = 0; i < 200; ++i) low.push_back(pcl::PointXYZ(float(i % 20), float(i / 20), 1.0f));
+  EXPECT_EQ(matcher.matchCluster(low, nullptr).rejection, Rejection::kTooLow);
+  EXPECT_TRUE(rejectedBeforeIcp(Rejection::kTooLow));
+  EXPECT_FALSE(rejectedBeforeIcp(Rejection::kScore));
+}
+
+// ------------------------------------------------------------------ input validation
+TEST(ScanGuard, StampsAreCheckedBeforeAnyStateChanges) {
+  ScanGuardConfig cfg;
+  ScanGuard g(cfg);
+  bool jumped = false;
+  EXPECT_EQ(g.check(100.0, 0.0, &jumped), ScanVerdict::kNoClock);
+  EXPECT_EQ(g.check(0.0, 100.0, &jumped), ScanVerdict::kZeroStamp);
+  EXPECT_EQ(g.check(std::nan(""), 100.0, &jumped), ScanVerdict::kZeroStamp);
+  EXPECT_EQ(g.check(100.0 + cfg.max_future_s + 0.1, 100.0, &jumped), ScanVerdict::kFutureStamp);
+  EXPECT_EQ(g.check(100.0 - cfg.max_past_s - 0.1, 100.0, &jumped), ScanVerdict::kPastStamp);
+  EXPECT_EQ(g.check(99.9, 100.0, &jumped), ScanVerdict::kAccept);
+  g.accepted(99.9);
+  EXPECT_EQ(g.check(100.0, 100.1, &jumped), ScanVerdict::kAccept);
+  g.accepted(100.0);
+  EXPECT_FALSE(jumped);
+  // One stale cloud (old stamp) while the clock goes on: refused, no jump, the newest is kept.
+  EXPECT_EQ(g.check(95.0, 100.2, &jumped), ScanVerdict::kBackwards);
+  EXPECT_FALSE(jumped);
+  EXPECT_DOUBLE_EQ(g.newest(), 100.0);
+  // Slightly out of order (within time_jump_back_s): accepted, the map does not care.
+  EXPECT_EQ(g.check(99.5, 100.3, &jumped), ScanVerdict::kAccept);
+  EXPECT_EQ(g.refused(), 6u);
+  EXPECT_EQ(g.count(ScanVerdict::kBackwards), 1u);
+  EXPECT_EQ(g.last_refusal(), ScanVerdict::kBackwards);
+  EXPECT_EQ(g.jumps(), 0u);
+  // The clock itself goes back (bag loop): a confirmed jump, and the old stamps are fine again.
+  EXPECT_EQ(g.check(90.0, 90.05, &jumped), ScanVerdict::kAccept);
+  EXPECT_TRUE(jumped);
+  EXPECT_EQ(g.jumps(), 1u);
+  g.accepted(90.0);
+  EXPECT_DOUBLE_EQ(g.newest(), 90.0);
+  EXPECT_EQ(g.check(90.1, 90.15, &jumped), ScanVerdict::kAccept);
+  EXPECT_FALSE(jumped);
+  EXPECT_STRNE(toString(ScanVerdict::kBackwards), "?");
+  EXPECT_STREQ(key(ScanVerdict::kFutureStamp), "future_stamp");
+  EXPECT_NE(validate(ScanGuardConfig{0, 1, 1}).find("max_future_s"), std::string::npos);
+}
+
+TEST(ScanGuard, CountsValidPoints) {
+  Cloud c;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  c.push_back(pcl::PointXYZ(nan, 0, 0));
+  c.push_back(pcl::PointXYZ(inf, 1, 1));
+  c.push_back(pcl::PointXYZ(0, 0, 0));
+  EXPECT_EQ(countValidPoints(c), 0u);
+  c.push_back(pcl::PointXYZ(1, 2, 3));
+  EXPECT_EQ(countValidPoints(c), 1u);
+}
+
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
