@@ -26,6 +26,8 @@
 
   <group ns="$(arg ns)">
     <rosparam command="load" file="$(arg config)"/>
+    <!-- every stage's status goes to the one /diagnostics of the system -->
+    <remap from="diagnostics" to="/diagnostics"/>
     <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
       <param name="num_worker_threads" value="$(arg num_worker_threads)"/>
     </node>

@@ -84,13 +84,15 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
   add_rostest(test/rostest/bad_input.test)
+  # the matcher's fault rows (docs/fault_matrix.md): LiDAR / odometry stop, bad clouds, typos
+  add_rostest(test/rostest/faults.test)
   # RVIZ with rviz/inspection.rviz under Xvfb on the paper bag: model (yellow) and match (red) overlap
   add_rostest(test/rviz/rviz_screenshot.test)
   # screenshot check core + launch/replay.launch and rviz/inspection.rviz loader checks
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

@@ -184,6 +184,9 @@ Scenario fromNode(const YAML::Node& root, const std::string& origin) {
       t.num("rpm", &p.rpm);
       t.num("blade_angle_at_start_deg", &p.blade_angle_at_start_deg);
       t.num("yaw_world_deg", &p.yaw_world_deg);
+      t.num("nacelle_yaw_start_s", &p.nacelle_yaw_start_s);
+      t.num("nacelle_yaw_rate_deg_s", &p.nacelle_yaw_rate_deg_s);
+      t.num("nacelle_yaw_total_deg", &p.nacelle_yaw_total_deg);
       t.finish();
     }
     {
@@ -360,6 +363,11 @@ void validateScenario(const Scenario& s) {
   require(t.rotor_tilt_deg >= 0 && t.rotor_tilt_deg <= 15, "rotor_tilt_deg must be in [0, 15]");
   require(t.blade_pitch_deg >= 0 && t.blade_pitch_deg <= 60, "blade_pitch_deg must be in [0, 60]");
   require(std::fabs(t.rpm) <= 40, "|rpm| must be <= 40");
+  require(t.nacelle_yaw_start_s >= 0, "turbine.nacelle_yaw_start_s must be >= 0 s");
+  require(t.nacelle_yaw_rate_deg_s > 0 && t.nacelle_yaw_rate_deg_s <= 20,
+          "turbine.nacelle_yaw_rate_deg_s must be in (0, 20] deg/s");
+  require(std::fabs(t.nacelle_yaw_total_deg) <= 360,
+          "turbine.nacelle_yaw_total_deg must be in [-360, 360] deg");
   require(s.start_time > 1.0, "start_time must be a positive bag time in s");
 
   const GroundParams& g = s.ground;
@@ -481,6 +489,9 @@ std::string scenarioToYaml(const Scenario& s) {
   e << YAML::Key << "rpm" << YAML::Value << t.rpm;
   e << YAML::Key << "blade_angle_at_start_deg" << YAML::Value << t.blade_angle_at_start_deg;
   e << YAML::Key << "yaw_world_deg" << YAML::Value << t.yaw_world_deg;
+  e << YAML::Key << "nacelle_yaw_start_s" << YAML::Value << t.nacelle_yaw_start_s;
+  e << YAML::Key << "nacelle_yaw_rate_deg_s" << YAML::Value << t.nacelle_yaw_rate_deg_s;
+  e << YAML::Key << "nacelle_yaw_total_deg" << YAML::Value << t.nacelle_yaw_total_deg;
   e << YAML::EndMap;
   e << YAML::Key << "ground" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "slope_deg" << YAML::Value << s.ground.slope_deg;

@@ -44,6 +44,8 @@ class SimNode {
       : cfg_(cfg), sim_(sc, 24 * 3600.0) {
     points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("points_out", 2);
     true_pose_pub_ = pnh.advertise<geometry_msgs::PoseStamped>("true_pose_out", 10);
+    // The true turbine frame in world (it turns when the scenario yaws the nacelle).
+    turbine_pose_pub_ = pnh.advertise<geometry_msgs::PoseStamped>("true_turbine_pose_out", 10);
     if (cfg_.publish_clock) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     if (cfg_.use_pose_topic) {
       pose_sub_ = pnh.subscribe("uav_pose_in", 10, &SimNode::onPose, this);
@@ -122,6 +124,10 @@ class SimNode {
     ps.pose.position.z = tt.translation.z;
     ps.pose.orientation = tt.rotation;
     true_pose_pub_.publish(ps);
+    geometry_msgs::PoseStamped tp;
+    tp.header = tf.header;
+    tp.pose = tf2::toMsg(sim_.T_world_turbine_at(t));
+    turbine_pose_pub_.publish(tp);
   }
 
   /// Publishes every scan that has completed since the last call (scan thread).
@@ -148,7 +154,7 @@ class SimNode {
 
   NodeConfig cfg_;
   turbine_sim::Simulation sim_;
-  ros::Publisher points_pub_, true_pose_pub_, clock_pub_;
+  ros::Publisher points_pub_, true_pose_pub_, turbine_pose_pub_, clock_pub_;
   ros::Subscriber pose_sub_;
   ros::WallTimer timer_, scan_timer_;
   ros::CallbackQueue scan_queue_;

@@ -22,6 +22,12 @@ Simulation::Simulation(const Scenario& scenario, double odometry_span_s)
           .toRotationMatrix();
 }
 
+Eigen::Isometry3d Simulation::T_world_turbine_at(double t_s) const {
+  Eigen::Isometry3d T = T_world_turbine();
+  T.rotate(Eigen::AngleAxisd(world_.nacelleYawRad(t_s), Eigen::Vector3d::UnitZ()));
+  return T;
+}
+
 Eigen::Isometry3d Simulation::T_world_base_odom(double t_s) const {
   return odometry_.errorAt(t_s).apply(T_world_base_true(t_s));
 }
@@ -68,7 +74,7 @@ Eigen::Vector4d PoseAverager::mean() const {
 
 Eigen::Vector4d apparentTurbinePose(const Simulation& sim, double t_s) {
   const Eigen::Isometry3d E = sim.T_world_base_odom(t_s) * sim.T_world_base_true(t_s).inverse();
-  return toPose4(E * sim.T_world_turbine());
+  return toPose4(E * sim.T_world_turbine_at(t_s));
 }
 
 }  // namespace turbine_sim

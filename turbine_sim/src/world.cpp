@@ -504,11 +504,31 @@ bool World::castClutter(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
   return found;
 }
 
-Hit World::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_s,
-                double min_range_m, double max_range_m) const {
+double World::nacelleYawRad(double t_s) const {
+  const TurbineParams& t = sc_.turbine;
+  if (t.nacelle_yaw_total_deg == 0 || t_s <= t.nacelle_yaw_start_s) return 0.0;
+  const double turned = std::min(t.nacelle_yaw_rate_deg_s * (t_s - t.nacelle_yaw_start_s),
+                                 std::fabs(t.nacelle_yaw_total_deg));
+  return std::copysign(turned, t.nacelle_yaw_total_deg) * M_PI / 180.0;
+}
+
+Eigen::Vector3d World::toNacelle(const Eigen::Vector3d& v, double t_s) const {
+  const double a = nacelleYawRad(t_s);
+  if (a == 0) return v;
+  const double c = std::cos(a), s = std::sin(a);
+  return Eigen::Vector3d(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
+}
+
+Hit World::cast(const Eigen::Vector3d& origin_turbine, const Eigen::Vector3d& dir_turbine,
+                double t_s, double min_range_m, double max_range_m) const {
   Hit best;
   double tmax = max_range_m;
   Hit h;
+  // Nacelle, hub and rotor in the yawed nacelle frame (ranges and incidence are rotation
+  // invariant); the tower is symmetric about the axis; ground and clutter stay in the turbine
+  // frame.
+  const Eigen::Vector3d origin = toNacelle(origin_turbine, t_s);
+  const Eigen::Vector3d dir = toNacelle(dir_turbine, t_s);
   if (castRotor(origin, dir, t_s, min_range_m, tmax, &h)) {
     best = h;
     tmax = h.range_m;
@@ -526,19 +546,20 @@ Hit World::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, doubl
     best.cos_incidence = std::fabs(dir[axis]);
     tmax = sn;
   }
-  if (castClutter(origin, dir, min_range_m, tmax, &h)) {
+  if (castClutter(origin_turbine, dir_turbine, min_range_m, tmax, &h)) {
     best = h;
     tmax = h.range_m;
   }
-  if (castGround(origin, dir, tmax, &h) && h.range_m > min_range_m) {
+  if (castGround(origin_turbine, dir_turbine, tmax, &h) && h.range_m > min_range_m) {
     best = h;
   }
   best.reflectivity = reflectivityOf(best.surface);
   return best;
 }
 
-double World::distanceToBlades(const Eigen::Vector3d& p, double t_s) const {
+double World::distanceToBlades(const Eigen::Vector3d& p_turbine, double t_s) const {
   const double ang = bladeAngleRad(t_s);
+  const Eigen::Vector3d p = toNacelle(p_turbine, t_s);
   const Eigen::Vector3d q =
       unrotate(R_turbine_rotor_.transpose() * (p - hub_), std::cos(ang), std::sin(ang));
   double best = kInf;
@@ -557,7 +578,8 @@ double World::distanceToBlades(const Eigen::Vector3d& p, double t_s) const {
   return best;
 }
 
-double World::distanceToSurface(Surface s, const Eigen::Vector3d& p, double t_s) const {
+double World::distanceToSurface(Surface s, const Eigen::Vector3d& p_turbine, double t_s) const {
+  const Eigen::Vector3d& p = p_turbine;
   switch (s) {
     case Surface::kGround:
       return std::fabs(p.z() - groundHeight(p.x(), p.y()));
@@ -567,7 +589,8 @@ double World::distanceToSurface(Surface s, const Eigen::Vector3d& p, double t_s)
       return std::fabs(radial) / std::sqrt(1 + taper_ * taper_);
     }
     case Surface::kNacelle: {
-      // Distance to the box surface (points are outside or on it).
+      // Distance to the box surface (points are outside or on it), in the nacelle frame.
+      const Eigen::Vector3d p = toNacelle(p_turbine, t_s);
       Eigen::Vector3d q;
       double inside = kInf;
       for (int i = 0; i < 3; ++i) {
@@ -577,9 +600,9 @@ double World::distanceToSurface(Surface s, const Eigen::Vector3d& p, double t_s)
       return q.norm() > 0 ? q.norm() : std::max(0.0, inside);
     }
     case Surface::kHub:
-      return std::fabs((p - hub_).norm() - hub_radius_);
+      return std::fabs((toNacelle(p_turbine, t_s) - hub_).norm() - hub_radius_);
     case Surface::kBlade:
-      return distanceToBlades(p, t_s);
+      return distanceToBlades(p_turbine, t_s);
     default:
       return kInf;
   }

@@ -222,3 +222,32 @@ TEST(Geometry, ClutterPrimitives) {
   EXPECT_GT(mast, 20);
   EXPECT_GT(through, 100);
 }
+
+TEST(Geometry, NacelleYawTurnsNacelleHubAndRotorAboutTheTowerAxis) {
+  turbine_sim::Scenario sc = quietScenario();
+  sc.turbine.nacelle_yaw_start_s = 2.0;
+  sc.turbine.nacelle_yaw_rate_deg_s = 1.5;
+  sc.turbine.nacelle_yaw_total_deg = -30.0;
+  const World w(sc);
+  EXPECT_DOUBLE_EQ(w.nacelleYawRad(1.0), 0.0);
+  EXPECT_NEAR(w.nacelleYawRad(12.0), -15.0 * kDeg, 1e-12);
+  EXPECT_NEAR(w.nacelleYawRad(100.0), -30.0 * kDeg, 1e-12);  // stops at the total
+  // The hub beam of HubNacelleAndMaxRange, turned with the nacelle: the hub again at 5.5 m less.
+  for (const double t : {0.0, 12.0, 100.0}) {
+    const double a = w.nacelleYawRad(t);
+    const Eigen::Vector3d axis(std::cos(a), std::sin(a), 0);
+    turbine_sim::Hit h = w.cast(50 * axis + Eigen::Vector3d(0, 0, 45), -axis, t, 0.1, 200);
+    ASSERT_EQ(h.surface, Surface::kHub) << "t " << t;
+    EXPECT_NEAR(h.range_m, 50 - 5.5, 1e-9);
+    // From behind: the nacelle's back face.
+    h = w.cast(-30 * axis + Eigen::Vector3d(0, 0, 45), axis, t, 0.1, 200);
+    ASSERT_EQ(h.surface, Surface::kNacelle) << "t " << t;
+    EXPECT_NEAR(h.range_m, 22.5, 1e-9);
+    EXPECT_NEAR(w.distanceToSurface(Surface::kHub, 5.5 * axis + Eigen::Vector3d(0, 0, 45), t), 0,
+                1e-9);
+  }
+  // The unturned hub beam misses the turned hub (15 deg at 50 m: ~13 m off) and hits the tower.
+  const turbine_sim::Hit h =
+      w.cast(Eigen::Vector3d(50, 0, 30), Eigen::Vector3d(-1, 0, 0), 100.0, 0.1, 200);
+  EXPECT_EQ(h.surface, Surface::kTower);  // the tower is unchanged (symmetric)
+}

@@ -233,6 +233,31 @@ int main(int argc, char** argv) {
   emitPose4(&e, "turbine_pose_world", pose_true);
   emitPose4(&e, "turbine_pose_world_apparent", pose_apparent);
   e << YAML::Key << "apparent_pose_scans_weight" << YAML::Value << apparent.weight();
+  // The turbine pose as a time series (issue 12: the nacelle may yaw during the flight), one row
+  // per scan at its stamp: every published TF is scored against the pose at its own stamp.
+  {
+    const turbine_sim::TurbineParams& tp = sc.turbine;
+    e << YAML::Key << "nacelle_yaw" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "start_s" << YAML::Value << tp.nacelle_yaw_start_s << YAML::Key << "rate_deg_s"
+      << YAML::Value << tp.nacelle_yaw_rate_deg_s << YAML::Key << "total_deg" << YAML::Value
+      << tp.nacelle_yaw_total_deg << YAML::EndMap;
+    e << YAML::Key << "turbine_pose_series" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "doc" << YAML::Value
+      << "rows [stamp s, x, y, z, yaw]: true = the turbine frame in world (yawed nacelle), "
+         "apparent = where it appears through the odometry at that stamp";
+    for (const char* which : {"true", "apparent"}) {
+      e << YAML::Key << which << YAML::Value << YAML::BeginSeq;
+      for (size_t k = 0; k <= n_scans; ++k) {
+        const double ts = k * lidar.scan_period_s;
+        const Eigen::Vector4d p = which[0] == 't' ? turbine_sim::toPose4(sim.T_world_turbine_at(ts))
+                                                  : turbine_sim::apparentTurbinePose(sim, ts);
+        e << YAML::Flow << YAML::BeginSeq << timeStr(t0 + ts) << p[0] << p[1] << p[2] << p[3]
+          << YAML::EndSeq;
+      }
+      e << YAML::EndSeq;
+    }
+    e << YAML::EndMap;
+  }
   const turbine_sim::TurbineParams& t = sc.turbine;
   e << YAML::Key << "hub_height" << YAML::Value << t.hub_height;
   e << YAML::Key << "rotor_radius" << YAML::Value << t.rotor_radius;

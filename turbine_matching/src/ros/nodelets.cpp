@@ -502,6 +502,9 @@ class MatcherNodelet : public nodelet::Nodelet {
   void resetMatch() {
     matcher_->reset();
     last_tf_stamp_ = -1e300;
+    last_msg_ = turbine_matching::TurbineMatch();  // nothing of the old map survives
+    last_msg_.header.frame_id = world_frame_;
+    last_msg_.status = "reset (time jump)";
   }
 
   void stateTimer(const ros::WallTimerEvent&) {
@@ -535,8 +538,6 @@ class MatcherNodelet : public nodelet::Nodelet {
       fillState(&m);
       if (matcher_->state() == MatchState::kLost)
         m.status = std::string("LOST: ") + toString(matcher_->lostReason());
-      else if (matcher_->state() == MatchState::kSearching)
-        m.status = "reset";
       last_msg_ = m;
       match_pub_.publish(m);
     }

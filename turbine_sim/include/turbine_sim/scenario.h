@@ -38,6 +38,12 @@ struct TurbineParams {
   double rpm = 12.0;                 ///< rev/min, clockwise seen from the front (+x); 0 = stopped
   double blade_angle_at_start_deg = 0.0;  ///< deg, blade 0 from straight up, clockwise from front
   double yaw_world_deg = 30.0;            ///< deg, yaw of the turbine frame in world
+  // Nacelle yaw during the flight (issue 12): nacelle, hub and rotor turn about the tower axis,
+  // starting at nacelle_yaw_start_s at nacelle_yaw_rate_deg_s until nacelle_yaw_total_deg is
+  // reached (signed: + is counter-clockwise seen from above). 0 total = a still nacelle.
+  double nacelle_yaw_start_s = 0.0;     ///< s since the scenario start
+  double nacelle_yaw_rate_deg_s = 1.0;  ///< deg/s, > 0
+  double nacelle_yaw_total_deg = 0.0;   ///< deg
 };
 
 struct GroundParams {

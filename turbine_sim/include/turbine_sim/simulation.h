@@ -24,7 +24,10 @@ class Simulation {
   const Odometry& odometry() const { return odometry_; }
   const LidarModel& lidar() const { return lidar_; }
 
+  /// The turbine frame in world with the nacelle at rest (the tower's frame, fixed).
   const Eigen::Isometry3d& T_world_turbine() const { return flight_.T_world_turbine(); }
+  /// The turbine frame in world at `t_s`: turned by the nacelle yaw (+x = the rotor axis front).
+  Eigen::Isometry3d T_world_turbine_at(double t_s) const;
   const Eigen::Isometry3d& T_base_sensor() const { return T_base_sensor_; }
   Eigen::Isometry3d T_world_base_true(double t_s) const { return flight_.T_world_base(t_s); }
   /// Odometry pose interpolated at t (what tf2 would return from the 50 Hz /tf stream).
@@ -63,7 +66,7 @@ class PoseAverager {
 };
 
 /// Where the turbine appears in world when points taken with the true pose at t are registered
-/// with the odometry pose at t: T_odom(t) * T_true(t)^-1 * T_world_turbine.
+/// with the odometry pose at t: T_odom(t) * T_true(t)^-1 * T_world_turbine(t) (yawed nacelle).
 Eigen::Vector4d apparentTurbinePose(const Simulation& sim, double t_s);
 
 }  // namespace turbine_sim

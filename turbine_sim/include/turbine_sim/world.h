@@ -76,6 +76,12 @@ class World {
 
   /// Blade-0 angle at `t_s` [rad], see the file comment.
   double bladeAngleRad(double t_s) const;
+  /// Nacelle yaw about the tower axis at `t_s` [rad], relative to the turbine frame (0 before
+  /// nacelle_yaw_start_s). Nacelle, hub and blades are cast in the frame turned by it; the tower,
+  /// the ground and the clutter are not.
+  double nacelleYawRad(double t_s) const;
+  /// A point / direction of the turbine frame in the nacelle frame at `t_s` (rotation about z).
+  Eigen::Vector3d toNacelle(const Eigen::Vector3d& v, double t_s) const;
   /// Tower radius at height z [m].
   double towerRadius(double z) const;
   double towerTopZ() const { return tower_top_z_; }
