@@ -78,6 +78,24 @@ struct YamlSource {
 struct Truth {
   bool have = false;
   Pose4D pose, apparent;
+  /// turbine_pose_series (stamp, pose) of the truth file: the pose at every scan stamp (the
+  /// nacelle may yaw); empty in old truth files (then the constant poses above).
+  std::vector<std::pair<double, Pose4D>> series_true, series_apparent;
+  static Pose4D at(const std::vector<std::pair<double, Pose4D>>& s, const Pose4D& fallback,
+                   double t) {
+    if (s.empty()) return fallback;
+    if (t <= s.front().first) return s.front().second;
+    if (t >= s.back().first) return s.back().second;
+    const auto hi = std::lower_bound(s.begin(), s.end(), t,
+                                     [](const auto& e, double v) { return e.first < v; });
+    const auto lo = hi - 1;
+    const double a = (t - lo->first) / (hi->first - lo->first);
+    const Pose4D &p = lo->second, &q = hi->second;
+    return Pose4D{p.x + a * (q.x - p.x), p.y + a * (q.y - p.y), p.z + a * (q.z - p.z),
+                  p.yaw + a * std::remainder(q.yaw - p.yaw, 2 * M_PI)};
+  }
+  Pose4D apparentAt(double t) const { return at(series_apparent, apparent, t); }
+  Pose4D trueAt(double t) const { return at(series_true, pose, t); }
   double climb_end = 0, start = 0;
   std::string points_topic, sensor_frame, base_frame = "base_link", odom_frame = "world", scenario,
                                           sensor;
@@ -290,6 +308,14 @@ int main(int argc, char** argv) {
       truth.apparent =
           t["turbine_pose_world_apparent"] ? pose(t["turbine_pose_world_apparent"]) : truth.pose;
       truth.climb_end = t["climb_end_time"].as<double>();
+      if (const YAML::Node ser = t["turbine_pose_series"]) {
+        for (const char* which : {"true", "apparent"})
+          for (const auto& row : ser[which])
+            (which[0] == 't' ? truth.series_true : truth.series_apparent)
+                .emplace_back(row[0].as<double>(),
+                              Pose4D{row[1].as<double>(), row[2].as<double>(), row[3].as<double>(),
+                                     row[4].as<double>()});
+      }
       truth.start = t["start_time"].as<double>();
       truth.points_topic = t["points_topic"].as<std::string>();
       truth.sensor_frame = t["sensor_frame"].as<std::string>();
@@ -358,6 +384,7 @@ int main(int argc, char** argv) {
   std::vector<float> times;
   double cpu_ms = 0, cpu_max_scan = 0, cpu_eval_max = 0;
   long scans = 0, evaluations = 0, skipped_tf = 0, wrong_tf = 0;
+  double final_stamp = 0;
   double first_accept = -1, last_eval_t = -1e300, max_err_h = 0, max_err_yaw = 0;
   bool accepted = false;
   Pose4D final_pose;
@@ -412,7 +439,7 @@ int main(int argc, char** argv) {
     Pose4D pose;
     double score = 0;
     bool acc = false;
-    double t_eval0 = 0;
+    double t_eval0 = 0, evidence = stamp;
     if (use_baseline) {
       baseline.addScan(pts, in.T_world_sensor_start);
       t_eval0 = threadCpuMs();
@@ -426,6 +453,7 @@ int main(int argc, char** argv) {
         ours.evaluate(stamp, &r);
         acc = r.evaluation.accepted;
         pose = r.evaluation.T_world_turbine;
+        evidence = r.evaluation.evidence_stamp_s;
         score = r.evaluation.have_match ? r.evaluation.best.score_m2 : 0;
         if (a.verbose)
           std::fprintf(stderr,
@@ -456,8 +484,9 @@ int main(int argc, char** argv) {
         accepted = true;
         final_pose = pose;
         final_score = score;
-        if (truth.have) {
-          const Errors e = errorsOf(pose, truth.apparent);
+        final_stamp = evidence;
+        if (truth.have) {  // against the pose at the TF's own (evidence) stamp
+          const Errors e = errorsOf(pose, truth.apparentAt(evidence));
           max_err_h = std::max(max_err_h, e.horizontal);
           max_err_yaw = std::max(max_err_yaw, e.yaw_deg);
           if (e.horizontal > 2.0 || e.yaw_deg > 10.0) ++wrong_tf;
@@ -467,8 +496,10 @@ int main(int argc, char** argv) {
   }
   rusage ru;
   getrusage(RUSAGE_SELF, &ru);
-  const Errors e = accepted && truth.have ? errorsOf(final_pose, truth.apparent) : Errors();
-  const Errors et = accepted && truth.have ? errorsOf(final_pose, truth.pose) : Errors();
+  const Errors e =
+      accepted && truth.have ? errorsOf(final_pose, truth.apparentAt(final_stamp)) : Errors();
+  const Errors et =
+      accepted && truth.have ? errorsOf(final_pose, truth.trueAt(final_stamp)) : Errors();
   std::ostringstream out;
   out.setf(std::ios::fixed);
   out.precision(3);

@@ -66,7 +66,7 @@ class Faults(unittest.TestCase):
         self.tfs = []  # (wall receive time, TransformStamped world -> turbine)
         self.map_diag = {}  # newest values of the map builder's status
         self.logs = []
-        self.last_bag_scan = None  # newest stamp of a bag cloud (organized, height > 1)
+        self.last_bag_scan = None  # newest stamp of a bag cloud (not one of the injected ones)
         self.last_bag_cloud = None
         self.last_odom = None  # newest stamp of world -> base_link
         rospy.Subscriber(NS + "/matcher/match_out", TurbineMatch, self.on_match, queue_size=100)
@@ -96,7 +96,7 @@ class Faults(unittest.TestCase):
                     self.map_diag = {kv.key: kv.value for kv in s.values}
 
     def on_points(self, msg):
-        if msg.height > 1:  # the bag's organized Ouster clouds; the injected ones are copies
+        if msg._connection_header.get("callerid") != rospy.get_name():  # not our injected copies
             with self.lock:
                 if self.last_bag_scan is None or msg.header.stamp.to_sec() > self.last_bag_scan:
                     self.last_bag_scan = msg.header.stamp.to_sec()
