@@ -4,10 +4,13 @@
 accuracy mode: the TF world -> turbine must appear before the climb ends, every published TF must be
 near the truth (no wrong TF ever), and the final one within 0.5 m horizontally and vertically and
 2 deg in yaw (full circle: front and back are resolved) of the pose a perfect matcher sees through
-the drifting odometry (truth file: turbine_pose_world_apparent).
+the drifting odometry. Every TF is scored against that pose at its own stamp (the truth file's
+turbine_pose_series: the nacelle may yaw during the flight; older truth files: the constant
+turbine_pose_world_apparent). Each TF stamp is sent once (docs/CONTRACTS.md 8.2).
 loop mode: the first 12 s are played twice; the jump back in time must reset the pipeline (no TF
 from the first pass survives, the match is found again).
 """
+import bisect
 import math
 import os
 import subprocess
@@ -25,6 +28,22 @@ from sim_bags import make_bag  # noqa: E402  (test/sim_bags.py, shared with the 
 
 WRONG_H_M, WRONG_YAW_DEG = 1.0, 5.0  # a TF this far off would send the UAV to the wrong place
 FINAL_H_M, FINAL_V_M, FINAL_YAW_DEG = 0.5, 0.5, 2.0
+
+
+def pose_at(truth, t):
+    """The apparent turbine pose [x, y, z, yaw] at stamp t (linear interpolation of the series)."""
+    rows = (truth.get("turbine_pose_series") or {}).get("apparent")
+    if not rows:
+        return truth["turbine_pose_world_apparent"]
+    if t <= rows[0][0]:
+        return rows[0][1:]
+    if t >= rows[-1][0]:
+        return rows[-1][1:]
+    i = bisect.bisect_left([r[0] for r in rows], t)
+    lo, hi = rows[i - 1], rows[i]
+    a = (t - lo[0]) / (hi[0] - lo[0])
+    out = [lo[k] + a * (hi[k] - lo[k]) for k in (1, 2, 3)]
+    return out + [lo[4] + a * math.remainder(hi[4] - lo[4], 2 * math.pi)]
 
 
 def errors(tf, truth_pose):
@@ -60,7 +79,6 @@ class CheckMatch(unittest.TestCase):
         seed = int(rospy.get_param("~seed", 1))
         mode = rospy.get_param("~mode", "accuracy")
         bag, truth = make_bag(scenario, seed)
-        apparent = truth["turbine_pose_world_apparent"]
         where = f"scenario {scenario} seed {seed}"
         if mode == "loop":
             self.play(bag, ["-u", "12"])
@@ -81,13 +99,16 @@ class CheckMatch(unittest.TestCase):
         self.assertLessEqual(first, truth["climb_end_time"],
                              f"{where}: TF first published at {first - truth['start_time']:.1f} s, after the climb "
                              f"ended at {truth['climb_end_time'] - truth['start_time']:.1f} s")
+        stamps = [t.header.stamp.to_sec() for t in self.tfs]
+        self.assertEqual(len(stamps), len(set(stamps)), f"{where}: a TF stamp was sent twice")
+        self.assertEqual(stamps, sorted(stamps), f"{where}: TF stamps went back")
         worst_h = worst_yaw = 0.0
         for t in self.tfs:
-            h, v, dyaw = errors(t, apparent)
+            h, v, dyaw = errors(t, pose_at(truth, t.header.stamp.to_sec()))
             worst_h, worst_yaw = max(worst_h, h), max(worst_yaw, dyaw)
             self.assertLess(h, WRONG_H_M, f"{where}: wrong TF published at {t.header.stamp.to_sec():.2f}: {h:.2f} m off")
             self.assertLess(dyaw, WRONG_YAW_DEG, f"{where}: wrong TF published: yaw {dyaw:.1f} deg off")
-        h, v, dyaw = errors(self.tfs[-1], apparent)
+        h, v, dyaw = errors(self.tfs[-1], pose_at(truth, self.tfs[-1].header.stamp.to_sec()))
         rospy.loginfo("%s: %d TFs, first at %.1f s, final errors %.3f m horizontal, %.3f m vertical, %.2f deg; "
                       "worst %.3f m / %.2f deg", where, len(self.tfs), first - truth["start_time"], h, v, dyaw,
                       worst_h, worst_yaw)
