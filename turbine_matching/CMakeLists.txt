@@ -94,6 +94,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
   add_rostest(test/rostest/bad_input.test)
+  # the matcher's fault rows (docs/fault_matrix.md): LiDAR / odometry stop, bad clouds, typos
+  add_rostest(test/rostest/faults.test)
   # de-skew per LiDAR driver profile (turning UAV, side by side with the still one and without
   # de-skew), and drone.launch with namespaced frames and nav_msgs/Odometry input
   add_rostest(test/rostest/deskew_profile.test ARGS driver:=ouster_example1 points:=/os1_node/points)
@@ -111,7 +113,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.
