@@ -87,7 +87,7 @@ class BadLayout(unittest.TestCase):
     def test_bad_layouts(self):
         maps, diags = [], []
         rospy.Subscriber("/turbine_matching/map_builder/map_out", PointCloud2, maps.append)
-        rospy.Subscriber("/turbine_matching/diagnostics", DiagnosticArray,
+        rospy.Subscriber("/diagnostics", DiagnosticArray,
                          lambda a: diags.extend(s for s in a.status if s.name.endswith(": map")))
         pub = rospy.Publisher("/bad_layout/points", PointCloud2, queue_size=50)
         static = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
