@@ -188,3 +188,10 @@ def test_test_summary_usage(tmp_path):
     assert_one_line_refusal(run([PY, script]), "usage: test_summary.py RESULTS_DIR", "usage")
     assert_one_line_refusal(run([PY, script, str(tmp_path / "none")]), "no results folder",
                             "missing", code=1)
+
+
+def test_bag_tools(tmp_path):
+    script = str(ROOT / "turbine_sim" / "scripts" / "bag_tools.py")
+    assert_one_line_refusal(run([PY, script]), "usage: bag_tools.py FILE.bag", "usage")
+    assert_one_line_refusal(run([PY, script, str(tmp_path / "none.bag")]), "cannot read", "bag",
+                            code=1)

@@ -121,9 +121,16 @@ def accumulate_turbine_frame(truth, traj, T_base_sensor, clouds):
 
 def main():
     if len(sys.argv) != 2:
-        print("usage: bag_tools.py FILE.bag")
+        print("usage: bag_tools.py FILE.bag", file=sys.stderr)
         return 2
-    truth, traj, T_bs, clouds = read_bag(sys.argv[1], every_nth_scan=10)
+    try:
+        truth, traj, T_bs, clouds = read_bag(sys.argv[1], every_nth_scan=10)
+    except Exception as e:  # noqa: BLE001 - rosbag raises its own exception types
+        print(f"bag_tools.py: cannot read {sys.argv[1]!r}: {e}", file=sys.stderr)
+        return 1
+    if not clouds or T_bs is None:
+        print(f"bag_tools.py: {sys.argv[1]} holds no clouds or no /tf_static", file=sys.stderr)
+        return 1
     pts, _ = accumulate_turbine_frame(truth, traj, T_bs, clouds)
     print(f"{sys.argv[1]}: scenario {truth['scenario']} sensor {truth['sensor']}, "
           f"{len(clouds)} scans read (every 10th), {len(pts)} points; turbine-frame extent "
