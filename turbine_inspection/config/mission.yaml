@@ -1,5 +1,8 @@
-# mission_node parameters (private namespace). Units in the comments. output_dir is the campaign
-# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
+# mission_node parameters (private namespace). Units in the comments. Every key is required and
+# typed (param_loader): a missing, mistyped or unknown key stops the node (exit 2). output_dir is
+# the campaign root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
+output_dir: out/demo           # campaign root (relative: to the working directory); the launch file sets it
+trajectory_dir: ""            # where trajectory_node writes its CSVs; the launch file sets it
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
 seed: 1                       # range-finder noise seed of station 0 (station k: seed + k)
 max_stations: 0               # 0 = fly every station; N = only the first N (short test runs)
