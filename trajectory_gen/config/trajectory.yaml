@@ -2,9 +2,13 @@
 # dimensions as in docs/CONTRACTS.md section 2.
 world_frame: world            # fixed frame the trajectory is published in
 turbine_frame: turbine        # the accepted turbine TF (published by turbine_matching)
+turbine_publisher: /turbine_matching/turbine_matching_manager  # the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)
+max_turbine_age_s: 5.0        # s, the TurbineMatch evidence and the turbine TF must be younger, else HOLD (> the matcher's evaluation interval + delay)
+max_uav_pose_age_s: 0.5       # s, a UAV pose (TF world -> body_frame) older than this is not re-planned from
+station_done_radius_m: 0.5    # m, a station is done once the UAV held within this of it for its dwell
 body_frame: base_link         # joint name of the MultiDOFJointTrajectory points
 output_dir: /tmp/trajectory_gen  # directory of trajectory_world.csv / trajectory_turbine.csv ("" = none)
-tf_check_period_s: 1.0        # s, how often the TF is looked up
+tf_check_period_s: 0.1        # s, how often the guard is evaluated and the TFs are looked up
 tf_wait_log_period_s: 5.0     # s, throttle of the "waiting for TF" message
 regen_translation_threshold_m: 0.5  # m, regenerate when the turbine TF moves more than this
 regen_yaw_threshold_deg: 2.0  # deg, or turns by more than this about z

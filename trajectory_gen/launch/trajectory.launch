@@ -9,6 +9,8 @@
   <arg name="tracker_topic" default="tracker/input_trajectory"
        doc="MultiDOFJointTrajectory input of the trajectory tracker"/>
   <arg name="output" default="screen" doc="roslaunch output of the node (screen or log)"/>
+  <arg name="match_topic" default="/turbine_matching/matcher/match_out" doc="turbine_matching/TurbineMatch of the matcher (the node acts only on a fresh accepted match)"/>
+  <arg name="turbine_publisher" default="/turbine_matching/turbine_matching_manager" doc="the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)"/>
 
   <node pkg="trajectory_gen" type="trajectory_node" name="trajectory_node" output="$(arg output)"
         required="false">
@@ -16,6 +18,8 @@
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="turbine_frame" value="$(arg turbine_frame)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="turbine_publisher" value="$(arg turbine_publisher)"/>
     <remap from="tracker/input_trajectory" to="$(arg tracker_topic)"/>
+    <remap from="~match_in" to="$(arg match_topic)"/>
   </node>
 </launch>
