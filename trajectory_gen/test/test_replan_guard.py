@@ -159,7 +159,9 @@ def test_replan_refuses_a_route_through_the_disc_when_no_other(plan):
     """With the standoff orbit removed (a turbine too big to go around at this height is not
     modelled), a UAV behind the disc joining a front station must not get a direct route: the
     check of the direct candidate alone must refuse it."""
-    from trajectory_gen import replan as rp
+    import importlib
+    rp = importlib.import_module("trajectory_gen.replan")  # the module (the package exports
+    # a function of the same name)
     T_new = T_OLD
     p = T_new[:3, :3] @ np.array([-13.0, 5.0, 45.0]) + T_new[:3, 3]
     orig = rp._candidates
