@@ -85,6 +85,8 @@ if(CATKIN_ENABLE_TESTING)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tagger)
   # Both nodes refuse bad parameters.
   add_rostest(test/params/bad_params.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
+  # The turbine-TF guard on the running bridge (fake board): stale, unaccepted, second publisher.
+  add_rostest(test/guard/bridge_guard.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
   # The tagger node on synthetic images.
   add_rostest(test/tagger/tagger.test DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
   # The tagger under simulated time jumping back (bag loop) and forward, and a malformed image.

@@ -41,4 +41,5 @@
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rosbash</test_depend>
+  <test_depend>trajectory_gen</test_depend>  <!-- matcher_fixture.py, static_tf_publisher.py -->
 </package>

@@ -26,7 +26,10 @@
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>param_loader</exec_depend>
-  <exec_depend>turbine_matching</exec_depend>  <!-- TurbineMatch (the guard of the turbine TF) -->
+  <!-- trajectory_node also imports turbine_matching's TurbineMatch message (the guard of the
+       turbine TF). It is not declared here: turbine_matching test_depends on this package (its
+       RVIZ test runs trajectory.launch) and catkin refuses the cycle. Every launch of the node
+       starts with turbine_matching in the workspace (turbine_inspection depends on both). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

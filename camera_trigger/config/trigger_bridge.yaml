@@ -9,7 +9,7 @@ world_frame: world
 base_frame: base_link       # odometry: TF world -> base_link
 turbine_frame: turbine      # TF world -> turbine (turbine_matching)
 turbine_publisher: /turbine_matching/turbine_matching_manager  # the only trusted publisher of world -> turbine (the matcher's nodelet manager)
-max_turbine_age_s: 1.5      # s, the TurbineMatch evidence and the turbine TF must be younger, else DISARM
+max_turbine_age_s: 5.0      # s, the TurbineMatch evidence and the turbine TF must be younger, else DISARM (> the matcher's evaluation period 1 s + its processing time)
 camera_frame: camera        # frame_id written into the Shot headers
 gimbal_frame: ""            # if set, the ray is +x of TF world -> gimbal_frame; else the 3 below
 gimbal_offset_m: [0.0, 0.0, 0.0]   # m, gimbal (range finder + camera) position in base_link

@@ -4,7 +4,7 @@ test's computations never delay it): publishes ~match_out (turbine_matching/Turb
 TF world -> turbine stamped with the evidence stamp at 10 Hz (once per stamp, only while
 accepted, as the matcher does), and TF world -> base_link at 20 Hz. Controlled by JSON on
 ~control_in (std_msgs/String): {"pose": [x, y, z, yaw], "accepted": bool, "frozen": bool
-(evidence no longer renewed: STALE, no new TF), "uav": [x, y, z]}."""
+(evidence no longer renewed: STALE, no new TF), "uav": [x, y, z] or [x, y, z, yaw]}."""
 import json
 import math
 import threading
@@ -46,8 +46,8 @@ def main():
         rate = rospy.Rate(20)
         while not rospy.is_shutdown():
             with lock:
-                x, y, z = st["uav"]
-            br.sendTransform(yaw_tf("world", "base_link", x, y, z, 0.0, rospy.Time.now()))
+                uav = list(st["uav"]) + [0.0] * (4 - len(st["uav"]))
+            br.sendTransform(yaw_tf("world", "base_link", *uav, rospy.Time.now()))
             rate.sleep()
 
     threading.Thread(target=uav_loop, daemon=True).start()
