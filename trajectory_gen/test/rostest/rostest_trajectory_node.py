@@ -216,7 +216,7 @@ class TestTrajectoryNode(unittest.TestCase):
         frozen = self.fx.match.evidence_stamp  # the last evidence, repeated since the freeze
         self.assertEqual(self.fx.match.state, TurbineMatch.STALE)
         age_at_hold = t_hold - frozen.to_sec()
-        print(f"MEASURED stale: hold {age_at_hold:.3f} s after the last evidence "
+        print(f"FAULT stale: hold {age_at_hold:.3f} s after the last evidence "
               f"(max_turbine_age_s {self.max_age} s): {age_at_hold - self.max_age:.3f} s after "
               "the limit")
         self.assertGreaterEqual(age_at_hold, self.max_age - 0.05, "held before the limit")
@@ -235,7 +235,7 @@ class TestTrajectoryNode(unittest.TestCase):
         t0 = rospy.Time.now().to_sec()
         self.fx.set(accepted=False)  # LOST: the TF is withdrawn
         msg = self.traj.wait_for(n + 1, "hold after LOST")
-        print(f"MEASURED not accepted: hold {self.traj.msgs[n][1] - t0:.3f} s after the first "
+        print(f"FAULT not accepted: hold {self.traj.msgs[n][1] - t0:.3f} s after the first "
               "unaccepted TurbineMatch was due")
         self.check_hold(msg, uav)
         self.fx.set(pose=POSE0)  # it moves while not accepted: still nothing
@@ -255,7 +255,7 @@ class TestTrajectoryNode(unittest.TestCase):
                                   "0", "1.0", "world", "turbine", "__name:=rogue_turbine_tf"])
         try:
             msg = self.traj.wait_for(n + 1, "hold after a second publisher")
-            print(f"MEASURED second publisher: hold {self.traj.msgs[n][1] - t0:.3f} s after "
+            print(f"FAULT second publisher: hold {self.traj.msgs[n][1] - t0:.3f} s after "
                   "starting it (incl. its start-up)")
             self.check_hold(msg, uav)
             self.fx.set(pose=POSE1)  # the trusted publisher moves: still refused
