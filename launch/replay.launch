@@ -54,6 +54,8 @@
     <param name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
     <param name="turbine/tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
     <param name="turbine/tower_diameter_top" value="$(arg tower_diameter_top)"/>
+    <!-- it acts only on a fresh accepted match from the matcher's manager (docs/CONTRACTS.md 8.2) -->
+    <remap from="~match_in" to="/turbine_matching/matcher/match_out"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)" output="log"/>
