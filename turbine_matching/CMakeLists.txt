@@ -48,10 +48,14 @@ target_link_libraries(match_bag turbine_matching_core ${catkin_LIBRARIES} ${PCL_
 # false -Warray-bounds inside xmmintrin.h (Eigen's unaligned packet load of a Vector3f). Only there.
 set_source_files_properties(tools/match_bag.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
+# Offline evaluation of the rotor estimator on a bag, scored against the truth file's rotor.
+add_executable(rotor_bag tools/rotor_bag.cpp)
+target_link_libraries(rotor_bag turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
+
 add_executable(sample_model tools/sample_model.cpp)
 target_link_libraries(sample_model turbine_matching_core ${PCL_LIBRARIES})
 
-install(TARGETS match_bag turbine_matching_core turbine_matching_nodelets sample_model
+install(TARGETS match_bag rotor_bag turbine_matching_core turbine_matching_nodelets sample_model
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

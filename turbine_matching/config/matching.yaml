@@ -83,3 +83,38 @@ matcher:
     stable_translation_m: 0.5         # m
     stable_yaw_deg: 2.0               # deg
     track_gate_m: 10.0                # m, after acceptance only clusters this close are refined
+
+rotor:                          # rotor speed and blade azimuth (issue 15; README "Rotor state")
+  turbine_frame: turbine        # frame_id of RotorState (the matcher's turbine frame)
+  publish_period_s: 0.25        # s (scan time), RotorState at most this often once accepted (4 Hz)
+  turbine:                      # overridden by the launch file's args (the matcher's)
+    hub_height: 45.0            # m
+    rotor_radius: 30.0          # m
+    rotor_width: 2.0            # m
+    rotor_overhang: 4.0         # m
+    rotor_tilt_deg: 5.0         # deg
+  slab:
+    axial_margin_m: 0.25        # m, points within rotor_width/2 + this of the rotor plane (tilted axis)
+    min_radius_m: 3.0           # m, ... and at least this far from the hub (spinner, nacelle front)
+    radial_margin_m: 1.0        # m, ... and at most rotor_radius + this
+  sightings:
+    group_time_s: 0.01          # s, points of a scan this close in time ...
+    group_radial_m: 3.0         # m, ... and in one radial bin of this width make one blade sighting
+    min_group_points: 2         # smaller groups dropped
+  fit:
+    window_s: 20.0              # s, sliding window (data time)
+    max_rpm: 30.0               # rev/min, search range (both directions)
+    periodogram_oversampling: 6.0   # frequency grid step = 2 pi / (window span * this)
+    gate_m: 1.5                 # m, tangential residual beyond this is an outlier ...
+    gate_sigmas: 3.0            # ... or beyond this many robust sigmas (the smaller)
+    accel_min_span_s: 3.0       # s, fit an angular acceleration once the window spans this
+    pose_rebuild_m: 0.05        # m, a turbine pose moved more than this ...
+    pose_rebuild_deg: 0.1       # deg, ... or this re-derives the window's sightings
+    max_window_points: 600000   # memory bound on the stored slab points (~ 16 B each)
+  valid:                        # RotorState.valid needs all of these
+    min_span_s: 3.0             # s, data span of the window
+    min_observations: 40        # inlier blade sightings
+    min_inlier_fraction: 0.5    # of the sightings' weight
+    max_angular_velocity_std_rad_s: 0.005   # rad/s, 1 sigma (0.05 rpm)
+    max_azimuth_std_rad: 0.0175             # rad, 1 sigma (1 deg)
+    max_peak_ratio: 0.8         # second periodogram peak / main peak (speed alias)

@@ -71,7 +71,9 @@ void VoxelMap::insertPoint(const Eigen::Vector3f& p) {
   v.last_scan = std::uint32_t(scans_);
 }
 
-ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f) {
+ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f,
+                               DeskewedScan* deskewed) {
+  if (deskewed) deskewed->clear();
   ScanStats st;
   ++scans_;
   if (scan.points == nullptr) return st;
@@ -129,6 +131,11 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
     }
     insertPoint(pw);
     ++st.inserted;
+    if (deskewed) {
+      deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+      const bool timed = scan.point_time_s && scan.point_time_s->size() == pts.size();
+      deskewed->time_s.push_back(timed ? (*scan.point_time_s)[i] : 0.f);
+    }
   }
   if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || voxels_.size() > cfg_.max_voxels)
     prune(scan.T_world_sensor_start.translation());

@@ -149,3 +149,44 @@ class RotorEstimator {
 };
 
 }  // namespace turbine_matching
+
+namespace turbine_matching {
+
+/// The `rotor` section's estimator keys (config/matching.yaml), for any source providing
+/// get(key, T*) (the strict ROS loader, the offline tools' YAML reader). Ranges: validate().
+template <typename Src>
+void loadRotorEstimator(Src& p, RotorEstimatorConfig* c) {
+  p.get("slab/axial_margin_m", &c->axial_margin_m);
+  p.get("slab/min_radius_m", &c->min_radius_m);
+  p.get("slab/radial_margin_m", &c->radial_margin_m);
+  p.get("sightings/group_time_s", &c->group_time_s);
+  p.get("sightings/group_radial_m", &c->group_radial_m);
+  p.get("sightings/min_group_points", &c->min_group_points);
+  p.get("fit/window_s", &c->window_s);
+  p.get("fit/max_rpm", &c->max_rpm);
+  p.get("fit/periodogram_oversampling", &c->periodogram_oversampling);
+  p.get("fit/gate_m", &c->gate_m);
+  p.get("fit/gate_sigmas", &c->gate_sigmas);
+  p.get("fit/accel_min_span_s", &c->accel_min_span_s);
+  p.get("fit/pose_rebuild_m", &c->pose_rebuild_m);
+  p.get("fit/pose_rebuild_deg", &c->pose_rebuild_deg);
+  p.get("fit/max_window_points", &c->max_window_points);
+  p.get("valid/min_span_s", &c->min_span_s);
+  p.get("valid/min_observations", &c->min_observations);
+  p.get("valid/min_inlier_fraction", &c->min_inlier_fraction);
+  p.get("valid/max_angular_velocity_std_rad_s", &c->max_angular_velocity_std_rad_s);
+  p.get("valid/max_azimuth_std_rad", &c->max_azimuth_std_rad);
+  p.get("valid/max_peak_ratio", &c->max_peak_ratio);
+}
+
+/// The rotor-relevant turbine dimensions (`turbine/*`, as the matcher's).
+template <typename Src>
+void loadRotorDimensions(Src& p, TurbineDimensions* d) {
+  p.get("turbine/hub_height", &d->hub_height);
+  p.get("turbine/rotor_radius", &d->rotor_radius);
+  p.get("turbine/rotor_width", &d->rotor_width);
+  p.get("turbine/rotor_overhang", &d->rotor_overhang);
+  p.get("turbine/rotor_tilt_deg", &d->rotor_tilt_deg);
+}
+
+}  // namespace turbine_matching

@@ -58,6 +58,18 @@ struct ScanInput {
   float scan_duration_s = 0.0f;  ///< 0: no de-skewing (start pose for every point)
 };
 
+/// The de-skewed world points of one scan that passed the filters (exactly what the map received),
+/// each with its own time relative to the scan stamp [s] (0 without per-point times). Fed to the
+/// rotor estimator (rotor_estimator.h).
+struct DeskewedScan {
+  pcl::PointCloud<pcl::PointXYZ> points_world;
+  std::vector<float> time_s;
+  void clear() {
+    points_world.clear();
+    time_s.clear();
+  }
+};
+
 /// Bounded, incrementally updated voxel map in the world frame.
 ///
 /// Keys pack 21 bits per axis into a uint64 (range +-2^20 voxels per axis, e.g. +-524 km at 0.5 m),
@@ -69,7 +81,9 @@ class VoxelMap {
 
   /// Filters (ScanFilterConfig), de-skews (linear interpolation of the sensor pose over the scan
   /// using each point's time), transforms into world and inserts. O(scan points).
-  ScanStats insertScan(const ScanInput& scan, const ScanFilterConfig& filter);
+  /// `deskewed` (optional) receives the inserted points in world with their times.
+  ScanStats insertScan(const ScanInput& scan, const ScanFilterConfig& filter,
+                       DeskewedScan* deskewed = nullptr);
 
   /// Inserts points already in the world frame (no filtering).
   void insertWorldPoints(const pcl::PointCloud<pcl::PointXYZ>& points_world);
