@@ -63,5 +63,22 @@
       <param unless="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_foot" type="double" command="$(arg farm_turbine_cmd) tower_diameter_foot"/>
       <param unless="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_top" type="double" command="$(arg farm_turbine_cmd) tower_diameter_top"/>
     </node>
+    <!-- Rotor speed and blade azimuth (turbine_matching/RotorState on $(arg ns)/rotor_state, >= 2 Hz once the match is accepted) -->
+    <node pkg="nodelet" type="nodelet" name="rotor" args="load turbine_matching/Rotor $(arg manager)" output="screen">
+      <remap from="~points_in" to="map_builder/deskewed_out"/>
+      <remap from="~match_in" to="matcher/match_out"/>
+      <remap from="~rotor_state_out" to="rotor_state"/>
+      <param name="turbine_frame" value="$(arg turbine_frame)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" value="$(arg hub_height)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" value="$(arg rotor_width)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" value="$(arg rotor_overhang)"/>
+      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" type="double" command="$(arg farm_turbine_cmd) hub_height"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" type="double" command="$(arg farm_turbine_cmd) rotor_radius"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" type="double" command="$(arg farm_turbine_cmd) rotor_width"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" type="double" command="$(arg farm_turbine_cmd) rotor_overhang"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" type="double" command="$(arg farm_turbine_cmd) rotor_tilt_deg"/>
+    </node>
   </group>
 </launch>

@@ -36,7 +36,7 @@ add_library(turbine_matching_core
 target_link_libraries(turbine_matching_core ${PCL_LIBRARIES})
 
 # ---- thin ROS shell: the four pipeline stages as nodelets (one TU: PCL/ROS templates compile slowly)
-add_library(turbine_matching_nodelets src/ros/nodelets.cpp)
+add_library(turbine_matching_nodelets src/ros/nodelets.cpp src/ros/rotor_nodelet.cpp)
 target_link_libraries(turbine_matching_nodelets turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES})
 add_dependencies(turbine_matching_nodelets ${PROJECT_NAME}_generate_messages_cpp)
 
@@ -88,13 +88,17 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
   add_rostest(test/rostest/bad_input.test)
+  # rotor state (issue 15) against the simulator's rotor truth
+  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=paper_os1_64)
+  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=stopped_rotor)
+  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   # RVIZ with rviz/inspection.rviz under Xvfb on the paper bag: model (yellow) and match (red) overlap
   add_rostest(test/rviz/rviz_screenshot.test)
   # screenshot check core + launch/replay.launch and rviz/inspection.rviz loader checks
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_rotor.py test/rostest/check_bad_input.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

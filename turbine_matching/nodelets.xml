@@ -11,4 +11,7 @@
   <class name="turbine_matching/Matcher" type="turbine_matching::MatcherNodelet" base_class_type="nodelet::Nodelet">
     <description>Stages 5-6: 4-DoF ICP of each cluster against the turbine model, acceptance, TF world -> turbine.</description>
   </class>
+  <class name="turbine_matching/Rotor" type="turbine_matching::RotorNodelet" base_class_type="nodelet::Nodelet">
+    <description>Rotor speed and blade azimuth from the de-skewed scans in the accepted turbine frame: turbine_matching/RotorState.</description>
+  </class>
 </library>

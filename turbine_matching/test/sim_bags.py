@@ -15,7 +15,9 @@ BAG_DIR = os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags")
 def make_bag(scenario, seed):
     """Returns (bag path, truth dict) for `rosrun turbine_sim make_bag --scenario S --seed N`."""
     os.makedirs(BAG_DIR, exist_ok=True)
-    bag = os.path.join(BAG_DIR, f"{scenario}_seed{seed}.bag")
+    # a scenario file (path) is cached under its base name, never beside the file
+    name = os.path.splitext(os.path.basename(scenario))[0]
+    bag = os.path.join(BAG_DIR, f"{name}_seed{seed}.bag")
     truth = bag[:-4] + ".truth.yaml"
     if not (os.path.exists(bag) and os.path.exists(truth)):
         cmd = ["rosrun", "turbine_sim", "make_bag", "--scenario", scenario, "--out", bag + ".tmp.bag",

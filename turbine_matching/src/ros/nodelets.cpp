@@ -22,6 +22,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include "cloud_conversion.h"
+#include "deskewed_cloud.h"
 #include "params.h"
 #include "turbine_matching/pipeline.h"
 
@@ -96,6 +97,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_pub_ = pnh.advertise<CloudXYZ>("map_out", 1);
     scans_pub_ = pnh.advertise<std_msgs::Header>("scans_out", 10);
+    deskewed_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("deskewed_out", 2);  // rotor stage
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("points_in", 2, &MapBuilderNodelet::cloudCallback, this);
     // Wall timer: diagnostics keep coming when every scan is refused or the clock stands still.
@@ -169,7 +171,11 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     }
     in.points = &points_;
     in.point_time_s = has_time ? &times_ : nullptr;
-    const ScanStats st = map_->insertScan(in, filter_);
+    // The rotor stage's input: this scan's de-skewed world points and times (when listened to).
+    const bool deskewed_wanted = deskewed_pub_.getNumSubscribers() > 0;
+    const ScanStats st = map_->insertScan(in, filter_, deskewed_wanted ? &deskewed_ : nullptr);
+    if (deskewed_wanted)
+      deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, world_frame_));
     guard_.accepted(stamp);
     ++scans_;
     std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
@@ -234,6 +240,8 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber sub_;
   ros::Publisher map_pub_, scans_pub_, diag_pub_;
+  ros::Publisher deskewed_pub_;  // rotor stage input
+  DeskewedScan deskewed_;
   ros::WallTimer diag_timer_;
   std::mutex mutex_;
   CloudXYZ points_;
