@@ -3,7 +3,8 @@
 simulator bag (cached in TURBINE_TEST_BAGS like the tests), runs `rotor_bag` on it and prints one
 markdown row. A command printing figures, not a test (the rostest asserts the bars).
 
-  rosrun turbine_matching rotor_accuracy.py [--pose matched|apparent|true] [SCENARIO ...]
+  python3 turbine_matching/tools/rotor_accuracy.py [--pose matched|apparent|true] [SCENARIO ...]
+(from the repository root, workspace sourced; not installed: it needs the test fixtures)
 """
 import argparse
 import os
