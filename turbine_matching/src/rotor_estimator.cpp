@@ -61,6 +61,22 @@ double RotorEstimate::azimuthAt(double t_s) const {
   return wrapBladeAzimuth(blade_azimuth_rad + angular_velocity_rad_s * (t_s - stamp_s));
 }
 
+BladePass nextBladePass(double stamp_s, double az, double w, double az_std, double w_std,
+                        double aim, double t_s, double min_rpm) {
+  BladePass b;
+  const double aw = std::fabs(w);
+  if (!(aw * 60.0 / kTwoPi >= min_rpm) || !std::isfinite(aw)) return b;
+  const double now = wrapBladeAzimuth(az + w * (t_s - stamp_s));
+  // angle still to turn (in the direction of rotation) until a blade reaches the aim azimuth
+  const double to_go = w > 0 ? wrapBladeAzimuth(aim - now) : wrapBladeAzimuth(now - aim);
+  b.ok = true;
+  b.time_s = t_s + to_go / aw;
+  b.period_s = kBladePitch / aw;
+  const double dt = b.time_s - stamp_s;
+  b.std_s = std::hypot(az_std, w_std * dt) / aw;
+  return b;
+}
+
 RotorCoordinates rotorCoordinates(const TurbineDimensions& dims, const Eigen::Vector3d& p) {
   const RotorAxes ax = axesOf(dims);
   const Eigen::Vector3d q = p - ax.hub;

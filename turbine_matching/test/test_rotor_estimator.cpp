@@ -236,6 +236,37 @@ TEST(RotorCoordinates, BladeAzimuthWrap) {
   EXPECT_NEAR(bladeAzimuthDiff(1.0, 1.0 + 4 * M_PI / 3), 0.0, 1e-9);
 }
 
+TEST(BladePassPrediction, NextPassBothDirectionsAndStopped) {
+  const double w = 12.0 * 2 * M_PI / 60;  // 12 rpm: a blade every 1.6667 s
+  // counter-clockwise (w > 0), blades at 10 deg at t = 100 s, aim at 40 deg: 30 deg to go
+  BladePass b = nextBladePass(100.0, 10 * kDeg, w, 0.0, 0.0, 40 * kDeg, 100.0);
+  ASSERT_TRUE(b.ok);
+  EXPECT_NEAR(b.time_s, 100.0 + (30 * kDeg) / w, 1e-9);
+  EXPECT_NEAR(b.period_s, 5.0 / 3.0, 1e-9);
+  // the predicted instant really puts a blade at the aim
+  RotorEstimate e;
+  e.stamp_s = 100.0;
+  e.blade_azimuth_rad = 10 * kDeg;
+  e.angular_velocity_rad_s = w;
+  EXPECT_LT(bladeAzimuthDiff(e.azimuthAt(b.time_s), 40 * kDeg), 1e-9);
+  // clockwise (w < 0): from 10 deg down to 40 deg - 120 = -80 deg: 90 deg to go
+  b = nextBladePass(100.0, 10 * kDeg, -w, 0.0, 0.0, 40 * kDeg, 100.0);
+  ASSERT_TRUE(b.ok);
+  EXPECT_NEAR(b.time_s, 100.0 + (90 * kDeg) / w, 1e-9);
+  e.angular_velocity_rad_s = -w;
+  EXPECT_LT(bladeAzimuthDiff(e.azimuthAt(b.time_s), 40 * kDeg), 1e-9);
+  // queried later than the state: propagated, and never in the past
+  b = nextBladePass(100.0, 10 * kDeg, w, 0.0, 0.0, 40 * kDeg, 103.0);
+  EXPECT_GE(b.time_s, 103.0);
+  EXPECT_LT(b.time_s, 103.0 + 5.0 / 3.0);
+  // the std grows with the prediction horizon (angular-velocity std x time)
+  const BladePass near = nextBladePass(100.0, 0.0, w, 0.01, 0.001, 0.5, 100.0);
+  const BladePass far = nextBladePass(100.0, 0.0, w, 0.01, 0.001, 0.5, 130.0);
+  EXPECT_GT(far.std_s, near.std_s);
+  // a stopped rotor has no pass
+  EXPECT_FALSE(nextBladePass(100.0, 0.3, 0.001, 0.0, 0.0, 0.5, 100.0).ok);
+}
+
 TEST(RotorEstimatorConfig, ValidateNamesTheParameter) {
   RotorEstimatorConfig c;
   EXPECT_EQ(validate(c), "");

@@ -83,6 +83,20 @@ struct RotorEstimate {
   double azimuthAt(double t_s) const;
 };
 
+/// The next blade pass at an aim point, predicted from a rotor state at constant angular velocity
+/// (what a predictive trigger needs: fire at `time_s - shutter_lag`).
+struct BladePass {
+  bool ok = false;      ///< false for a (nearly) stopped rotor: no pass to predict
+  double time_s = 0;    ///< first instant >= the query time when a blade is at the aim azimuth
+  double period_s = 0;  ///< between passes (a third of a revolution)
+  double std_s = 0;     ///< 1-sigma of time_s from the state's azimuth and angular-velocity std
+};
+/// `aim_azimuth_rad`: azimuth of the aim point in the rotor plane (RotorState convention: about
+/// +x of the rotor from "up"); `t_s` the query time; the state as RotorState carries it.
+BladePass nextBladePass(double stamp_s, double blade_azimuth_rad, double angular_velocity_rad_s,
+                        double blade_azimuth_std_rad, double angular_velocity_std_rad_s,
+                        double aim_azimuth_rad, double t_s, double min_rpm = 0.5);
+
 /// Wraps an angle into [0, 2 pi / 3).
 double wrapBladeAzimuth(double a);
 /// Smallest difference of two blade azimuths modulo 120 deg, in [0, pi / 3].

@@ -9,6 +9,7 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <turbine_matching/RotorState.h>
 #include <turbine_matching/TurbineMatch.h>
+#include <visualization_msgs/Marker.h>
 
 #include <memory>
 #include <mutex>
@@ -38,6 +39,7 @@ class RotorNodelet : public nodelet::Nodelet {
     if (!p.finish()) return;
     estimator_ = std::make_unique<RotorEstimator>(cfg_, dims_);
     pub_ = pnh.advertise<turbine_matching::RotorState>("rotor_state_out", 10);
+    blades_pub_ = pnh.advertise<visualization_msgs::Marker>("blades_out", 2);
     match_sub_ = pnh.subscribe("match_in", 5, &RotorNodelet::matchCallback, this);
     points_sub_ = pnh.subscribe("points_in", 5, &RotorNodelet::pointsCallback, this);
     NODELET_INFO("rotor stage ready: %s + %s -> %s", points_sub_.getTopic().c_str(),
@@ -88,12 +90,44 @@ class RotorNodelet : public nodelet::Nodelet {
       s.blade_observations = e.blade_observations;
     }
     pub_.publish(s);
+    if (blades_pub_.getNumSubscribers() > 0) publishBlades(s);
     if (e.valid && !was_valid_)
       NODELET_INFO("rotor state VALID: %.2f rpm (%s), blade azimuth %.1f deg, %u sightings", e.rpm,
                    e.angular_velocity_rad_s < 0 ? "clockwise from the front" : "counter-clockwise",
                    e.blade_azimuth_rad * 180 / M_PI, e.blade_observations);
     if (!e.valid) NODELET_INFO_THROTTLE(5.0, "rotor state not valid yet: %s", e.why.c_str());
     was_valid_ = e.valid;
+  }
+
+  /// The three estimated blades as lines in the disc (turbine frame), green when valid.
+  void publishBlades(const turbine_matching::RotorState& s) {
+    visualization_msgs::Marker m;
+    m.header = s.header;
+    m.ns = "rotor_blades";
+    m.type = visualization_msgs::Marker::LINE_LIST;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1;
+    m.scale.x = 0.4;
+    m.color.a = 1;
+    m.color.r = s.valid ? 0.1f : 0.9f;
+    m.color.g = s.valid ? 0.9f : 0.5f;
+    m.color.b = 0.1f;
+    m.lifetime = ros::Duration(1.0);
+    const double tilt = dims_.rotor_tilt_deg * M_PI / 180;
+    const Eigen::Vector3d hub(dims_.rotor_overhang, 0, dims_.hub_height);
+    const Eigen::Vector3d up(-std::sin(tilt), 0, std::cos(tilt)), left(0, -1, 0);
+    for (int k = 0; k < 3; ++k) {
+      const double a = s.blade_azimuth_rad + k * 2 * M_PI / 3;
+      const Eigen::Vector3d dir = std::cos(a) * up + std::sin(a) * left;
+      for (double r : {cfg_.min_radius_m, dims_.rotor_radius}) {
+        geometry_msgs::Point p;
+        p.x = hub.x() + r * dir.x();
+        p.y = hub.y() + r * dir.y();
+        p.z = hub.z() + r * dir.z();
+        m.points.push_back(p);
+      }
+    }
+    blades_pub_.publish(m);
   }
 
   std::string turbine_frame_ = "turbine";
@@ -106,7 +140,7 @@ class RotorNodelet : public nodelet::Nodelet {
   pcl::PointCloud<pcl::PointXYZ> points_;
   std::vector<double> times_;
   ros::Subscriber match_sub_, points_sub_;
-  ros::Publisher pub_;
+  ros::Publisher pub_, blades_pub_;
 };
 
 }  // namespace turbine_matching

@@ -17,6 +17,7 @@ import unittest
 import rospy
 import rostest
 from turbine_matching.msg import RotorState, TurbineMatch
+from visualization_msgs.msg import Marker
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from sim_bags import make_bag  # noqa: E402
@@ -32,7 +33,8 @@ def blade_diff(a, b):
 
 class CheckRotor(unittest.TestCase):
     def setUp(self):
-        self.states, self.matches = [], []
+        self.states, self.matches, self.markers = [], [], []
+        rospy.Subscriber("/turbine_matching/rotor/blades_out", Marker, self.markers.append, queue_size=1000)
         rospy.Subscriber("/turbine_matching/rotor_state", RotorState, self.states.append, queue_size=1000)
         rospy.Subscriber("/turbine_matching/matcher/match_out", TurbineMatch, self.matches.append,
                          queue_size=100)
@@ -86,6 +88,26 @@ class CheckRotor(unittest.TestCase):
         self.assertLessEqual(worst_rpm, rpm_bar, summary)
         self.assertLessEqual(worst_az, AZ_ERR_DEG, summary)
         self.assertTrue(gaps and statistics.median(gaps) <= 0.5, f"{where}: not published at >= 2 Hz: {summary}")
+        # the RVIZ marker: three lines in the disc at the published azimuth (+120, +240 deg)
+        self.assertTrue(self.markers, f"{where}: no blade marker on /turbine_matching/rotor/blades_out")
+        by_stamp = {s.header.stamp: s for s in self.states}
+        tilt = math.radians(truth["rotor_tilt_deg"])
+        hub = (truth["rotor_overhang"], 0.0, truth["hub_height"])
+        checked = 0
+        for m in self.markers:
+            self.assertEqual((m.header.frame_id, len(m.points)), ("turbine", 6))
+            s = by_stamp.get(m.header.stamp)
+            if s is None:
+                continue
+            for k in range(3):
+                p = m.points[2 * k + 1]
+                d = (p.x - hub[0], p.y - hub[1], p.z - hub[2])
+                up = -math.sin(tilt) * d[0] + math.cos(tilt) * d[2]
+                az = math.atan2(-d[1], up)  # about +x of the rotor from "up"
+                self.assertLess(blade_diff(az, s.blade_azimuth_rad), 1e-4)
+                self.assertLess(abs((az - s.blade_azimuth_rad - k * PITCH + math.pi) % (2 * math.pi) - math.pi), 1e-4)
+            checked += 1
+        self.assertGreater(checked, 0, f"{where}: no blade marker matched a RotorState stamp")
 
 
 if __name__ == "__main__":
