@@ -71,8 +71,8 @@ void VoxelMap::insertPoint(const Eigen::Vector3f& p) {
   v.last_scan = std::uint32_t(scans_);
 }
 
-ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f,
-                               DeskewedScan* deskewed) {
+ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f) {
+  DeskewedScan* const deskewed = deskewed_out_;
   if (deskewed) deskewed->clear();
   ScanStats st;
   ++scans_;

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "turbine_matching/rotor_estimator.h"
+#include "turbine_matching/voxel_map.h"
 
 using namespace turbine_matching;
 
@@ -265,6 +266,40 @@ TEST(BladePassPrediction, NextPassBothDirectionsAndStopped) {
   EXPECT_GT(far.std_s, near.std_s);
   // a stopped rotor has no pass
   EXPECT_FALSE(nextBladePass(100.0, 0.3, 0.001, 0.0, 0.0, 0.5, 100.0).ok);
+}
+
+TEST(DeskewedOutput, TheMapBuildersPointsInWorldWithTheirTimes) {
+  // The rotor stage's input: exactly the points the map received, de-skewed, with their times.
+  VoxelMap map;
+  DeskewedScan out;
+  map.setDeskewedOutput(&out);
+  pcl::PointCloud<pcl::PointXYZ> pts;
+  std::vector<float> t;
+  pts.push_back(pcl::PointXYZ(10, 0, 0));  // kept, at the start of the scan
+  t.push_back(0.0f);
+  pts.push_back(pcl::PointXYZ(0.2f, 0, 0));  // too close: dropped
+  t.push_back(0.05f);
+  pts.push_back(pcl::PointXYZ(0, 20, 0));  // kept, at the end of the scan
+  t.push_back(0.099f);
+  ScanInput in;
+  in.points = &pts;
+  in.point_time_s = &t;
+  in.T_world_sensor_start = Eigen::Isometry3f(Eigen::Translation3f(100, 0, 0));
+  in.T_world_sensor_end = Eigen::Isometry3f(Eigen::Translation3f(101, 0, 0));  // 10 m/s
+  in.T_body_sensor.setIdentity();
+  in.scan_duration_s = 0.1f;
+  map.insertScan(in, ScanFilterConfig());
+  ASSERT_EQ(out.points_world.size(), 2u);
+  ASSERT_EQ(out.time_s.size(), 2u);
+  EXPECT_NEAR(out.points_world[0].x, 110.0, 0.05);
+  EXPECT_NEAR(out.points_world[1].x, 101.0, 0.05);  // de-skewed: the end pose
+  EXPECT_NEAR(out.points_world[1].y, 20.0, 1e-4);
+  EXPECT_FLOAT_EQ(out.time_s[1], 0.099f);
+  map.insertScan(in, ScanFilterConfig());  // replaced, not appended
+  EXPECT_EQ(out.points_world.size(), 2u);
+  map.setDeskewedOutput(nullptr);
+  map.insertScan(in, ScanFilterConfig());
+  EXPECT_EQ(out.points_world.size(), 2u);
 }
 
 TEST(RotorEstimatorConfig, ValidateNamesTheParameter) {

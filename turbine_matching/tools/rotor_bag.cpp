@@ -209,7 +209,9 @@ int main(int argc, char** argv) {
   }
 
   Pipeline pipeline(cfg);
+  DeskewedScan ds;
   VoxelMap deskewer(cfg.map);  // the map builder's registration, for its de-skewed points
+  deskewer.setDeskewedOutput(&ds);
   RotorEstimator rotor(rcfg, cfg.matcher.turbine);
   if (pose_mode != "matched")
     rotor.setTurbinePose(
@@ -218,7 +220,6 @@ int main(int argc, char** argv) {
   pcl::PointCloud<pcl::PointXYZ> pts;
   std::vector<float> times;
   std::vector<double> abs_times;
-  DeskewedScan ds;
   double first_accept = -1, first_valid = -1, last_pub = -1e300, last_eval = -1e300;
   bool accepted = pose_mode != "matched";
   if (accepted) first_accept = start;
@@ -268,7 +269,7 @@ int main(int argc, char** argv) {
       }
     }
     if (!accepted) continue;
-    deskewer.insertScan(in, cfg.filter, &ds);
+    deskewer.insertScan(in, cfg.filter);
     if (deskewer.size() > 200000) deskewer.clear();  // only its de-skewed output is used
     abs_times.resize(ds.time_s.size());
     for (std::size_t i = 0; i < ds.time_s.size(); ++i) abs_times[i] = stamp + ds.time_s[i];

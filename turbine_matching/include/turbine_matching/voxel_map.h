@@ -81,9 +81,11 @@ class VoxelMap {
 
   /// Filters (ScanFilterConfig), de-skews (linear interpolation of the sensor pose over the scan
   /// using each point's time), transforms into world and inserts. O(scan points).
-  /// `deskewed` (optional) receives the inserted points in world with their times.
-  ScanStats insertScan(const ScanInput& scan, const ScanFilterConfig& filter,
-                       DeskewedScan* deskewed = nullptr);
+  ScanStats insertScan(const ScanInput& scan, const ScanFilterConfig& filter);
+
+  /// From now on every insertScan() replaces *out with the points it inserted (world frame) and
+  /// their times (nullptr: off). `out` must outlive the map or be reset.
+  void setDeskewedOutput(DeskewedScan* out) { deskewed_out_ = out; }
 
   /// Inserts points already in the world frame (no filtering).
   void insertWorldPoints(const pcl::PointCloud<pcl::PointXYZ>& points_world);
@@ -116,6 +118,7 @@ class VoxelMap {
   float inv_leaf_;
   std::unordered_map<std::uint64_t, Voxel> voxels_;
   std::size_t scans_ = 0;
+  DeskewedScan* deskewed_out_ = nullptr;
 };
 
 /// Drops invalid points (NaN/inf/zero) only: a helper for clouds coming from outside.

@@ -93,6 +93,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     if (!p.finish()) return;  // refuse to start; the manager keeps running
     guard_ = ScanGuard(guard_cfg_);
     map_ = std::make_unique<VoxelMap>(map_cfg_);
+    map_->setDeskewedOutput(&deskewed_);  // for ~deskewed_out (rotor stage)
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_pub_ = pnh.advertise<CloudXYZ>("map_out", 1);
@@ -171,15 +172,13 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     }
     in.points = &points_;
     in.point_time_s = has_time ? &times_ : nullptr;
-    // The rotor stage's input: this scan's de-skewed world points and times (when listened to).
-    const bool deskewed_wanted = deskewed_pub_.getNumSubscribers() > 0;
-    const ScanStats st = map_->insertScan(in, filter_, deskewed_wanted ? &deskewed_ : nullptr);
-    if (deskewed_wanted)
-      deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, world_frame_));
+    const ScanStats st = map_->insertScan(in, filter_);
     guard_.accepted(stamp);
     ++scans_;
     std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
     scans_pub_.publish(h);
+    if (deskewed_pub_.getNumSubscribers() > 0)  // the rotor stage's input: this scan, de-skewed
+      deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, world_frame_));
     if (st.inserted == 0)
       NODELET_WARN_THROTTLE(
           5.0, "scan with %zu points had no valid return (%zu invalid, %zu out of range)",
