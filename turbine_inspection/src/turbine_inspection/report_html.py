@@ -155,7 +155,8 @@ h1{font-size:1.5em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-to
 table{border-collapse:collapse;margin:.4em 0}td,th{border:1px solid #ccc;padding:2px 6px;
 font-size:.85em;text-align:right}th{background:#f0f0f0}td.l,th.l{text-align:left}
 .ok{color:#1a7f37;font-weight:bold}.bad{color:#c62828;font-weight:bold}
-.cov td{width:2.6em;text-align:center}.c0{background:#eee}.c1{background:#fdd49e}
+.covgrid{display:flex;flex-wrap:wrap;gap:0 18px}.covgrid h3{font-size:.95em;margin:.5em 0 .2em}
+.cov td{width:2.2em;text-align:center}.cov th{font-size:.7em}.c0{background:#eee}.c1{background:#fdd49e}
 .c2{background:#fc8d59}.c3{background:#d7301f;color:#fff}
 .gal{display:flex;flex-wrap:wrap;gap:6px}.gal figure{margin:0;width:168px;font-size:.72em}
 .gal img{width:168px;height:126px;object-fit:cover;border:1px solid #aaa}
@@ -240,9 +241,10 @@ def build(folder: str, report: Dict[str, Any]) -> str:
     H.append("<h2 id='coverage'>Coverage map</h2><p>Blade x face x level x radial section; "
              "the number is the count of images showing the cell; click a cell for its "
              "images.</p>")
+    H.append("<div class='covgrid'>")
     for f in FACES:
         for l in LEVELS:
-            H.append("<h3>%s face, %s the hub</h3><table class='cov'><tr><th class='l'>blade"
+            H.append("<div><h3>%s face, %s the hub</h3><table class='cov'><tr><th class='l'>blade"
                      "</th>%s</tr>" % (_e(f), _e(l), "".join(
                          "<th>%.0f-%.0f m</th>" % (edges[s], edges[s + 1]) for s in range(nsec))))
             for b in range(blades):
@@ -253,13 +255,15 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                     H.append("<td class='%s'>%s</td>" % (cls, "<a href='#cell-%d-%s-%s-%d'>%d</a>"
                                                          % (b, f, l, s, n) if n else "0"))
                 H.append("</tr>")
-            H.append("</table>")
+            H.append("</table></div>")
+    H.append("</div>")
     if os.path.isfile(os.path.join(folder, "coverage.png")):
         H.append("<p><img src='coverage.png' alt='coverage figure' style='max-width:800px'></p>")
-    H.append("<h3>Images per cell</h3>")
+    H.append("<p><a href='#cells'>images per cell</a> (at the end)</p>")
+    C = ["<h2 id='cells'>Images per cell</h2>"]
     for (b, f, l, s), ds in sorted(cells.items(), key=lambda kv: (kv[0][0], FACES.index(
             kv[0][1]), LEVELS.index(kv[0][2]), kv[0][3])):
-        H.append("<div class='cell' id='cell-%d-%s-%s-%d'><b>blade %d, %s, %s, %.0f-%.0f m:</b> "
+        C.append("<div class='cell' id='cell-%d-%s-%s-%d'><b>blade %d, %s, %s, %.0f-%.0f m:</b> "
                  % (b, f, l, s, b, f, l, edges[s], edges[s + 1]) +
                  " ".join("<a href='%s'>%s</a>" % (_e(d["_image"]), _e(os.path.basename(
                      d["_image"]))) for d in ds) + "</div>")
@@ -341,7 +345,9 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                      _e(s.get("index")), _e(s.get("id")), _e(s.get("side")), _e(s.get("level")),
                      _num(s.get("radial_m")), _num(s.get("distance_m")), _e(s.get("shots")),
                      len(s.get("images", []))))
-    H.append("</table><script>%s</script></body></html>" % SCRIPT)
+    H.append("</table>")
+    H += C
+    H.append("<script>%s</script></body></html>" % SCRIPT)
     return "\n".join(H)
 
 
