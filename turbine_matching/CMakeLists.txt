@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation param_loader)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)
@@ -29,6 +29,7 @@ add_definitions(${PCL_DEFINITIONS})
 add_library(turbine_matching_core
   src/matching.cpp
   src/pipeline.cpp
+  src/rotor_estimator.cpp
   src/segmentation.cpp
   src/turbine_model.cpp
   src/voxel_map.cpp)
@@ -62,6 +63,9 @@ install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(turbine_matching_test_core test/test_core.cpp)
   target_link_libraries(turbine_matching_test_core turbine_matching_core ${PCL_LIBRARIES})
+
+  catkin_add_gtest(test_rotor_estimator test/test_rotor_estimator.cpp)
+  target_link_libraries(test_rotor_estimator turbine_matching_core ${PCL_LIBRARIES})
 
   catkin_add_gtest(test_turbine_model test/test_turbine_model.cpp)
   target_link_libraries(test_turbine_model turbine_matching_core ${PCL_LIBRARIES})

@@ -26,36 +26,9 @@
 #include <utility>
 #include <vector>
 
+#include "param_loader/range.h"
+
 namespace param_loader {
-
-/// An interval check for numbers; open or closed at either end.
-struct Range {
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_open = false, max_open = false;
-
-  static Range any() { return Range{}; }
-  static Range atLeast(double lo) { return Range{lo, std::numeric_limits<double>::infinity()}; }
-  static Range above(double lo) {
-    return Range{lo, std::numeric_limits<double>::infinity(), true, false};
-  }
-  static Range closed(double lo, double hi) { return Range{lo, hi, false, false}; }
-  /// [lo, hi)
-  static Range halfOpen(double lo, double hi) { return Range{lo, hi, false, true}; }
-  /// (lo, hi]
-  static Range leftOpen(double lo, double hi) { return Range{lo, hi, true, false}; }
-
-  bool contains(double v) const {
-    const bool lo_ok = min_open ? v > min : v >= min;
-    const bool hi_ok = max_open ? v < max : v <= max;
-    return lo_ok && hi_ok;
-  }
-  std::string str() const {
-    std::ostringstream s;
-    s << (min_open ? "(" : "[") << min << ", " << max << (max_open ? ")" : "]");
-    return s.str();
-  }
-};
 
 class StrictLoader {
  public:
@@ -79,20 +52,20 @@ class StrictLoader {
     return loaded(key, *out ? "true" : "false");
   }
   bool get(const std::string& key, double* out, const Range& r = Range::any()) {
-    double d;
+    double d = 0;
     if (!number(key, &d, false)) return false;
     if (!inRange(key, d, r)) return false;
     *out = d;
     return loaded(key, d);
   }
   bool get(const std::string& key, float* out, const Range& r = Range::any()) {
-    double d;
+    double d = 0;
     if (!get(key, &d, r)) return false;
     *out = float(d);
     return true;
   }
   bool get(const std::string& key, int* out, const Range& r = Range::any()) {
-    double d;
+    double d = 0;
     if (!number(key, &d, true)) return false;
     if (!inRange(key, d, r)) return false;
     *out = int(d);
@@ -100,14 +73,14 @@ class StrictLoader {
   }
   /// A count: an int >= 0 (and within `r`).
   bool get(const std::string& key, std::size_t* out, const Range& r = Range::atLeast(0)) {
-    int i;
+    int i = 0;
     if (!get(key, &i, r)) return false;
     if (i < 0) return fail(key, std::to_string(i), "must be >= 0");
     *out = std::size_t(i);
     return true;
   }
   bool get(const std::string& key, std::uint32_t* out, const Range& r = Range::atLeast(0)) {
-    std::size_t n;
+    std::size_t n = 0;
     if (!get(key, &n, r)) return false;
     *out = std::uint32_t(n);
     return true;
