@@ -15,6 +15,9 @@ import rostest
 
 BRIDGE_YAML = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config",
                            "trigger_bridge.yaml")
+TAGGER_YAML = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config",
+                           "image_tagger.yaml")
+YAML = {"trigger_bridge": BRIDGE_YAML, "image_tagger": TAGGER_YAML}
 
 CASES = [
     ("trigger_bridge", ["_baud:=12345"], "baud 12345 unsupported"),
@@ -29,10 +32,16 @@ CASES = [
     ("trigger_bridge", ["_board/mode:=X"], "board/mode"),
     ("trigger_bridge", ["_gimbal_offset_m:=[1.0, 2.0]"], "gimbal_offset_m"),
     ("trigger_bridge", ["_clock/max_drift_ppm:=2000000.0"], "max_drift_ppm"),
-    ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_jpeg_quality:=0"], "jpeg_quality"),
-    ("image_tagger", ["_output_dir:="], "output_dir is required"),
-    ("image_tagger", ["_output_dir:=/tmp/camera_trigger_bad", "_turbine/hub_height:=10.0"],
-     "rotor_radius + 2 m must be < hub_height"),
+    ("image_tagger", ["_jpeg_quality:=0"], "jpeg_quality = 0: must be >= 1"),
+    ("image_tagger", ["_output_dir:=''"], "output_dir = '': must not be empty"),
+    ("image_tagger", ["_turbine/hub_height:=10.0"], "rotor_radius + 2 m must be < hub_height"),
+    ("image_tagger", ["_jpeg_qualty:=90"], "jpeg_qualty: unknown parameter"),
+    ("image_tagger", ["DELETE:georeference/latitude_deg"],
+     "georeference/latitude_deg: required parameter missing"),
+    ("image_tagger", ["_georeference/latitude_deg:=95.0"], "latitude_deg must be in [-89, 89]"),
+    ("image_tagger", ["_geo_source:=gps"], "geo_source"),
+    ("image_tagger", ["_camera/make:=''"], "camera/make = '': must not be empty"),
+    ("image_tagger", ["_camera/focal_length_mm:=0.0"], "camera/focal_length_mm = 0"),
 ]
 
 
@@ -41,17 +50,18 @@ class BadParams(unittest.TestCase):
         rospy.init_node("bad_params")
         for i, (node, args, expected) in enumerate(CASES):
             name = "%s_bad_%d" % (node, i)
-            if node == "trigger_bridge":
-                for params, ns in rosparam.load_file(BRIDGE_YAML, default_namespace="/" + name):
+            if node in YAML:
+                for params, ns in rosparam.load_file(YAML[node], default_namespace="/" + name):
                     rosparam.upload_params(ns, params)
                 for a in [a for a in args if a.startswith("DELETE:")]:
                     rosparam.delete_param("/%s/%s" % (name, a[len("DELETE:"):]))
                 args = [a for a in args if not a.startswith("DELETE:")]
+            print("case %d: %s %s" % (i, node, args), flush=True)
             proc = subprocess.run(["rosrun", "camera_trigger", node, "__name:=" + name] + args,
                                   capture_output=True, text=True, timeout=30)
             out = proc.stdout + proc.stderr
             self.assertNotEqual(proc.returncode, 0, "%s %s started: %s" % (node, args, out[-500:]))
-            if node == "trigger_bridge":
+            if node in YAML:
                 self.assertEqual(proc.returncode, 2, "%s %s: %s" % (node, args, out[-500:]))
                 self.assertEqual(out.count("NOT starting"), 1, out[-800:])  # exactly one error
             self.assertIn(expected, out, "%s %s: %s" % (node, args, out[-800:]))
