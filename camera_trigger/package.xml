@@ -35,6 +35,8 @@
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pyproj</exec_depend>  <!-- geotag.py: world ENU <-> WGS 84 -->
+  <exec_depend>python3-gi</exec_depend>  <!-- geotag.py: GExiv2 (Debian gir1.2-gexiv2-0.10, scripts/install_deps.sh) -->
 
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>

@@ -25,7 +25,7 @@ target_compile_options(${PROJECT_NAME}_fw_host PRIVATE -Wall -Wextra)
 set_target_properties(${PROJECT_NAME}_fw_host PROPERTIES OUTPUT_NAME fw_host)
 install(TARGETS ${PROJECT_NAME}_fw_host RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-catkin_install_python(PROGRAMS nodes/mission_node nodes/executive_node nodes/uav_sim_node
+catkin_install_python(PROGRAMS nodes/mission_node scripts/farm_turbine nodes/executive_node nodes/uav_sim_node
   nodes/inspection_operator
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -137,3 +137,24 @@ def test_fix_buffer():
     assert fb.nearest(11.3)[0] == 11.0
     assert fb.nearest(11.6)[0] == 12.0
     assert fb.nearest(13.0) is None
+
+
+def test_position_from_the_gps_fix(tmp_path, georef, cam):
+    """geo_source fix: the fix is written (not the georeferenced odometry), the check follows."""
+    fix = (1797500000.0, 43.7, 16.5, 812.25)
+    geo = geotag.geo_block(georef=georef, p_camera_world=np.array([1.0, 2.0, 3.0]),
+                           R_world_base=np.eye(3), gimbal_yaw_rad=0.0, gimbal_pitch_rad=-1.0,
+                           relative_altitude_m=3.0, relative_altitude_basis="world origin",
+                           fix=fix)
+    assert geo["source"] == "gps_fix" and geo["latitude_deg"] == 43.7
+    assert geo["ellipsoidal_height_m"] == 812.25 and geo["gimbal_pitch_deg"] == -57.296
+    sc = {"shot": {"seq": 0, "boot_count": 1, "stamp": fix[0]}, "image": "x", "side": None,
+          "level": None, "radial_m": None, "station_id": None, "sharpness": 1.0, "blurred": True}
+    out = shot_files.save_shot(folder=str(tmp_path), base="shot_F_b001_s000000",
+                               image=np.zeros((60, 80, 3), np.uint8), jpeg_quality=80,
+                               sidecar=sc, geo=geo, camera=cam, run_id="F",
+                               ledger=store.StoreLedger())
+    e = tag_check.exiftool_json([str(tmp_path / out["image"])])[out["image"]]
+    assert abs(e["GPS:GPSLatitude"] - 43.7) < 1e-9 and abs(e["GPS:GPSAltitude"] - 812.25) < 1e-3
+    assert "XMP-turbine:Face" not in e  # unknown values are not written
+    assert not tag_check.check_folder(str(tmp_path))["problems"]
