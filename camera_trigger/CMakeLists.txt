@@ -85,6 +85,8 @@ if(CATKIN_ENABLE_TESTING)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/tagger)
   # Both nodes refuse bad parameters.
   add_rostest(test/params/bad_params.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
+  # The turbine-TF guard on the running bridge (fake board): stale, unaccepted, second publisher.
+  add_rostest(test/guard/bridge_guard.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
   # The tagger node on synthetic images.
   add_rostest(test/tagger/tagger.test DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
   # The tagger under simulated time jumping back (bag loop) and forward, and a malformed image.
@@ -111,4 +113,6 @@ if(CATKIN_ENABLE_TESTING)
   # The same test against fake_board.py, which always runs in real time: the stamps' accuracy is
   # checked to 20 ms here even when a loaded machine slows fw_sim down.
   add_rostest(test/bridge/bridge_board.test ARGS board:=fake DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
+  # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart.
+  add_rostest(test/bridge/faults.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
 endif()

@@ -15,6 +15,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend>python3-setuptools</buildtool_depend>
 
+  <exec_depend>param_loader</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -23,6 +24,13 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>param_loader</exec_depend>
+  <!-- trajectory_node also imports turbine_matching's TurbineMatch message (the guard of the
+       turbine TF). It is not declared here: turbine_matching test_depends on this package (its
+       RVIZ test runs trajectory.launch) and catkin refuses the cycle. Every launch of the node
+       starts with turbine_matching in the workspace (turbine_inspection depends on both). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -51,7 +51,9 @@ TransformVerdict TurbineGuard::onTransform(const std::string& callerid, double s
 std::vector<std::string> TurbineGuard::activeForeign(double now_s) const {
   std::vector<std::string> out;
   for (const auto& [name, f] : foreign_) {
-    if (f.is_static || now_s - f.last_s < config_.max_turbine_age_s) out.push_back(name);
+    // (a receipt time more than 1 s in the future is from before a backward time jump)
+    const double since = now_s - f.last_s;
+    if (f.is_static || (since >= -1.0 && since < config_.max_turbine_age_s)) out.push_back(name);
   }
   return out;
 }

@@ -4,6 +4,7 @@
 // ~uav_pose_in (geometry_msgs/PoseStamped in world) when ~use_pose_topic is true.
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <param_loader/strict_loader.h>
 #include <ros/callback_queue.h>
 #include <ros/package.h>
 #include <ros/ros.h>
@@ -44,6 +45,8 @@ class SimNode {
       : cfg_(cfg), sim_(sc, 24 * 3600.0) {
     points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("points_out", 2);
     true_pose_pub_ = pnh.advertise<geometry_msgs::PoseStamped>("true_pose_out", 10);
+    // The true turbine frame in world (it turns when the scenario yaws the nacelle).
+    turbine_pose_pub_ = pnh.advertise<geometry_msgs::PoseStamped>("true_turbine_pose_out", 10);
     if (cfg_.publish_clock) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     if (cfg_.use_pose_topic) {
       pose_sub_ = pnh.subscribe("uav_pose_in", 10, &SimNode::onPose, this);
@@ -122,6 +125,10 @@ class SimNode {
     ps.pose.position.z = tt.translation.z;
     ps.pose.orientation = tt.rotation;
     true_pose_pub_.publish(ps);
+    geometry_msgs::PoseStamped tp;
+    tp.header = tf.header;
+    tp.pose = tf2::toMsg(sim_.T_world_turbine_at(t));
+    turbine_pose_pub_.publish(tp);
   }
 
   /// Publishes every scan that has completed since the last call (scan thread).
@@ -148,7 +155,7 @@ class SimNode {
 
   NodeConfig cfg_;
   turbine_sim::Simulation sim_;
-  ros::Publisher points_pub_, true_pose_pub_, clock_pub_;
+  ros::Publisher points_pub_, true_pose_pub_, turbine_pose_pub_, clock_pub_;
   ros::Subscriber pose_sub_;
   ros::WallTimer timer_, scan_timer_;
   ros::CallbackQueue scan_queue_;
@@ -171,18 +178,18 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "turbine_sim");
   ros::NodeHandle nh, pnh("~");
   NodeConfig cfg;
-  pnh.param("scenario", cfg.scenario, cfg.scenario);
-  pnh.param("seed", cfg.seed, cfg.seed);
-  pnh.param("publish_clock", cfg.publish_clock, cfg.publish_clock);
-  pnh.param("use_pose_topic", cfg.use_pose_topic, cfg.use_pose_topic);
-  pnh.param("world_frame", cfg.world_frame, cfg.world_frame);
-  pnh.param("base_frame", cfg.base_frame, cfg.base_frame);
-  if (cfg.seed < -1 || cfg.world_frame.empty() || cfg.base_frame.empty() ||
-      cfg.world_frame == cfg.base_frame) {
-    ROS_FATAL_NAMED(kLog,
-                    "bad parameters: ~seed must be >= -1, ~world_frame and ~base_frame "
-                    "non-empty and different");
-    return 1;
+  {
+    // Every key required, typed, no unknown key (param_loader, docs/CONTRACTS.md 8.1): the
+    // defaults live only in config/sim_node.yaml.
+    auto p = param_loader::StrictLoader::fromNodeHandle(pnh, "turbine_sim");
+    p.get("scenario", &cfg.scenario, /*allow_empty=*/false);
+    p.get("seed", &cfg.seed, param_loader::Range::atLeast(-1));
+    p.get("publish_clock", &cfg.publish_clock);
+    p.get("use_pose_topic", &cfg.use_pose_topic);
+    p.get("world_frame", &cfg.world_frame, /*allow_empty=*/false);
+    p.get("base_frame", &cfg.base_frame, /*allow_empty=*/false);
+    p.check(cfg.world_frame != cfg.base_frame ? "" : "world_frame and base_frame must differ");
+    if (!p.finish()) return 2;
   }
   if (cfg.publish_clock) {
     bool sim_time = false;

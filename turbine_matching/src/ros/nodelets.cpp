@@ -22,6 +22,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include "cloud_conversion.h"
+#include "deskewed_cloud.h"
 #include "params.h"
 #include "turbine_matching/pipeline.h"
 
@@ -92,10 +93,12 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     if (!p.finish()) return;  // refuse to start; the manager keeps running
     guard_ = ScanGuard(guard_cfg_);
     map_ = std::make_unique<VoxelMap>(map_cfg_);
+    map_->setDeskewedOutput(&deskewed_);  // for ~deskewed_out (rotor stage)
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_pub_ = pnh.advertise<CloudXYZ>("map_out", 1);
     scans_pub_ = pnh.advertise<std_msgs::Header>("scans_out", 10);
+    deskewed_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("deskewed_out", 2);  // rotor stage
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("points_in", 2, &MapBuilderNodelet::cloudCallback, this);
     // Wall timer: diagnostics keep coming when every scan is refused or the clock stands still.
@@ -174,6 +177,8 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     ++scans_;
     std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
     scans_pub_.publish(h);
+    if (deskewed_pub_.getNumSubscribers() > 0)  // the rotor stage's input: this scan, de-skewed
+      deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, world_frame_));
     if (st.inserted == 0)
       NODELET_WARN_THROTTLE(
           5.0, "scan with %zu points had no valid return (%zu invalid, %zu out of range)",
@@ -234,6 +239,8 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber sub_;
   ros::Publisher map_pub_, scans_pub_, diag_pub_;
+  ros::Publisher deskewed_pub_;  // rotor stage input
+  DeskewedScan deskewed_;
   ros::WallTimer diag_timer_;
   std::mutex mutex_;
   CloudXYZ points_;
@@ -502,6 +509,9 @@ class MatcherNodelet : public nodelet::Nodelet {
   void resetMatch() {
     matcher_->reset();
     last_tf_stamp_ = -1e300;
+    last_msg_ = turbine_matching::TurbineMatch();  // nothing of the old map survives
+    last_msg_.header.frame_id = world_frame_;
+    last_msg_.status = "reset (time jump)";
   }
 
   void stateTimer(const ros::WallTimerEvent&) {
@@ -535,8 +545,6 @@ class MatcherNodelet : public nodelet::Nodelet {
       fillState(&m);
       if (matcher_->state() == MatchState::kLost)
         m.status = std::string("LOST: ") + toString(matcher_->lostReason());
-      else if (matcher_->state() == MatchState::kSearching)
-        m.status = "reset";
       last_msg_ = m;
       match_pub_.publish(m);
     }
