@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -80,11 +81,18 @@ void usage() {
                "                 [--pose matched|apparent|true] [--json OUT.json] [--verbose]\n";
 }
 
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
 struct Stats {
-  double max = 0, sum2 = 0;
+  double max = 0, sum = 0, sum2 = 0;
   long n = 0;
   void add(double v) {
     max = std::max(max, v);
+    sum += v;
     sum2 += v * v;
     ++n;
   }
@@ -223,7 +231,7 @@ int main(int argc, char** argv) {
   double first_accept = -1, first_valid = -1, last_pub = -1e300, last_eval = -1e300;
   bool accepted = pose_mode != "matched";
   if (accepted) first_accept = start;
-  Stats rpm_err, az_err;
+  Stats rpm_err, az_err, add_ms, est_ms;  // errors; CPU ms of addScan / estimate
   long estimates = 0, valid_estimates = 0, invalid_after_valid = 0, scans = 0;
   RotorEstimate last;
   double last_true_az = 0;
@@ -273,10 +281,14 @@ int main(int argc, char** argv) {
     if (deskewer.size() > 200000) deskewer.clear();  // only its de-skewed output is used
     abs_times.resize(ds.time_s.size());
     for (std::size_t i = 0; i < ds.time_s.size(); ++i) abs_times[i] = stamp + ds.time_s[i];
+    const double c0 = threadCpuMs();
     rotor.addScan(ds.points_world, abs_times);
+    add_ms.add(threadCpuMs() - c0);
     if (stamp - last_pub < publish_period_s) continue;
     last_pub = stamp;
+    const double c1 = threadCpuMs();
     const RotorEstimate e = rotor.estimate();
+    est_ms.add(threadCpuMs() - c1);
     ++estimates;
     last = e;
     const double az_true = wrapBladeAzimuth(az0_true + w_true * (e.stamp_s - start));
@@ -321,6 +333,9 @@ int main(int argc, char** argv) {
       << "\nfinal_azimuth_deg: " << last.blade_azimuth_rad * 180 / M_PI
       << "\nfinal_true_azimuth_deg: " << last_true_az * 180 / M_PI
       << "\nfinal_blade_observations: " << last.blade_observations
+      << "\ncpu_ms_add_scan_mean: " << (add_ms.n ? add_ms.sum / double(add_ms.n) : 0.0)
+      << "\ncpu_ms_estimate_mean: " << (est_ms.n ? est_ms.sum / double(est_ms.n) : 0.0)
+      << "\ncpu_ms_estimate_max: " << est_ms.max
       << "\nfinal_why: " << (last.why.empty() ? "-" : last.why) << "\nmeets_bars: "
       << (first_valid >= 0 && first_valid - first_accept <= 10.0 && rpm_err.max <= rpm_bar &&
                   az_err.max <= 5.0 && (true_rpm > 0 || rpm_err.max < 0.2)
