@@ -148,3 +148,20 @@ TEST(ArmingPolicy, VetoDisarmsAtOnceAndRestartsTheDwell) {
   p.setOverride(ArmingOverride::kForceArmed);
   EXPECT_TRUE(p.update(t, true, "vetoed").armed);
 }
+
+TEST(TurbineGuard, BackwardTimeJump) {
+  TurbineGuard g(config());
+  g.onMatch(accepted(1000.0));
+  g.onTransform(kPub, 1000.0, at(1.0), false, 1000.0);
+  g.onTransform("/rogue", 1000.0, at(50.0), false, 1000.0);
+  EXPECT_EQ(g.activeForeign(1000.5).size(), 1u);
+  // time went back to 100 s (bag loop): the rogue's receipt time lies "in the future"
+  EXPECT_TRUE(g.activeForeign(100.0).empty());
+  // the evidence of the old timeline is refused until new evidence arrives
+  EXPECT_FALSE(g.evaluate(100.0).ok);
+  g.onMatch(accepted(100.0));
+  EXPECT_EQ(g.onTransform(kPub, 100.0, at(2.0), false, 100.0), TransformVerdict::kTaken);
+  const GuardDecision d = g.evaluate(100.1);
+  ASSERT_TRUE(d.ok) << d.reason;
+  EXPECT_DOUBLE_EQ(d.T_world_turbine.translation().x(), 2.0);
+}

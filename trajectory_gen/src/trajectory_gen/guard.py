@@ -78,8 +78,16 @@ class TurbineGuard:
         return "taken"
 
     def active_foreign(self, now_s):
+        # (a receipt time more than 1 s in the future is from before a backward time jump)
         return sorted(c for c, (t, static) in self.foreign.items()
-                      if static or now_s - t < self.max_age)
+                      if static or -1.0 <= now_s - t < self.max_age)
+
+    def restart_time(self):
+        """After a backward jump of ROS time: forget the match, the transform and the
+        dynamic second publishers (their stamps belong to the old timeline); a static second
+        publisher stays refused."""
+        self.match, self.T, self.T_stamp = None, None, None
+        self.foreign = {c: v for c, v in self.foreign.items() if v[1]}
 
     def evaluate(self, now_s):
         foreign = self.active_foreign(now_s)
