@@ -47,6 +47,7 @@
       <remap from="~clusters_in" to="clusterer/clusters_out"/>
       <remap from="~ground_in" to="ground_filter/ground_out"/>
       <remap from="~scans_in" to="map_builder/scans_out"/>
+      <remap from="~recent_in" to="map_builder/recent_out"/>
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="turbine_frame" value="$(arg turbine_frame)"/>
       <param name="model_pcd" value="$(arg model_pcd)"/>

@@ -83,6 +83,8 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
+  # the nacelle yaws 20 deg at 1.5 deg/s during the flight: every TF scored at its own stamp
+  add_rostest(test/rostest/matching_bag.test ARGS scenario:=yaw_20deg)
   add_rostest(test/rostest/bad_input.test)
   # the matcher's fault rows (docs/fault_matrix.md): LiDAR / odometry stop, bad clouds, typos
   add_rostest(test/rostest/faults.test)

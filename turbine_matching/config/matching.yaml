@@ -12,6 +12,8 @@ map_builder:
   max_future_s: 0.5          # s, a scan stamped further ahead of ROS time is refused (counted, map kept)
   max_past_s: 10.0           # s, a scan stamped further behind ROS time is refused (counted, map kept)
   diagnostics_period_s: 1.0  # s (wall clock), period of the map builder's /diagnostics
+  recent_window_s: 2.0       # s (scan time), the recent points (what the LiDAR sees now) span this; a yawing nacelle lags by rate x window / 2
+  recent_leaf_m: 0.5         # m, the recent points are thinned to one per voxel of this edge
   filter:
     min_range_m: 1.0         # m, closer returns dropped
     max_range_m: 120.0       # m, farther returns dropped
@@ -69,6 +71,8 @@ matcher:
   ground_ring_max_m: 15.0       # m, ... out to this distance from the tower axis
   ground_min_points: 10         # fewer ground points there: keep the height ICP found
   ground_max_correction_m: 3.0  # m, ground and ICP heights disagreeing more: keep ICP's
+  rotor_from_recent: true       # rotor and nacelle from the map builder's recent points, not the whole map (a yawing nacelle)
+  recent_neighbourhood_m: 4.0   # m, recent points within about this (cells) of a candidate's map points belong to it
   icp:
     max_iterations: 40
     max_correspondence_start_m: 6.0   # m, correspondence gate, first iteration

@@ -724,7 +724,8 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
 
 void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                             const std::vector<std::vector<int>>& clusters,
-                            const pcl::PointCloud<pcl::PointXYZ>* ground, const Pose4D* hint,
+                            const pcl::PointCloud<pcl::PointXYZ>* ground,
+                            const pcl::PointCloud<pcl::PointXYZ>* recent, const Pose4D* hint,
                             Evaluation* ev, bool* have_plausible) const {
   *have_plausible = false;
   // Candidates: every cluster, and every group of clusters whose horizontal footprints come within
@@ -771,6 +772,11 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
         }
       if (!near) continue;
     }
+    if (recent) {
+      pcl::PointCloud<pcl::PointXYZ> composed;
+      withRecentRotor(pts, *recent, &composed);
+      pts.swap(composed);
+    }
     ClusterMatch m = matchCluster(pts, hint, ground);
     m.cluster_indices = cand;
     if (!rejectedBeforeIcp(m.rejection)) ++ev->candidates_evaluated;
@@ -799,10 +805,61 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
   }
 }
 
+void TurbineMatcher::withRecentRotor(const pcl::PointCloud<pcl::PointXYZ>& cand,
+                                     const pcl::PointCloud<pcl::PointXYZ>& recent,
+                                     pcl::PointCloud<pcl::PointXYZ>* out) const {
+  const TurbineDimensions& d = cfg_.turbine;
+  out->clear();
+  if (cand.empty()) return;
+  float zmin = cand[0].z;
+  Eigen::Vector3f mn(1e9f, 1e9f, 1e9f), mx(-1e9f, -1e9f, -1e9f);
+  for (const auto& p : cand) {
+    zmin = std::min(zmin, p.z);
+    mn = mn.cwiseMin(p.getVector3fMap());
+    mx = mx.cwiseMax(p.getVector3fMap());
+  }
+  const float split = zmin + float(std::max(3.0, d.hub_height - d.rotor_radius - 1.0));
+  const float cell = float(cfg_.recent_neighbourhood_m);
+  auto key = [cell](float x, float y, float z) {
+    const auto k = [cell](float v) { return std::int64_t(std::floor(v / cell)) & 0x1FFFFF; };
+    return std::uint64_t(k(x)) | (std::uint64_t(k(y)) << 21) | (std::uint64_t(k(z)) << 42);
+  };
+  std::unordered_set<std::uint64_t> occupied;
+  std::size_t below = 0;
+  for (const auto& p : cand) {
+    if (p.z < split) {
+      out->push_back(p);
+      ++below;
+    } else {
+      occupied.insert(key(p.x, p.y, p.z));
+    }
+  }
+  if (below == 0) {  // no tower below the rotor: nothing to anchor the recent points to
+    *out = cand;
+    return;
+  }
+  const float margin = 2 * cell;
+  for (const auto& q : recent) {
+    if (q.z < split || q.x < mn.x() - margin || q.x > mx.x() + margin || q.y < mn.y() - margin ||
+        q.y > mx.y() + margin || q.z > mx.z() + margin)
+      continue;
+    bool near = false;
+    for (int dx = -1; dx <= 1 && !near; ++dx)
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dz = -1; dz <= 1 && !near; ++dz)
+          near = occupied.count(key(q.x + dx * cell, q.y + dy * cell, q.z + dz * cell)) > 0;
+    if (near) out->push_back(q);
+  }
+  out->width = std::uint32_t(out->size());
+  out->height = 1;
+}
+
 Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                     const std::vector<std::vector<int>>& clusters,
                                     const pcl::PointCloud<pcl::PointXYZ>* ground,
-                                    double map_stamp_s) {
+                                    double map_stamp_s,
+                                    const pcl::PointCloud<pcl::PointXYZ>* recent) {
+  if (!cfg_.rotor_from_recent) recent = nullptr;
   Evaluation ev;
   ev.clusters_total = int(clusters.size());
   noteScan(map_stamp_s);
@@ -812,7 +869,7 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
     // recheck_every_evaluations a search of the whole map for a clearly better match elsewhere.
     const Pose4D track = accepted_pose_;
     bool track_ok = false;
-    search(cloud, clusters, ground, &track, &ev, &track_ok);
+    search(cloud, clusters, ground, recent, &track, &ev, &track_ok);
     const Pose4D& p = ev.best.T_world_turbine;
     const bool jumped =
         track_ok && (std::hypot(p.x - track.x, p.y - track.y) > cfg_.track_gate_m ||
@@ -832,7 +889,7 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
         evaluations_since_recheck_ = 0;
         Evaluation global;
         bool global_ok = false;
-        search(cloud, clusters, ground, nullptr, &global, &global_ok);
+        search(cloud, clusters, ground, recent, nullptr, &global, &global_ok);
         ev.searched_globally = true;
         const Pose4D& g = global.best.T_world_turbine;
         const bool elsewhere = std::hypot(g.x - p.x, g.y - p.y) > cfg_.stable_translation_m ||
@@ -857,7 +914,7 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
     }
   } else {
     bool have_plausible = false;
-    search(cloud, clusters, ground, nullptr, &ev, &have_plausible);
+    search(cloud, clusters, ground, recent, nullptr, &ev, &have_plausible);
     ev.searched_globally = true;
     if (have_plausible) {
       const Pose4D& p = ev.best.T_world_turbine;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <unordered_set>
 
 namespace turbine_matching {
 
@@ -121,12 +122,41 @@ std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points) {
   return n;
 }
 
+void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& pts) {
+  scans_.emplace_back(stamp_s, std::move(pts));
+  double newest = stamp_s;
+  for (const auto& s : scans_) newest = std::max(newest, s.first);
+  scans_.erase(std::remove_if(scans_.begin(), scans_.end(),
+                              [&](const auto& s) { return s.first < newest - window_s_; }),
+               scans_.end());
+}
+
+void RecentPoints::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
+  out->clear();
+  std::unordered_set<std::uint64_t> seen;
+  const float inv = float(1.0 / leaf_m_);
+  for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)  // newest first: they win
+    for (const auto& p : it->second) {
+      const auto k = [inv](float v) { return std::int64_t(std::floor(v * inv)) & 0x1FFFFF; };
+      const std::uint64_t key =
+          std::uint64_t(k(p.x)) | (std::uint64_t(k(p.y)) << 21) | (std::uint64_t(k(p.z)) << 42);
+      if (seen.insert(key).second) out->push_back(p);
+    }
+  out->width = std::uint32_t(out->size());
+  out->height = 1;
+  out->is_dense = true;
+}
+
 Pipeline::Pipeline(const PipelineConfig& cfg, pcl::PointCloud<pcl::PointXYZL>::ConstPtr model)
-    : cfg_(cfg), map_(cfg.map), matcher_(cfg.matcher, std::move(model)) {}
+    : cfg_(cfg),
+      map_(cfg.map),
+      matcher_(cfg.matcher, std::move(model)),
+      recent_(cfg.recent_window_s, cfg.recent_leaf_m) {}
 
 void Pipeline::reset() {
   map_.clear();
   matcher_.reset();
+  recent_.clear();
   last_stamp_ = -1e300;
   last_eval_ = -1e300;
 }
@@ -138,7 +168,11 @@ bool Pipeline::addScan(const ScanInput& scan, double stamp_s, ScanStats* stats) 
     ok = false;
   }
   last_stamp_ = stamp_s;
-  const ScanStats st = map_.insertScan(scan, cfg_.filter);
+  pcl::PointCloud<pcl::PointXYZ> world;
+  ScanInput in = scan;
+  in.world_points_out = &world;
+  const ScanStats st = map_.insertScan(in, cfg_.filter);
+  recent_.add(stamp_s, std::move(world));
   if (stats) *stats = st;
   return ok;
 }
@@ -160,8 +194,10 @@ void Pipeline::evaluate(double stamp_s, PipelineResult* out) {
   const auto t2 = clk::now();
   out->clusters = euclideanClusters(out->ground_free, cfg_.clustering);
   const auto t3 = clk::now();
+  pcl::PointCloud<pcl::PointXYZ> recent;
+  recent_.extract(&recent);
   out->evaluation =
-      matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points, stamp_s);
+      matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points, stamp_s, &recent);
   const auto t4 = clk::now();
   out->ms_extract = ms(t0, t1);
   out->ms_ground = ms(t1, t2);

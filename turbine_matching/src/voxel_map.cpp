@@ -128,6 +128,8 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       continue;
     }
     insertPoint(pw);
+    if (scan.world_points_out)
+      scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
     ++st.inserted;
   }
   if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || voxels_.size() > cfg_.max_voxels)

@@ -735,6 +735,47 @@ TEST(States, AYawingTurbineIsFollowedAndAJumpIsLostThenReacquired) {
   EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, truth.yaw) * 180 / M_PI, 0.5);
 }
 
+TEST(States, AYawingNacelleInAnAccumulatedMapIsFollowedFromTheRecentPoints) {
+  // The accumulated map keeps every old rotor orientation (a smeared disc); the recent points hold
+  // the current one. With rotor_from_recent the track follows the yaw; without, it lags and fails.
+  const std::uint32_t seed = 8;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  TurbineDimensions d;
+  for (const bool from_recent : {true, false}) {
+    MatcherConfig cfg = matcherConfig();
+    cfg.rotor_from_recent = from_recent;
+    TurbineMatcher matcher(cfg);
+    std::mt19937 rng(seed);
+    Pose4D truth{20, -40, 0, 0.5};
+    Cloud map;
+    addGround(&map, truth.x, truth.y, truth.z, 0, 0.05, 60, rng, 0.7);
+    double t = 0, worst_deg = 0;
+    bool lost = false;
+    for (int k = 0; k < 3 + 12; ++k) {
+      if (k >= 3) truth.yaw += 2.0 * M_PI / 180;  // 2 deg per evaluation (1 s): 24 deg in all
+      const Cloud now = transformed(syntheticTurbine(d, rng, 0.05, 0.7), truth);
+      map += now;  // the map accumulates every orientation
+      Cloud recent = now;
+      const Scene s = segment(map);
+      const Evaluation ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, t += 1.0, &recent);
+      if (k < 3) continue;
+      if (!ev.accepted) {
+        lost = true;
+        continue;
+      }
+      worst_deg = std::max(worst_deg, angleDiff(ev.T_world_turbine.yaw, truth.yaw) * 180 / M_PI);
+    }
+    std::printf("[seed %u] rotor_from_recent %d: worst yaw error while accepted %.2f deg, %s\n",
+                seed, int(from_recent), worst_deg, lost ? "lost" : "never lost");
+    if (from_recent) {
+      EXPECT_FALSE(lost);
+      EXPECT_LT(worst_deg, 1.0);
+    } else {
+      EXPECT_TRUE(lost || worst_deg > 2.0) << "the smeared map should not be followed";
+    }
+  }
+}
+
 TEST(States, AWrongLockIsDroppedAndTheTurbineReacquired) {
   // A decoy (the same shape, rougher: scores worse) is accepted while the turbine is hidden; once
   // the turbine is in the map, the periodic whole-map search finds the clearly better match.

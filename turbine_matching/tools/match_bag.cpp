@@ -290,6 +290,8 @@ int main(int argc, char** argv) {
       loadClustering(cl, &cfg.clustering);
       loadMatcher(ma, &cfg.matcher);
       mb.get("publish_period_s", &cfg.evaluation_period_s);
+      mb.get("recent_window_s", &cfg.recent_window_s);
+      mb.get("recent_leaf_m", &cfg.recent_leaf_m);
       const std::string errs =
           mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str();
       if (!errs.empty()) {

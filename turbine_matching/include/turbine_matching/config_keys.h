@@ -79,6 +79,8 @@ void loadMatcher(Src& p, MatcherConfig* c) {
   p.get("states/lost_after_evaluations", &c->lost_after_evaluations);
   p.get("states/recheck_every_evaluations", &c->recheck_every_evaluations);
   p.get("states/better_elsewhere_margin_m2", &c->better_elsewhere_margin_m2);
+  p.get("rotor_from_recent", &c->rotor_from_recent);
+  p.get("recent_neighbourhood_m", &c->recent_neighbourhood_m);
   p.get("merge_gap_m", &c->merge_gap_m);
   p.get("ground_ring_min_m", &c->ground_ring_min_m);
   p.get("ground_ring_max_m", &c->ground_ring_max_m);

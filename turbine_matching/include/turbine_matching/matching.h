@@ -132,6 +132,11 @@ struct MatcherConfig {
   int recheck_every_evaluations = 3;  ///< while tracking, the whole map is searched every N
                                       ///< evaluations for a better match elsewhere (0 = never)
   double better_elsewhere_margin_m2 = 0.05;  ///< "clearly better": score lower by this much
+  /// Rotor and nacelle from the recent points (the last scans) instead of the accumulated map,
+  /// when given: they turn with a yawing nacelle, and the map keeps every old orientation. The
+  /// tower below the lowest blade tip (and the ground) still come from the map.
+  bool rotor_from_recent = true;
+  double recent_neighbourhood_m = 4.0;  ///< recent points this close (cells) to the candidate
   double merge_gap_m = 4.0;        ///< clusters whose footprints are closer are also tried together
   double ground_ring_min_m = 1.0;  ///< tower-foot height: median of ground points between the tower
   double ground_ring_max_m = 15.0;  ///< ... surface + min and the axis + max (horizontal distance)
@@ -236,7 +241,15 @@ class TurbineMatcher {
   Evaluation evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                       const std::vector<std::vector<int>>& clusters,
                       const pcl::PointCloud<pcl::PointXYZ>* ground = nullptr,
-                      double map_stamp_s = 0.0);
+                      double map_stamp_s = 0.0,
+                      const pcl::PointCloud<pcl::PointXYZ>* recent = nullptr);
+
+  /// A candidate's points with everything at rotor height (above the lowest blade tip - 1 m)
+  /// replaced by the recent points near it (see rotor_from_recent). Unchanged when the candidate
+  /// has no points below that height.
+  void withRecentRotor(const pcl::PointCloud<pcl::PointXYZ>& candidate,
+                       const pcl::PointCloud<pcl::PointXYZ>& recent,
+                       pcl::PointCloud<pcl::PointXYZ>* out) const;
 
   /// A scan with this stamp reached the map (the newest one counts).
   void noteScan(double stamp_s);
@@ -283,7 +296,8 @@ class TurbineMatcher {
   /// Best candidate over the clusters; `hint` restricts to the track (gate) and seeds ICP.
   void search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
               const std::vector<std::vector<int>>& clusters,
-              const pcl::PointCloud<pcl::PointXYZ>* ground, const Pose4D* hint, Evaluation* ev,
+              const pcl::PointCloud<pcl::PointXYZ>* ground,
+              const pcl::PointCloud<pcl::PointXYZ>* recent, const Pose4D* hint, Evaluation* ev,
               bool* have_plausible) const;
   void drop(LostReason why);
 

@@ -14,6 +14,23 @@
 
 namespace turbine_matching {
 
+/// The world points of the scans of the last `window_s` (scan time), thinned to one per voxel of
+/// `leaf_m` at extraction: what the LiDAR sees now. The matcher takes the rotor and nacelle from
+/// them (MatcherConfig::rotor_from_recent).
+class RecentPoints {
+ public:
+  RecentPoints(double window_s = 3.0, double leaf_m = 0.5) : window_s_(window_s), leaf_m_(leaf_m) {}
+  /// Adds a scan's world points; scans older than stamp - window_s are dropped.
+  void add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& world_points);
+  void extract(pcl::PointCloud<pcl::PointXYZ>* out) const;
+  void clear() { scans_.clear(); }
+  std::size_t scans() const { return scans_.size(); }
+
+ private:
+  double window_s_, leaf_m_;
+  std::vector<std::pair<double, pcl::PointCloud<pcl::PointXYZ>>> scans_;
+};
+
 struct PipelineConfig {
   ScanFilterConfig filter;
   VoxelMapConfig map;
@@ -22,6 +39,8 @@ struct PipelineConfig {
   MatcherConfig matcher;
   double evaluation_period_s = 1.0;  ///< stages 3-6 run at most this often (scan time)
   double time_jump_back_s = 1.0;  ///< a stamp this much older than the last one resets everything
+  double recent_window_s = 2.0;   ///< RecentPoints window (scan time)
+  double recent_leaf_m = 0.5;     ///< RecentPoints thinning
 };
 
 std::string validate(const PipelineConfig& cfg);
@@ -119,6 +138,7 @@ class Pipeline {
   TurbineMatcher matcher_;
   double last_stamp_ = -1e300;
   double last_eval_ = -1e300;
+  RecentPoints recent_;
 };
 
 }  // namespace turbine_matching

@@ -56,6 +56,8 @@ struct ScanInput {
   Eigen::Isometry3f T_world_sensor_end = Eigen::Isometry3f::Identity();    ///< at stamp + duration
   Eigen::Isometry3f T_body_sensor = Eigen::Isometry3f::Identity();         ///< for the self box
   float scan_duration_s = 0.0f;  ///< 0: no de-skewing (start pose for every point)
+  /// Optional: receives the inserted points in world (filtered, de-skewed), e.g. for RecentPoints.
+  pcl::PointCloud<pcl::PointXYZ>* world_points_out = nullptr;
 };
 
 /// Bounded, incrementally updated voxel map in the world frame.

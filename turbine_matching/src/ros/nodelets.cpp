@@ -77,6 +77,8 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     p.get("max_future_s", &guard_cfg_.max_future_s);
     p.get("max_past_s", &guard_cfg_.max_past_s);
     p.get("diagnostics_period_s", &diagnostics_period_s_);
+    p.get("recent_window_s", &recent_window_s_);
+    p.get("recent_leaf_m", &recent_leaf_m_);
     loadFilter(p, &filter_);
     loadMap(p, &map_cfg_);
     p.check(validate(filter_));
@@ -89,13 +91,18 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     p.check(tf_timeout_s_ >= 0.0 && tf_timeout_s_ < 5.0, "tf_timeout_s must be in [0, 5) s");
     p.check(diagnostics_period_s_ > 0.0 && diagnostics_period_s_ <= 60.0,
             "diagnostics_period_s must be in (0, 60] s");
+    p.check(recent_window_s_ > 0.0 && recent_window_s_ <= 60.0,
+            "recent_window_s must be in (0, 60] s");
+    p.check(recent_leaf_m_ > 0.0 && recent_leaf_m_ <= 5.0, "recent_leaf_m must be in (0, 5] m");
     if (!p.finish()) return;  // refuse to start; the manager keeps running
     guard_ = ScanGuard(guard_cfg_);
+    recent_ = RecentPoints(recent_window_s_, recent_leaf_m_);
     map_ = std::make_unique<VoxelMap>(map_cfg_);
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_pub_ = pnh.advertise<CloudXYZ>("map_out", 1);
     scans_pub_ = pnh.advertise<std_msgs::Header>("scans_out", 10);
+    recent_pub_ = pnh.advertise<CloudXYZ>("recent_out", 1);
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("points_in", 2, &MapBuilderNodelet::cloudCallback, this);
     // Wall timer: diagnostics keep coming when every scan is refused or the clock stands still.
@@ -136,6 +143,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     if (time_jumped) {
       NODELET_WARN("ROS time jumped backwards (bag loop?): clearing the map and the TF buffer");
       map_->clear();
+      recent_.clear();
       tf_buffer_->clear();
       last_publish_ = -1e300;
     }
@@ -169,7 +177,10 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     }
     in.points = &points_;
     in.point_time_s = has_time ? &times_ : nullptr;
+    CloudXYZ world;
+    in.world_points_out = &world;
     const ScanStats st = map_->insertScan(in, filter_);
+    recent_.add(stamp, std::move(world));
     guard_.accepted(stamp);
     ++scans_;
     std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
@@ -190,6 +201,11 @@ class MapBuilderNodelet : public nodelet::Nodelet {
       out->header.frame_id = world_frame_;
       out->header.stamp = pcl_conversions::toPCL(msg->header.stamp);
       out->header.seq = std::uint32_t(map_->scans());  // documented: scans accumulated in the map
+      // the recent points first: the matcher pairs them with the clusters of this map by stamp
+      auto recent = boost::make_shared<CloudXYZ>();
+      recent_.extract(recent.get());
+      recent->header = out->header;
+      recent_pub_.publish(recent);
       map_pub_.publish(out);
     }
   }
@@ -224,7 +240,9 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   }
 
   std::string world_frame_, body_frame_, last_tf_error_, last_refusal_detail_;
-  double scan_duration_s_ = 0, publish_period_s_ = 0, tf_timeout_s_ = 0, diagnostics_period_s_ = 1;
+  double scan_duration_s_ = 0, publish_period_s_ = 0, tf_timeout_s_ = 0, diagnostics_period_s_ = 1,
+         recent_window_s_ = 3, recent_leaf_m_ = 0.5;
+  RecentPoints recent_;
   ScanFilterConfig filter_;
   VoxelMapConfig map_cfg_;
   ScanGuardConfig guard_cfg_;
@@ -233,7 +251,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber sub_;
-  ros::Publisher map_pub_, scans_pub_, diag_pub_;
+  ros::Publisher map_pub_, scans_pub_, recent_pub_, diag_pub_;
   ros::WallTimer diag_timer_;
   std::mutex mutex_;
   CloudXYZ points_;
@@ -584,8 +602,8 @@ class MatcherNodelet : public nodelet::Nodelet {
   StampJump jump_;
   std::size_t evaluations_ = 0;
   turbine_matching::TurbineMatch last_msg_;
-  boost::shared_ptr<const CloudXYZ> ground_;
-  ros::Subscriber sub_, ground_sub_, scans_sub_;
+  boost::shared_ptr<const CloudXYZ> ground_, recent_;
+  ros::Subscriber sub_, ground_sub_, scans_sub_, recent_sub_;
   ros::Publisher match_pub_, best_pub_, model_pub_, diag_pub_;
   ros::WallTimer state_timer_;
   tf2_ros::TransformBroadcaster broadcaster_;
