@@ -91,6 +91,10 @@ class CheckMatch(unittest.TestCase):
                              f"{where}: the first evaluation after the jump back is still accepted (no reset)")
             self.assertLess(self.matches[0].scans_used, 30, f"{where}: the map was not cleared")
             self.assertTrue(any(m.accepted for m in self.matches), f"{where}: not found again after the reset")
+            again = next(m for m in self.matches if m.accepted)
+            print(f"FAULT bag loop: reset (first message after the jump: {self.matches[0].state_name}, "
+                  f"{self.matches[0].scans_used} scans), accepted again at "
+                  f"{again.header.stamp.to_sec() - truth['start_time']:.1f} s of the second pass")
             return
         self.play(bag)
         self.assertTrue(self.tfs, f"{where}: no TF world -> turbine published; last status: "
