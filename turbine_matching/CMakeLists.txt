@@ -87,6 +87,8 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
+  # the nacelle yaws 20 deg at 1.5 deg/s during the flight: every TF scored at its own stamp
+  add_rostest(test/rostest/matching_bag.test ARGS scenario:=yaw_20deg)
   add_rostest(test/rostest/bad_input.test)
   # rotor state (issue 15) against the simulator's rotor truth
   add_rostest(test/rostest/rotor_bag.test ARGS scenario:=paper_os1_64)

@@ -130,6 +130,8 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       continue;
     }
     insertPoint(pw);
+    if (scan.world_points_out)
+      scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
     ++st.inserted;
     if (deskewed) {
       deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
