@@ -11,6 +11,7 @@
   <arg name="output" default="/tmp/turbine_demo" doc="campaign root: the run files into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ (report.html, report.json, report.md, coverage.png, images/, trajectory/), never over an earlier inspection"/>
   <arg name="farm_file" default="$(dirname)/../turbine_inspection/config/farms/pometeno_brdo_example.csv" doc="farm layout CSV (turbine id, WGS 84 position, ground height, dimensions); the default is an EXAMPLE with made-up positions"/>
   <arg name="turbine_id" default="T01" doc="the inspected turbine in farm_file: its dimensions configure the matcher and the trajectory, its position is the matcher's prior"/>
+  <arg name="simulated_turbine_id" default="T01" doc="the farm row the simulator's turbine stands at (georeferences the simulated world); turbine_id:=T02 with this T01 shows the refusal of a turbine far from its farm position"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
   <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults"/>
   <arg name="seed" default="-1" doc="simulator noise seed; -1 keeps the scenario's"/>
@@ -55,6 +56,7 @@
     <param name="trajectory_dir" value="$(arg trajectory_staging)"/>
     <param name="farm_file" value="$(arg farm_file)"/>
     <param name="turbine_id" value="$(arg turbine_id)"/>
+    <param name="simulated_turbine_id" value="$(arg simulated_turbine_id)"/>
     <param name="scenario" value="$(arg scenario)"/>
     <param name="max_stations" value="$(arg max_stations)"/>
     <param name="time_scale" value="$(arg time_scale)"/>

@@ -25,6 +25,7 @@ jpeg_quality: 95              # 1..100, JPEG quality of the geotagged stills
 farm_file: ""                 # farm layout CSV (turbine_inspection/config/farms/); the launch file sets it
 turbine_id: ""                # the inspected turbine's id in farm_file; the launch file sets it
 prior_max_distance_m: 30.0    # m, refuse a match further than this (horizontally) from the farm position
+simulated_turbine_id: T01     # demo only: the farm row the simulator's turbine stands at (georeferences world)
 blur_threshold: 100.0         # variance of the Laplacian below which an image counts as blurred
 level_tolerance_m: 2.0        # m, the tagger's "on" band around hub height
 accept_max_horizontal_error_m: 0.5  # m, the report's pass criterion for the match

@@ -164,3 +164,14 @@ def test_report_in_headless_chromium_and_the_check_can_fail(tmp_path):
     assert bad["broken"] == 1 and len(bad["dead_links"]) == 4, bad  # gallery img, its link, 2 cells
     with pytest.raises(FileExistsError):  # a second report never replaces the first
         report_html.write(folder, rep)
+
+
+def test_report_html_of_a_failed_mission(tmp_path):
+    """What finish_failed writes (no trajectory, no station, no coverage) still makes a page."""
+    rep = {"scenario": "s", "success": False, "problems": ["no accepted match within 300 s"],
+           "match": {"accepted": False}, "trajectory": {}, "stations": [], "shots_total": 0,
+           "coverage_fraction": 0.0, "timing": {"wall_total_s": 300.0},
+           "campaign": {"farm": "pometeno_brdo", "turbine_id": "T01",
+                        "turbine": farm.turbine(FARM, "T01")}}
+    page = report_html.build(str(tmp_path), rep)
+    assert "FAILED" in page and "no accepted match within 300 s" in page and "NOT accepted" in page

@@ -92,3 +92,18 @@ def test_bad_parameter_refused(tmp_path):
     res = _roslaunch(tmp_path, ["output:=%s" % out, "max_stations:=-1"], 120)
     assert "max_stations must be >= 0" in res.stdout, res.stdout[-3000:]
     assert not (out / "report.json").exists()
+
+
+def test_wrong_turbine_refused(tmp_path):
+    """Sent to T02 while the simulated turbine stands at T01's farm position (~360 m away): the
+    match is refused as another turbine (prior_max_distance_m), nothing is flown, the failure
+    report (report.json + report.html) is filed under T02."""
+    root = tmp_path / "demo"
+    res = _roslaunch(tmp_path, ["output:=%s" % root, "turbine_id:=T02", "max_stations:=1",
+                                "time_scale:=0"], 480)
+    runs = glob.glob(str(root / "pometeno_brdo" / "T02" / "2*"))
+    assert len(runs) == 1, res.stdout[-3000:]
+    r = json.loads(open(os.path.join(runs[0], "report.json")).read())
+    assert not r["success"] and "another turbine?" in r["problems"][0], r["problems"]
+    assert r["stations"] == [] and not glob.glob(os.path.join(runs[0], "images", "*.jpg"))
+    assert os.path.isfile(os.path.join(runs[0], "report.html"))
