@@ -12,7 +12,7 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)
 
-add_message_files(FILES TurbineMatch.msg)
+add_message_files(FILES RotorState.msg TurbineMatch.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
@@ -39,7 +39,7 @@ add_library(turbine_matching_core
 target_link_libraries(turbine_matching_core ${PCL_LIBRARIES})
 
 # ---- thin ROS shell: the four pipeline stages as nodelets (one TU: PCL/ROS templates compile slowly)
-add_library(turbine_matching_nodelets src/ros/nodelets.cpp)
+add_library(turbine_matching_nodelets src/ros/nodelets.cpp src/ros/rotor_nodelet.cpp)
 target_link_libraries(turbine_matching_nodelets turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES})
 add_dependencies(turbine_matching_nodelets ${PROJECT_NAME}_generate_messages_cpp)
 
@@ -55,10 +55,14 @@ target_link_libraries(match_bag turbine_matching_core ${catkin_LIBRARIES} ${PCL_
 # false -Warray-bounds inside xmmintrin.h (Eigen's unaligned packet load of a Vector3f). Only there.
 set_source_files_properties(tools/match_bag.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
+# Offline evaluation of the rotor estimator on a bag, scored against the truth file's rotor.
+add_executable(rotor_bag tools/rotor_bag.cpp)
+target_link_libraries(rotor_bag turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
+
 add_executable(sample_model tools/sample_model.cpp)
 target_link_libraries(sample_model turbine_matching_core ${PCL_LIBRARIES})
 
-install(TARGETS match_bag odometry_to_tf turbine_matching_core turbine_matching_nodelets sample_model
+install(TARGETS match_bag rotor_bag odometry_to_tf turbine_matching_core turbine_matching_nodelets sample_model
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -93,7 +97,13 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
+  # the nacelle yaws 20 deg at 1.5 deg/s during the flight: every TF scored at its own stamp
+  add_rostest(test/rostest/matching_bag.test ARGS scenario:=yaw_20deg)
   add_rostest(test/rostest/bad_input.test)
+  # rotor state (issue 15) against the simulator's rotor truth
+  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=paper_os1_64)
+  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=stopped_rotor)
+  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   # the matcher's fault rows (docs/fault_matrix.md): LiDAR / odometry stop, bad clouds, typos
   add_rostest(test/rostest/faults.test)
   # de-skew per LiDAR driver profile (turning UAV, side by side with the still one and without
@@ -113,7 +123,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_rotor.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

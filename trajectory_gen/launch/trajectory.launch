@@ -9,6 +9,8 @@
   <arg name="tracker_topic" default="tracker/input_trajectory"
        doc="MultiDOFJointTrajectory input of the trajectory tracker"/>
   <arg name="output" default="screen" doc="roslaunch output of the node (screen or log)"/>
+  <arg name="match_topic" default="/turbine_matching/matcher/match_out" doc="turbine_matching/TurbineMatch of the matcher (the node acts only on a fresh accepted match)"/>
+  <arg name="turbine_publisher" default="/turbine_matching/turbine_matching_manager" doc="the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)"/>
   <arg name="farm_turbine_cmd" default="" doc="command printing one turbine dimension per call (turbine_inspection/scripts/farm_turbine FARM_FILE ID): when set, turbine/* comes from the farm file instead of config"/>
 
   <node pkg="trajectory_gen" type="trajectory_node" name="trajectory_node" output="$(arg output)"
@@ -17,6 +19,7 @@
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="turbine_frame" value="$(arg turbine_frame)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="turbine_publisher" value="$(arg turbine_publisher)"/>
     <param unless="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" type="double" command="$(arg farm_turbine_cmd) hub_height"/>
     <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" type="double" command="$(arg farm_turbine_cmd) rotor_radius"/>
     <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" type="double" command="$(arg farm_turbine_cmd) rotor_width"/>
@@ -29,5 +32,6 @@
     <param unless="$(eval farm_turbine_cmd == '')" name="turbine/nacelle_height" type="double" command="$(arg farm_turbine_cmd) nacelle_height"/>
     <param unless="$(eval farm_turbine_cmd == '')" name="turbine/hub_diameter" type="double" command="$(arg farm_turbine_cmd) hub_diameter"/>
     <remap from="tracker/input_trajectory" to="$(arg tracker_topic)"/>
+    <remap from="~match_in" to="$(arg match_topic)"/>
   </node>
 </launch>

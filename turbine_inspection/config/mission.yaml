@@ -1,5 +1,8 @@
-# mission_node parameters (private namespace). Units in the comments. output_dir is the campaign
-# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
+# mission_node parameters (private namespace). Units in the comments. Every key is required and
+# typed (param_loader): a missing, mistyped or unknown key stops the node (exit 2). output_dir is
+# the campaign root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
+output_dir: out/demo           # campaign root (relative: to the working directory); the launch file sets it
+trajectory_dir: ""            # where trajectory_node writes its CSVs; the launch file sets it
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
 seed: 1                       # range-finder noise seed of station 0 (station k: seed + k)
 max_stations: 0               # 0 = fly every station; N = only the first N (short test runs)
@@ -22,6 +25,7 @@ jpeg_quality: 95              # 1..100, JPEG quality of the geotagged stills
 farm_file: ""                 # farm layout CSV (turbine_inspection/config/farms/); the launch file sets it
 turbine_id: ""                # the inspected turbine's id in farm_file; the launch file sets it
 prior_max_distance_m: 30.0    # m, refuse a match further than this (horizontally) from the farm position
+simulated_turbine_id: T01     # demo only: the farm row the simulator's turbine stands at (georeferences world)
 blur_threshold: 100.0         # variance of the Laplacian below which an image counts as blurred
 level_tolerance_m: 2.0        # m, the tagger's "on" band around hub height
 accept_max_horizontal_error_m: 0.5  # m, the report's pass criterion for the match

@@ -15,6 +15,8 @@ map_builder:
   max_future_s: 0.5          # s, a scan stamped further ahead of ROS time is refused (counted, map kept)
   max_past_s: 10.0           # s, a scan stamped further behind ROS time is refused (counted, map kept)
   diagnostics_period_s: 1.0  # s (wall clock), period of the map builder's /diagnostics
+  recent_window_s: 2.0       # s (scan time), the recent points (what the LiDAR sees now) span this; a yawing nacelle lags by rate x window / 2
+  recent_leaf_m: 0.5         # m, the recent points are thinned to one per voxel of this edge
   filter:
     min_range_m: 1.0         # m, closer returns dropped
     max_range_m: 120.0       # m, farther returns dropped
@@ -72,6 +74,8 @@ matcher:
   ground_ring_max_m: 15.0       # m, ... out to this distance from the tower axis
   ground_min_points: 10         # fewer ground points there: keep the height ICP found
   ground_max_correction_m: 3.0  # m, ground and ICP heights disagreeing more: keep ICP's
+  rotor_from_recent: true       # rotor and nacelle from the map builder's recent points, not the whole map (a yawing nacelle)
+  recent_neighbourhood_m: 4.0   # m, recent points within about this (cells) of a candidate's map points belong to it
   icp:
     max_iterations: 40
     max_correspondence_start_m: 6.0   # m, correspondence gate, first iteration
@@ -96,3 +100,38 @@ matcher:
     lost_after_evaluations: 3         # consecutive failed re-verifications (or better matches elsewhere): LOST
     recheck_every_evaluations: 3      # while tracking, search the whole map every N evaluations (0 = never)
     better_elsewhere_margin_m2: 0.05  # m^2, a match elsewhere scoring lower by this is "clearly better"
+
+rotor:                          # rotor speed and blade azimuth (issue 15; README "Rotor state")
+  turbine_frame: turbine        # frame_id of RotorState (the matcher's turbine frame)
+  publish_period_s: 0.25        # s (scan time), RotorState at most this often once accepted (4 Hz)
+  turbine:                      # overridden by the launch file's args (the matcher's)
+    hub_height: 45.0            # m
+    rotor_radius: 30.0          # m
+    rotor_width: 2.0            # m
+    rotor_overhang: 4.0         # m
+    rotor_tilt_deg: 5.0         # deg
+  slab:
+    axial_margin_m: 0.25        # m, points within rotor_width/2 + this of the rotor plane (tilted axis)
+    min_radius_m: 3.0           # m, ... and at least this far from the hub (spinner, nacelle front)
+    radial_margin_m: 1.0        # m, ... and at most rotor_radius + this
+  sightings:
+    group_time_s: 0.01          # s, points of a scan this close in time ...
+    group_radial_m: 3.0         # m, ... and in one radial bin of this width make one blade sighting
+    min_group_points: 2         # smaller groups dropped
+  fit:
+    window_s: 20.0              # s, sliding window (data time)
+    max_rpm: 30.0               # rev/min, search range (both directions)
+    periodogram_oversampling: 6.0   # frequency grid step = 2 pi / (window span * this)
+    gate_m: 1.5                 # m, tangential residual beyond this is an outlier ...
+    gate_sigmas: 3.0            # ... or beyond this many robust sigmas (the smaller)
+    accel_min_span_s: 3.0       # s, fit an angular acceleration once the window spans this
+    pose_rebuild_m: 0.05        # m, a turbine pose moved more than this ...
+    pose_rebuild_deg: 0.1       # deg, ... or this re-derives the window's sightings
+    max_window_points: 600000   # memory bound on the stored slab points (~ 16 B each)
+  valid:                        # RotorState.valid needs all of these
+    min_span_s: 3.0             # s, data span of the window
+    min_observations: 40        # inlier blade sightings
+    min_inlier_fraction: 0.5    # of the sightings' weight
+    max_angular_velocity_std_rad_s: 0.005   # rad/s, 1 sigma (0.05 rpm)
+    max_azimuth_std_rad: 0.0175             # rad, 1 sigma (1 deg)
+    max_peak_ratio: 0.8         # second periodogram peak / main peak (speed alias)

@@ -16,9 +16,11 @@ def make_bag(scenario, seed, duration_s=None, extra=()):
     """Returns (bag path, truth dict) for `rosrun turbine_sim make_bag --scenario S --seed N
     [--duration-s T] [extra...]` (the cache name says the duration and the extra arguments)."""
     os.makedirs(BAG_DIR, exist_ok=True)
+    # a scenario file (path) is cached under its base name, never beside the file
+    name = os.path.splitext(os.path.basename(scenario))[0]
     tag = (f"_d{duration_s:g}" if duration_s else "") + "".join(
         "_" + a.strip("-/").replace("/", "_") for a in extra)
-    bag = os.path.join(BAG_DIR, f"{scenario}_seed{seed}{tag}.bag")
+    bag = os.path.join(BAG_DIR, f"{name}_seed{seed}{tag}.bag")
     truth = bag[:-4] + ".truth.yaml"
     if not (os.path.exists(bag) and os.path.exists(truth)):
         cmd = ["rosrun", "turbine_sim", "make_bag", "--scenario", scenario, "--out", bag + ".tmp.bag",

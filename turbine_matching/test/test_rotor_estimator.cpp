@@ -10,6 +10,7 @@
 #include <random>
 
 #include "turbine_matching/rotor_estimator.h"
+#include "turbine_matching/voxel_map.h"
 
 using namespace turbine_matching;
 
@@ -234,6 +235,72 @@ TEST(RotorCoordinates, BladeAzimuthWrap) {
   EXPECT_NEAR(wrapBladeAzimuth(-0.1), 2 * M_PI / 3 - 0.1, 1e-12);
   EXPECT_NEAR(bladeAzimuthDiff(0.05, 2 * M_PI / 3 - 0.05), 0.1, 1e-12);
   EXPECT_NEAR(bladeAzimuthDiff(1.0, 1.0 + 4 * M_PI / 3), 0.0, 1e-9);
+}
+
+TEST(BladePassPrediction, NextPassBothDirectionsAndStopped) {
+  const double w = 12.0 * 2 * M_PI / 60;  // 12 rpm: a blade every 1.6667 s
+  // counter-clockwise (w > 0), blades at 10 deg at t = 100 s, aim at 40 deg: 30 deg to go
+  BladePass b = nextBladePass(100.0, 10 * kDeg, w, 0.0, 0.0, 40 * kDeg, 100.0);
+  ASSERT_TRUE(b.ok);
+  EXPECT_NEAR(b.time_s, 100.0 + (30 * kDeg) / w, 1e-9);
+  EXPECT_NEAR(b.period_s, 5.0 / 3.0, 1e-9);
+  // the predicted instant really puts a blade at the aim
+  RotorEstimate e;
+  e.stamp_s = 100.0;
+  e.blade_azimuth_rad = 10 * kDeg;
+  e.angular_velocity_rad_s = w;
+  EXPECT_LT(bladeAzimuthDiff(e.azimuthAt(b.time_s), 40 * kDeg), 1e-9);
+  // clockwise (w < 0): from 10 deg down to 40 deg - 120 = -80 deg: 90 deg to go
+  b = nextBladePass(100.0, 10 * kDeg, -w, 0.0, 0.0, 40 * kDeg, 100.0);
+  ASSERT_TRUE(b.ok);
+  EXPECT_NEAR(b.time_s, 100.0 + (90 * kDeg) / w, 1e-9);
+  e.angular_velocity_rad_s = -w;
+  EXPECT_LT(bladeAzimuthDiff(e.azimuthAt(b.time_s), 40 * kDeg), 1e-9);
+  // queried later than the state: propagated, and never in the past
+  b = nextBladePass(100.0, 10 * kDeg, w, 0.0, 0.0, 40 * kDeg, 103.0);
+  EXPECT_GE(b.time_s, 103.0);
+  EXPECT_LT(b.time_s, 103.0 + 5.0 / 3.0);
+  // the std grows with the prediction horizon (angular-velocity std x time)
+  const BladePass near = nextBladePass(100.0, 0.0, w, 0.01, 0.001, 0.5, 100.0);
+  const BladePass far = nextBladePass(100.0, 0.0, w, 0.01, 0.001, 0.5, 130.0);
+  EXPECT_GT(far.std_s, near.std_s);
+  // a stopped rotor has no pass
+  EXPECT_FALSE(nextBladePass(100.0, 0.3, 0.001, 0.0, 0.0, 0.5, 100.0).ok);
+}
+
+TEST(DeskewedOutput, TheMapBuildersPointsInWorldWithTheirTimes) {
+  // The rotor stage's input: exactly the points the map received, de-skewed, with their times.
+  VoxelMap map;
+  DeskewedScan out;
+  map.setDeskewedOutput(&out);
+  pcl::PointCloud<pcl::PointXYZ> pts;
+  std::vector<float> t;
+  pts.push_back(pcl::PointXYZ(10, 0, 0));  // kept, at the start of the scan
+  t.push_back(0.0f);
+  pts.push_back(pcl::PointXYZ(0.2f, 0, 0));  // too close: dropped
+  t.push_back(0.05f);
+  pts.push_back(pcl::PointXYZ(0, 20, 0));  // kept, at the end of the scan
+  t.push_back(0.099f);
+  ScanInput in;
+  in.points = &pts;
+  in.point_time_s = &t;
+  in.T_world_sensor_start = Eigen::Isometry3f(Eigen::Translation3f(100, 0, 0));
+  in.T_world_sensor_end = Eigen::Isometry3f(Eigen::Translation3f(101, 0, 0));  // 10 m/s
+  in.T_body_sensor.setIdentity();
+  in.time_start_s = 0.0f;  // the point times span [0, 0.1] s from the stamp
+  in.time_end_s = 0.1f;
+  map.insertScan(in, ScanFilterConfig());
+  ASSERT_EQ(out.points_world.size(), 2u);
+  ASSERT_EQ(out.time_s.size(), 2u);
+  EXPECT_NEAR(out.points_world[0].x, 110.0, 0.05);
+  EXPECT_NEAR(out.points_world[1].x, 101.0, 0.05);  // de-skewed: the end pose
+  EXPECT_NEAR(out.points_world[1].y, 20.0, 1e-4);
+  EXPECT_FLOAT_EQ(out.time_s[1], 0.099f);
+  map.insertScan(in, ScanFilterConfig());  // replaced, not appended
+  EXPECT_EQ(out.points_world.size(), 2u);
+  map.setDeskewedOutput(nullptr);
+  map.insertScan(in, ScanFilterConfig());
+  EXPECT_EQ(out.points_world.size(), 2u);
 }
 
 TEST(RotorEstimatorConfig, ValidateNamesTheParameter) {

@@ -315,6 +315,8 @@ int main(int argc, char** argv) {
       mb.get("point_time_margin_s", &convert.time_margin_s);
       mb.get("lidar_driver", &driver_name);
       mb.get("deskew", &deskew);
+      mb.get("recent_window_s", &cfg.recent_window_s);
+      mb.get("recent_leaf_m", &cfg.recent_leaf_m);
       const std::string errs =
           mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str();
       if (!errs.empty()) {
