@@ -17,6 +17,7 @@
 #include <pcl/io/pcd_io.h>
 #include <boost/make_shared.hpp>
 #include <chrono>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
@@ -394,6 +395,7 @@ class MatcherNodelet : public nodelet::Nodelet {
     sub_ = pnh.subscribe("clusters_in", 1, &MatcherNodelet::callback, this);
     ground_sub_ = pnh.subscribe("ground_in", 1, &MatcherNodelet::groundCallback, this);
     scans_sub_ = pnh.subscribe("scans_in", 20, &MatcherNodelet::scanCallback, this);
+    recent_sub_ = pnh.subscribe("recent_in", 5, &MatcherNodelet::recentCallback, this);
     last_msg_.header.frame_id = world_frame_;
     last_msg_.state_name = toString(MatchState::kSearching);
     last_msg_.status = "no map yet";
@@ -405,6 +407,14 @@ class MatcherNodelet : public nodelet::Nodelet {
   void groundCallback(const boost::shared_ptr<const CloudXYZ>& in) {
     std::lock_guard<std::mutex> lock(mutex_);
     ground_ = in;
+  }
+
+  void recentCallback(const boost::shared_ptr<const CloudXYZ>& in) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // kept for a few maps: the clusters of a map arrive after ground removal and clustering, when
+    // the map builder may already have published the next map's recent points
+    recent_.push_back(in);
+    while (recent_.size() > 5) recent_.pop_front();
   }
 
   void scanCallback(const std_msgs::HeaderConstPtr& h) {
@@ -446,8 +456,15 @@ class MatcherNodelet : public nodelet::Nodelet {
     const MatchState before = matcher_->state();
     // The ground of the same map (published just before the clusters) fixes the tower-foot height.
     const bool ground_ok = ground_ && ground_->header.stamp == in->header.stamp;
-    const Evaluation ev =
-        matcher_->evaluate(pts, clusters, ground_ok ? ground_.get() : nullptr, stamp.toSec());
+    // The recent points of the same map: rotor and nacelle as they are now (a yawing nacelle).
+    boost::shared_ptr<const CloudXYZ> recent;
+    for (const auto& r : recent_)
+      if (r->header.stamp == in->header.stamp) recent = r;
+    if (!recent && cfg_.rotor_from_recent)
+      NODELET_WARN_THROTTLE(10.0, "no recent points for the map at %.3f: rotor from the map",
+                            stamp.toSec());
+    const Evaluation ev = matcher_->evaluate(pts, clusters, ground_ok ? ground_.get() : nullptr,
+                                             stamp.toSec(), recent.get());
     ++evaluations_;
     const double ms = cpuMs(t0);
     if (ev.state != before) logTransition(before, ev);
@@ -527,6 +544,7 @@ class MatcherNodelet : public nodelet::Nodelet {
   void resetMatch() {
     matcher_->reset();
     last_tf_stamp_ = -1e300;
+    recent_.clear();
     last_msg_ = turbine_matching::TurbineMatch();  // nothing of the old map survives
     last_msg_.header.frame_id = world_frame_;
     last_msg_.status = "reset (time jump)";
@@ -609,7 +627,8 @@ class MatcherNodelet : public nodelet::Nodelet {
   StampJump jump_;
   std::size_t evaluations_ = 0;
   turbine_matching::TurbineMatch last_msg_;
-  boost::shared_ptr<const CloudXYZ> ground_, recent_;
+  boost::shared_ptr<const CloudXYZ> ground_;
+  std::deque<boost::shared_ptr<const CloudXYZ>> recent_;
   ros::Subscriber sub_, ground_sub_, scans_sub_, recent_sub_;
   ros::Publisher match_pub_, best_pub_, model_pub_, diag_pub_;
   ros::WallTimer state_timer_;
