@@ -159,7 +159,9 @@ def test_replan_refuses_a_route_through_the_disc_when_no_other(plan):
     """With the standoff orbit removed (a turbine too big to go around at this height is not
     modelled), a UAV behind the disc joining a front station must not get a direct route: the
     check of the direct candidate alone must refuse it."""
-    from trajectory_gen import replan as rp
+    import importlib
+    rp = importlib.import_module("trajectory_gen.replan")  # the module (the package exports
+    # a function of the same name)
     T_new = T_OLD
     p = T_new[:3, :3] @ np.array([-13.0, 5.0, 45.0]) + T_new[:3, 3]
     orig = rp._candidates
@@ -250,3 +252,25 @@ def test_station_progress():
     assert sp.update(9.0, [12, 0, 10]) is None  # left before the dwell: restart
     assert sp.update(10.0, [10, 0, 10]) is None and sp.update(15.9, [10, 0, 10]) is None
     assert sp.update(16.0, [10, 0, 10]) == 1 and sp.done == {0, 1}
+
+
+def test_guard_after_a_backward_time_jump():
+    g = TurbineGuard(1.5, PUB)
+    g.on_match(accepted(1000.0))
+    g.on_transform(PUB, 1000.0, np.eye(4), False, 1000.0)
+    g.on_transform("/rogue", 1000.0, np.eye(4), False, 1000.0)
+    assert g.active_foreign(1000.5) == ["/rogue"]
+    assert g.active_foreign(100.0) == []  # received "in the future": the old timeline
+    g.on_transform("/static_rogue", 0.0, np.eye(4), True, 1000.0)
+    g.restart_time()
+    assert "no TurbineMatch" in g.evaluate(100.0).reason or "/static_rogue" in g.evaluate(
+        100.0).reason
+    assert g.active_foreign(100.0) == ["/static_rogue"]  # a static one stays refused
+    g2 = TurbineGuard(1.5, PUB)
+    g2.on_match(accepted(1000.0))
+    g2.on_transform(PUB, 1000.0, np.eye(4), False, 1000.0)
+    g2.restart_time()
+    g2.on_match(accepted(100.0))
+    assert g2.on_transform(PUB, 100.0, 2 * np.eye(4), False, 100.0) == "taken"
+    d = g2.evaluate(100.1)
+    assert d.ok and d.T_world_turbine[0, 0] == 2.0
