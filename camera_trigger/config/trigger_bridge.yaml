@@ -2,7 +2,7 @@
 port: /dev/ttyACM0          # serial device of the trigger board (a pty in the tests)
 baud: 115200                # bit/s, 8N1 (docs/CONTRACTS.md section 6)
 reconnect_period_s: 1.0     # s between attempts to reopen a lost port
-ping_period_s: 1.0          # s between PING round trips (clock mapping)
+ping_period_s: 1.0          # s between PING round trips (clock mapping; also the keep-alive of the firmware host-silence watchdog, 3 s: at most 1.5 s)
 status_period_s: 1.0        # s between STATUS requests (verification of window/arming)
 policy_rate_hz: 10.0        # Hz, evaluation of window and arming from TF
 world_frame: world

@@ -83,6 +83,13 @@ void BoardSession::setDesiredArmed(bool armed) {
   if (s_.connected) outbox_.push_back(armed ? formatArm() : formatDisarm());
 }
 
+uint64_t BoardSession::disarmForShutdown() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  s_.desired_armed = false;
+  if (s_.connected) outbox_.push_back(formatDisarm());
+  return s_.disarms_confirmed;
+}
+
 void BoardSession::setDesiredWindow(uint32_t min_cm, uint32_t max_cm) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto w = std::make_pair(min_cm, max_cm);
@@ -233,12 +240,22 @@ void BoardSession::handleLineLocked(const std::string& raw, double t_recv_s,
       break;
     }
     case LineType::kOk:
+      if (line.text == "DISARM") ++s_.disarms_confirmed;
       log(LogLevel::kDebug, "ok", "board: OK " + line.text);
       break;
     case LineType::kErr:
       ++s_.board_errors;
       s_.last_board_error = line.text;
-      log(LogLevel::kWarn, "err", "board rejected a command: ERR " + line.text);
+      if (line.text.rfind(kHostSilentError, 0) == 0) {
+        // The firmware's host-silence watchdog (firmware/lib/trigger/config.h kHostTimeoutMs):
+        // our lines did not reach it for seconds. The STATUS reconciliation re-arms it.
+        ++s_.watchdog_disarms;
+        log(LogLevel::kWarn, "watchdog",
+            "board disarmed itself: it heard no host line for its timeout (ERR " + line.text +
+                "); re-arming from STATUS if the policy wants it");
+      } else {
+        log(LogLevel::kWarn, "err", "board rejected a command: ERR " + line.text);
+      }
       break;
   }
 }

@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -33,6 +34,15 @@ namespace camera_trigger {
 namespace {
 
 const char* kLog = "trigger_bridge";
+/// On shutdown: how long to wait for the board's `OK DISARM` before exiting anyway.
+constexpr double kShutdownDisarmTimeoutS = 0.5;
+
+/// SIGTERM as SIGINT (roscpp handles only SIGINT): an orderly ROS shutdown, so the board is
+/// disarmed before the process exits. ros::requestShutdown() only sets a flag (what roscpp's own
+/// SIGINT handler does).
+void onSigterm(int) {
+  ros::requestShutdown();
+}
 
 struct BridgeConfig {  // every value from the parameters (config/trigger_bridge.yaml)
   std::string port;
@@ -66,7 +76,9 @@ bool loadConfig(const ros::NodeHandle& pnh, BridgeConfig* c) {
   p.get("port", &c->port, false);
   p.get("baud", &c->baud);
   p.get("reconnect_period_s", &c->reconnect_period_s, Range::above(0.0));
-  p.get("ping_period_s", &c->ping_period_s, Range::above(0.0));
+  // At most half the firmware's host-silence timeout (config.h kHostTimeoutMs, 3 s): a slower
+  // ping would let an armed board disarm itself while this bridge is alive.
+  p.get("ping_period_s", &c->ping_period_s, Range::leftOpen(0.0, 1.5));
   p.get("status_period_s", &c->status_period_s, Range::above(0.0));
   p.get("policy_rate_hz", &c->policy_rate_hz, Range::leftOpen(0.0, 200.0));
   p.get("world_frame", &c->world_frame, false);
@@ -172,9 +184,42 @@ class TriggerBridge {
     io_thread_ = std::thread(&TriggerBridge::ioLoop, this);
   }
 
-  ~TriggerBridge() {
+  ~TriggerBridge() { stop(); }
+
+  /// Orderly exit (after ros::spin() returned: no timer can re-arm): sends DISARM to a connected
+  /// board and waits up to kShutdownDisarmTimeoutS for its `OK DISARM`, then ends the I/O thread.
+  /// A board left armed would fire shots nobody stamps or tags (docs/fault_matrix.md, bridge
+  /// restart). A crash cannot do this: the firmware's host-silence watchdog covers it.
+  void stop() {
+    if (!io_thread_.joinable()) return;
+    stopping_ = true;  // the I/O thread no longer reconnects
+    if (session_.snapshot().connected) {
+      const ros::WallTime t0 = ros::WallTime::now();
+      const uint64_t before = session_.disarmForShutdown();
+      bool confirmed = false;
+      while ((ros::WallTime::now() - t0).toSec() < kShutdownDisarmTimeoutS) {
+        const SessionSnapshot s = session_.snapshot();
+        if (s.disarms_confirmed > before) {
+          confirmed = true;
+          break;
+        }
+        if (!s.connected) break;
+        ros::WallDuration(0.005).sleep();
+      }
+      const double dt = (ros::WallTime::now() - t0).toSec();
+      if (confirmed) {
+        ROS_INFO_NAMED(kLog, "shutting down: trigger board disarmed (OK DISARM after %.3f s)", dt);
+      } else {
+        ROS_ERROR_NAMED(kLog,
+                        "shutting down: NO 'OK DISARM' from the trigger board within %.3f s: it "
+                        "may stay armed until its host-silence watchdog disarms it",
+                        dt);
+      }
+    } else {
+      ROS_INFO_NAMED(kLog, "shutting down: no trigger board connected, nothing to disarm");
+    }
     running_ = false;
-    if (io_thread_.joinable()) io_thread_.join();
+    io_thread_.join();
   }
 
  private:
@@ -201,9 +246,11 @@ class TriggerBridge {
     ros::WallTime next_open(0.0);
     char buf[512];
     std::vector<ShotRecord> shots;
-    while (running_ && ros::ok()) {
+    // Not ros::ok(): after a shutdown request this thread still carries stop()'s DISARM.
+    while (running_) {
       std::string err;
       if (!port_.isOpen()) {
+        if (stopping_) break;
         if (ros::WallTime::now() < next_open) {
           ros::WallDuration(0.02).sleep();
           continue;
@@ -502,6 +549,7 @@ class TriggerBridge {
     kv("parse_errors", std::to_string(s.parse_errors));
     kv("board_errors", std::to_string(s.board_errors));
     kv("last_board_error", s.last_board_error);
+    kv("board_watchdog_disarms", std::to_string(s.watchdog_disarms));
     arr.status.push_back(st);
     diag_pub_.publish(arr);
   }
@@ -537,6 +585,7 @@ class TriggerBridge {
   std::map<std::string, ros::WallTime> last_log_;
 
   std::atomic<bool> running_{true};
+  std::atomic<bool> stopping_{false};
   std::thread io_thread_;
 };
 
@@ -570,7 +619,9 @@ int main(int argc, char** argv) {
                  config.clock.max_drift_ppm, b.n_frames, b.m_frames, b.hold_ms, b.pulse_ms,
                  b.lag_ms, b.mode.c_str(), config.ping_period_s, config.status_period_s,
                  config.reconnect_period_s);
+  std::signal(SIGTERM, &camera_trigger::onSigterm);
   camera_trigger::TriggerBridge bridge(nh, pnh, config);
   ros::spin();
+  bridge.stop();
   return 0;
 }

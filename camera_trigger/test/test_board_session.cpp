@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -151,4 +152,49 @@ TEST(BoardSession, ValidatesSettings) {
   b = BoardSettings();
   b.mode = "X";
   EXPECT_NE(validate(b), "");
+}
+
+TEST(BoardSession, ShutdownDisarmsEvenWhenThePolicyAlreadyWantedDisarmed) {
+  BoardSession s(ClockMappingConfig(), BoardSettings(), 115200);
+  EXPECT_EQ(s.disarmForShutdown(), 0u);  // not connected: nothing queued
+  EXPECT_TRUE(outbox(&s).empty());
+  s.onConnected();
+  outbox(&s);
+  // The board may still be armed (from before this process, or a lost DISARM): always sent.
+  const uint64_t before = s.disarmForShutdown();
+  EXPECT_EQ(outbox(&s), std::vector<std::string>{"DISARM\n"});
+  EXPECT_FALSE(s.snapshot().desired_armed);
+  feed(&s, "OK ARM\n", 1.0);
+  EXPECT_EQ(s.snapshot().disarms_confirmed, before);
+  feed(&s, "OK DISARM\n", 1.01);
+  EXPECT_EQ(s.snapshot().disarms_confirmed, before + 1);
+  s.setDesiredArmed(false);  // already wanted: nothing more
+  EXPECT_TRUE(outbox(&s).empty());
+}
+
+TEST(BoardSession, WatchdogDisarmIsCountedAndReArmedFromStatus) {
+  std::vector<std::string> warnings;
+  BoardSession s(ClockMappingConfig(), BoardSettings(), 115200,
+                 [&warnings](LogLevel l, const std::string&, const std::string& t) {
+                   if (l == LogLevel::kWarn) warnings.push_back(t);
+                 });
+  s.onConnected();
+  s.setDesiredArmed(true);
+  outbox(&s);
+  feed(&s, "ERR host silent, disarmed\n", 2.0);
+  const SessionSnapshot snap = s.snapshot();
+  EXPECT_EQ(snap.watchdog_disarms, 1u);
+  EXPECT_EQ(snap.board_errors, 1u);
+  EXPECT_EQ(snap.parse_errors, 0u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("disarmed itself"), std::string::npos) << warnings[0];
+  feed(&s, "ERR unknown command\n", 2.1);
+  EXPECT_EQ(s.snapshot().watchdog_disarms, 1u);
+  // The next STATUS shows armed=0 while the policy wants armed: ARM is sent again.
+  feed(&s,
+       "STATUS armed=0 win_cm=300-2500 n=2 m=3 hold_ms=150 pulse_ms=30 mode=R lag_ms=50 "
+       "period_us=0 shots=0 frames=0 bad=0\n",
+       2.2);
+  const std::vector<std::string> out = outbox(&s);
+  EXPECT_NE(std::find(out.begin(), out.end(), "ARM\n"), out.end());
 }

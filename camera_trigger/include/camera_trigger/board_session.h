@@ -66,6 +66,8 @@ struct SessionSnapshot {
   std::size_t clock_resets = 0;
   uint64_t clock_rejected = 0;
   double last_round_trip_s = 0.0;
+  uint64_t disarms_confirmed = 0;  ///< `OK DISARM` lines received (all sessions)
+  uint64_t watchdog_disarms = 0;   ///< `ERR host silent, disarmed`: the board's watchdog fired
 };
 
 enum class LogLevel { kDebug, kInfo, kWarn };
@@ -94,6 +96,10 @@ class BoardSession {
   /// What the policy wants; a change is queued at once (if connected) and enforced from STATUS.
   void setDesiredArmed(bool armed);
   void setDesiredWindow(uint32_t min_cm, uint32_t max_cm);
+  /// Shutting down: queues DISARM whatever the policy wanted (the board may still be armed from
+  /// before) and keeps it disarmed. Returns snapshot().disarms_confirmed before the DISARM: wait
+  /// for it to grow. No-op (returns the count) when not connected.
+  uint64_t disarmForShutdown();
   void requestPing();
   void requestStatus();
 

@@ -10,6 +10,10 @@ namespace camera_trigger {
 
 enum class LineType { kHello, kEvent, kOk, kErr, kStatus, kPong };
 
+/// The ERR reason of the firmware's host-silence watchdog (docs/CONTRACTS.md section 6): the board
+/// was armed, heard no valid host line for its timeout and disarmed itself.
+constexpr const char* kHostSilentError = "host silent, disarmed";
+
 /// `EVT <seq> <t_us> <dist_cm> <mode>`.
 struct EventLine {
   uint32_t seq = 0;

@@ -5,14 +5,33 @@ Used by the bridge test when firmware/build/fw_sim is not available. It speaks t
 protocol with the same CLI shape as fw_sim (--pty PATH, SIGTERM to stop, SIGUSR1 to reset) and fires
 one EVT per blade pass of a fixed pattern, gated by ARM and WIN like the firmware, with its own
 micros() (offset and drift against the host clock, 32-bit wrap).
+
+Like the firmware (firmware/lib/trigger/controller.cpp) it has the host-silence watchdog: once a
+valid command arrived, an armed board that hears no valid host line for kHostTimeoutMs (read from
+firmware/lib/trigger/config.h, the one place it is defined) disarms itself, answers nothing but
+`ERR host silent, disarmed` and logs `WATCHDOG` to --event-log.
 """
 import argparse
 import os
+import re
 import select
 import signal
 import sys
 import time
 import tty
+
+
+CONFIG_H = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "firmware",
+                        "lib", "trigger", "config.h")
+
+
+def firmware_host_timeout_ms():
+    """kHostTimeoutMs from the firmware's config header (fails loudly if it is not there)."""
+    with open(CONFIG_H) as f:
+        m = re.search(r"constexpr\s+uint32_t\s+kHostTimeoutMs\s*=\s*(\d+)", f.read())
+    if not m:
+        raise SystemExit("fake_board: no kHostTimeoutMs in %s" % CONFIG_H)
+    return int(m.group(1))
 
 
 class Board:
@@ -35,6 +54,17 @@ class Board:
         self.shots = 0
         self.rx = b""
         self.next_pass = 0
+        self.last_host = None  # monotonic time of the last valid host command (None: no host yet)
+
+    def watchdog(self, now):
+        """The firmware's host-silence watchdog; returns the line to send, or None."""
+        timeout_s = self.args.host_timeout_ms * 1e-3
+        if (self.armed and self.last_host is not None and timeout_s > 0
+                and now - self.last_host >= timeout_s):
+            self.armed = False
+            self.event("WATCHDOG %.3f" % (now - self.last_host))
+            return "ERR host silent, disarmed"
+        return None
 
     def micros(self, host=None):
         host = time.monotonic() if host is None else host
@@ -101,7 +131,12 @@ def main():
     ap.add_argument("--start-us", type=float, default=4294967296.0 - 20e6)  # wraps after 20 s
     ap.add_argument("--event-log", default="",
                     help="append '<monotonic s> BOOT|ARM|DISARM|EVT <seq>' lines to this file")
+    ap.add_argument("--host-timeout-ms", type=int, default=None,
+                    help="host-silence watchdog (default: kHostTimeoutMs of firmware/lib/trigger/"
+                    "config.h; 0 = off)")
     args = ap.parse_args()
+    if args.host_timeout_ms is None:
+        args.host_timeout_ms = firmware_host_timeout_ms()
 
     master, slave = os.openpty()
     tty.setraw(slave)
@@ -138,7 +173,13 @@ def main():
                     if len(line) > 63:
                         send("ERR too long")
                     else:
-                        send(board.command(line))
+                        reply = board.command(line)
+                        if not reply.startswith("ERR"):
+                            board.last_host = time.monotonic()
+                        send(reply)
+            wd = board.watchdog(time.monotonic())
+            if wd:
+                send(wd)
             for evt in board.passes_due(time.monotonic()):
                 send(evt)
     finally:

@@ -12,12 +12,16 @@ disc, as in test_bridge_board.py). Each row injects the fault, asserts the outco
      event the board emitted before the unplug was published; no shot counted lost.
   2. board reset (DTR reset / brown-out: SIGUSR1): the board boots disarmed, the bridge sees HELLO,
      re-arms it; a new boot_count; every event before and after published, none lost.
-  3. bridge restart (SIGINT, as roslaunch stops a node): the bridge comes back, reconnects and
-     re-arms. While no bridge runs the board should be disarmed (otherwise its shots are lost):
-     trigger_bridge does not do that yet, see ~bridge_disarms_on_exit in faults.test.
+  3. bridge restart (SIGINT, as roslaunch stops a node): the bridge sends DISARM before it exits
+     (the board logs DISARM, no EVT while no bridge runs); the new bridge reconnects and re-arms.
+     (~bridge_disarms_on_exit false in faults.test asserts the old gap instead.)
+  4. bridge crash (SIGKILL: no chance to disarm): the board's host-silence watchdog
+     (kHostTimeoutMs, firmware/lib/trigger/config.h; fake_board.py does the same) disarms it
+     within the timeout after the last host line, no EVT after that; the new bridge re-arms it.
 """
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -44,6 +48,12 @@ from test_bridge_board import TURBINE, UAV, WIN_CM, yaw_tf  # noqa: E402
 PERIOD_S = 1.0
 BRIDGE = "/trigger_bridge"
 YAML = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config", "trigger_bridge.yaml")
+
+
+def firmware_host_timeout_s():
+    path = os.path.join(HERE, "..", "..", "..", "firmware", "lib", "trigger", "config.h")
+    with open(path) as f:
+        return int(re.search(r"kHostTimeoutMs\s*=\s*(\d+)", f.read()).group(1)) * 1e-3
 
 
 def now_mono():
@@ -307,7 +317,10 @@ class BridgeFaults(unittest.TestCase):
                                               t_rearm, t_shot2 - t1)
         if rospy.get_param("~bridge_disarms_on_exit"):
             self.assertTrue(disarm, "the board stayed armed while no bridge ran")
-            self.assertLess(disarm[0] - t0, 2.0)
+            # Before the bridge exited (it waits for OK DISARM), not the watchdog's much later.
+            self.assertLess(disarm[0] - t0, t_exit)
+            self.assertEqual([k for _, k, _ in down if k == "WATCHDOG"], [],
+                             "disarmed by the board's watchdog, not by the bridge")
             self.assertEqual(fired, [], "shots fired while no bridge ran (lost: nobody stamps "
                              "or tags them)")
         else:
@@ -319,6 +332,50 @@ class BridgeFaults(unittest.TestCase):
             # "skipped": a skipTest here would be counted as a pass.)
             self.assertFalse(disarm, "the bridge now disarms on exit: set bridge_disarms_on_exit")
             self.assertTrue(fired, "no shot while no bridge ran: the board was disarmed")
+
+    def test_4_bridge_crash(self):
+        timeout_s = firmware_host_timeout_s()
+        ping_s = rospy.get_param(BRIDGE + "/ping_period_s")
+        status_s = rospy.get_param(BRIDGE + "/status_period_s")
+        self.assertLess(max(ping_s, status_s), timeout_s / 2.0)
+        shot, _ = self.ready_and_shooting()
+        shot, _ = self.next_shot()
+        t0 = now_mono()
+        self.bridge.kill()  # SIGKILL: a crash, no chance to send DISARM
+        self.bridge.wait()
+        self.bridge = None
+        end = t0 + timeout_s + 10.0
+        wd = []
+        while not wd and now_mono() < end:
+            time.sleep(0.05)
+            wd = [t for t, k, _ in self.board_events(t0) if k == "WATCHDOG"]
+        self.assertTrue(wd, "the board stayed armed %.0f s after the bridge was killed"
+                        % (timeout_s + 10.0))
+        t_wd = wd[0] - t0
+        # The last host line came at most one ping/status period before the kill; the watchdog
+        # counts from it. Not earlier than that (it is the timeout, not something else), and
+        # the board's reaction itself is one loop (5 ms): the upper bound only allows for load.
+        self.assertGreater(t_wd, timeout_s - max(ping_s, status_s) - 0.1)
+        self.assertLess(t_wd, timeout_s + 1.0)
+        time.sleep(2.5)  # still no bridge: nothing may fire after the watchdog
+        down = self.board_events(t0)
+        after = [seq for t, k, seq in down if k == "EVT" and t > wd[0]]
+        before = [seq for t, k, seq in down if k == "EVT" and t <= wd[0]]
+        self.assertEqual(after, [], "shots after the watchdog disarmed the board")
+        t1 = now_mono()
+        self.start_bridge()
+        self.wait_for("reconnected and re-armed by the new bridge",
+                      lambda d: d.get("_t", 0) > t1 and self.board_ready(d), 40.0)
+        arms = [t for t, k, _ in self.board_events(t1) if k == "ARM"]
+        self.assertTrue(arms, "the new bridge did not arm the board")
+        shot2, t_shot2 = self.next_shot(after=t1, timeout=30.0)
+        rospy.loginfo("FAULT bridge crash: board disarmed by its watchdog %.2f s after SIGKILL "
+                      "(timeout %.1f s after the last host line); %d shot(s) fired between the "
+                      "kill and the watchdog (unrecorded), 0 after; re-armed %.2f s and first "
+                      "shot %.2f s after the restart", t_wd, timeout_s, len(before),
+                      arms[0] - t1, t_shot2 - t1)
+        self.__class__.measured["crash"] = (t_wd, len(before), arms[0] - t1, t_shot2 - t1)
+
 
 BridgeFaults.measured = {}
 

@@ -26,6 +26,12 @@ constexpr uint16_t kStrengthMin = 100;   // Benewake: strength < 100 is unreliab
 // --- shutter ---
 constexpr uint16_t kPulseMs = 30;  // pulse width
 constexpr bool kArmedAtBoot = true;
+// Host-silence watchdog: once a host has sent a valid command since boot, an armed board that
+// receives no valid host line for this long disarms itself and says "ERR host silent, disarmed"
+// (a crashed or killed bridge: nobody would stamp or tag the shots). The bridge PINGs every
+// ping_period_s (1 s, camera_trigger/config/trigger_bridge.yaml, at most 1.5 s): 3x margin.
+// Before the first valid host line (a board used without a host) the board stays as it booted.
+constexpr uint32_t kHostTimeoutMs = 3000;
 
 // --- predictive mode ---
 constexpr char kModeAtBoot = 'R';            // 'R' reactive, 'P' predictive

@@ -71,6 +71,14 @@ void Controller::onPassage(uint32_t entry_us, uint16_t dist_cm, uint32_t now_us)
 
 void Controller::poll(uint32_t now_us) {
   shutter_.poll(now_us);
+  // Only while armed: the interval is then at most kHostTimeoutMs since the ARM (a host line
+  // itself), far below the 35 min where a signed uint32 micros() difference would wrap.
+  if (host_seen_ && settings_.armed &&
+      diffUs(now_us, last_host_us_) >= static_cast<int32_t>(config::kHostTimeoutMs * 1000UL)) {
+    settings_.armed = false;
+    pending_ = false;
+    sendError("host silent, disarmed");
+  }
   if (pending_ && diffUs(now_us, pending_us_) >= 0) {
     pending_ = false;
     // Only a shot that really fired covers the coming passage.
@@ -112,6 +120,8 @@ void Controller::onHostByte(uint8_t byte, uint32_t now_us) {
     sendError(err);
     return;
   }
+  host_seen_ = true;  // only a valid command proves a host is there (noise does not)
+  last_host_us_ = now_us;
   execute(cmd, now_us);
 }
 

@@ -41,7 +41,8 @@ class Controller {
   void begin(uint32_t now_us);
   void onRangeByte(uint8_t byte, uint32_t now_us);
   void onHostByte(uint8_t byte, uint32_t now_us);
-  // Ends pulses and fires scheduled predictive shots; call every loop iteration.
+  // Ends pulses, fires scheduled predictive shots and runs the host-silence watchdog
+  // (config::kHostTimeoutMs); call every loop iteration.
   void poll(uint32_t now_us);
 
   OutQueue& out() { return out_; }
@@ -52,6 +53,8 @@ class Controller {
   uint32_t shots() const { return seq_; }
   bool predictionPending() const { return pending_; }
   uint32_t pendingFireUs() const { return pending_us_; }
+  // A valid host command arrived since boot: the host-silence watchdog is active.
+  bool hostSeen() const { return host_seen_; }
 
  private:
   void onFrame(const Frame& frame, uint32_t now_us);
@@ -77,6 +80,9 @@ class Controller {
   uint16_t pending_dist_cm_ = 0;
   bool covered_ = false;  // a predictive shot fired for the passage expected next
   uint32_t cover_until_us_ = 0;
+  // host-silence watchdog
+  bool host_seen_ = false;
+  uint32_t last_host_us_ = 0;  // micros() of the last valid host command
 };
 
 }  // namespace trigger

@@ -47,12 +47,19 @@ class FakeBoard {
     for (uint8_t b : frameBytes(dist_cm, strength)) ctl.onRangeByte(b, now_us);
     ctl.poll(now_us);
   }
-  // Advances time in 100 us polling steps (the sketch polls far more often).
+  // Advances time in 100 us polling steps (the sketch polls far more often). With keepalive_us,
+  // a host PINGs that often (as the bridge does), so the host-silence watchdog stays quiet, and
+  // reads the output (into `lines`).
   void advance(uint32_t dt_us) {
     const uint32_t end = now_us + dt_us;
     while (static_cast<int32_t>(end - now_us) > 0) {
       const uint32_t step = (end - now_us) < 100 ? (end - now_us) : 100;
       now_us += step;
+      if (keepalive_us != 0 && now_us - last_keepalive_us >= keepalive_us) {
+        last_keepalive_us = now_us;
+        for (char c : std::string("PING\n")) ctl.onHostByte(static_cast<uint8_t>(c), now_us);
+        drain();  // the host reads the replies (the 256-byte queue would fill up)
+      }
       ctl.poll(now_us);
     }
   }
@@ -100,6 +107,8 @@ class FakeBoard {
 
   trigger::Controller ctl;
   uint32_t now_us = 1000000;
+  uint32_t keepalive_us = 0;  // 0: no keep-alive PINGs
+  uint32_t last_keepalive_us = 0;
   std::vector<Edge> edges;
   std::vector<std::string> lines;
   std::string partial;

@@ -86,6 +86,7 @@ TEST(PeriodEstimator, WrapOfMicros) {
 
 TEST(Predictive, FiresAtPredictedEntryMinusLag) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   b.command("LAG 60");
   const int period_frames = 250;  // 1.0 s blade-pass period (20 rpm, three blades)
@@ -124,6 +125,7 @@ TEST(Predictive, FallsBackToReactiveWhenThePeriodIsUnstable) {
   std::mt19937 rng(seed);
   std::uniform_int_distribution<int> jitter(-40, 40);  // +-160 ms on 1.0 s: spread > 10 %
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   for (int i = 0; i < 12; ++i) passage(&b, 250 + jitter(rng));
   b.drain();
@@ -136,6 +138,7 @@ TEST(Predictive, FallsBackToReactiveWhenThePeriodIsUnstable) {
 
 TEST(Predictive, EarlyBladeCancelsThePredictionAndFiresReactively) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   b.command("LAG 40");
   for (int i = 0; i < 4; ++i) passage(&b, 250);
@@ -155,6 +158,7 @@ TEST(Predictive, EarlyBladeCancelsThePredictionAndFiresReactively) {
 
 TEST(Predictive, MissingBladeMeansNoChainedPredictionAndReactiveNext) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   for (int i = 0; i < 6; ++i) passage(&b, 250);
   const size_t before = b.rising().size();  // includes the shot predicted for passage 6
@@ -168,6 +172,7 @@ TEST(Predictive, MissingBladeMeansNoChainedPredictionAndReactiveNext) {
 
 TEST(Predictive, LagLongerThanPeriodStaysReactive) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   b.command("LAG 1500");
   for (int i = 0; i < 8; ++i) passage(&b, 250);
@@ -178,6 +183,7 @@ TEST(Predictive, LagLongerThanPeriodStaysReactive) {
 
 TEST(Predictive, ReactiveModeNeverPredicts) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   for (int i = 0; i < 8; ++i) passage(&b, 250);
   EXPECT_FALSE(b.ctl.predictionPending());
   b.drain();
@@ -187,6 +193,7 @@ TEST(Predictive, ReactiveModeNeverPredicts) {
 
 TEST(Predictive, DisarmCancelsThePendingShot) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   for (int i = 0; i < 4; ++i) passage(&b, 250);
   b.frames(10, 1200);
@@ -201,6 +208,7 @@ TEST(Predictive, DisarmCancelsThePendingShot) {
 
 TEST(Predictive, PredictedShotBlockedByALongPulseDoesNotCoverThePassage) {
   FakeBoard b;
+  b.keepalive_us = 1000000;  // an attached host (the bridge) pings every second
   b.command("MODE P");
   b.command("PULSE 990");  // reactive pulses last until 6 ms before the next blade
   for (int i = 0; i < 5; ++i) passage(&b, 250);

@@ -5,6 +5,7 @@ the test builds both into firmware/build with `make -C firmware elf sim`.
 """
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -67,6 +68,22 @@ class SimResult:
 
     def texts(self):
         return [t for _, t in self.lines]
+
+
+def with_keepalive(cmds, end_s, period_s=1.0):
+    """cmds plus a PING every period_s from the first command to end_s: an attached host (the
+    bridge pings every second), so the host-silence watchdog (kHostTimeoutMs) stays quiet."""
+    t = min(t for t, _ in cmds) + period_s
+    out = list(cmds)
+    while t < end_s:
+        out.append((t, "PING"))
+        t += period_s
+    return sorted(out)
+
+
+def host_timeout_s():
+    text = (FIRMWARE_DIR / "lib" / "trigger" / "config.h").read_text()
+    return int(re.search(r"kHostTimeoutMs\s*=\s*(\d+)", text).group(1)) * 1e-3
 
 
 def run_sim(build_dir, tmp_path, stream=None, commands=(), duration_s=5.0, extra=()):
@@ -194,6 +211,7 @@ def test_predictive_mode_fires_ahead_of_the_blade(build_dir, tmp_path):
     period_frames, lag_ms = 250, 40  # 1.0 s blade-pass period (20 rpm), 40 ms camera lag
     s = rs.passes(RATE_HZ, period_frames / RATE_HZ, dwell_frames=10, count=9, lead_frames=25)
     cmds = [(0.1, "MODE P"), (0.11, f"LAG {lag_ms}"), (START_S + len(s.slots) / RATE_HZ, "STATUS")]
+    cmds = with_keepalive(cmds, START_S + len(s.slots) / RATE_HZ)
     res = run_sim(build_dir, tmp_path, s.data(), cmds,
                   duration_s=START_S + len(s.slots) / RATE_HZ + 0.1)
     assert res.rc == 0, res.stderr
@@ -219,11 +237,54 @@ def test_predictive_mode_falls_back_when_unstable(build_dir, tmp_path):
     seed = 5
     s = rs.passes(RATE_HZ, 1.0, dwell_frames=10, count=8, lead_frames=25, jitter_frames=40,
                   seed=seed)
-    cmds = [(0.1, "MODE P")]
+    cmds = with_keepalive([(0.1, "MODE P")], START_S + len(s.slots) / RATE_HZ)
     res = run_sim(build_dir, tmp_path, s.data(), cmds, duration_s=START_S + len(s.slots) / RATE_HZ)
     assert res.rc == 0, res.stderr
     pulses = check_pulses_against_truth(res, s)
     check_events(res, pulses, 1200, mode="R")
+
+
+def watchdog_stream():
+    """A blade every 0.5 s for 8 s (well past the host timeout)."""
+    return rs.passes(RATE_HZ, 0.5, dwell_frames=10, count=16, lead_frames=0)
+
+
+def test_host_silence_watchdog_disarms(build_dir, tmp_path):
+    """A host arms the board and goes silent (a killed bridge): the board disarms itself
+    kHostTimeoutMs after the host's last line, says so, and fires no more."""
+    timeout_s = host_timeout_s()
+    s = watchdog_stream()
+    end_s = START_S + len(s.slots) / RATE_HZ
+    assert end_s > 0.1 + timeout_s + 2.0
+    res = run_sim(build_dir, tmp_path, s.data(), [(0.1, "ARM")], duration_s=end_s)
+    assert res.rc == 0, res.stderr
+    t_ok = [t for t, text in res.lines if text == "OK ARM"]
+    t_err = [t for t, text in res.lines if text == "ERR host silent, disarmed"]
+    assert len(t_ok) == 1 and len(t_err) == 1, res.texts()
+    # "OK ARM" leaves a few bytes after the ARM line was processed; the watchdog runs every loop.
+    silent_s = (t_err[0] - t_ok[0]) * 1e-6
+    assert timeout_s - 0.01 <= silent_s <= timeout_s + 0.01, silent_s
+    pulses = res.pulses()
+    entries = s.blade_entries()
+    before = [e for e in entries if res.chunk_end_us[e] < t_err[0]]
+    assert len(before) >= 5 and len(entries) - len(before) >= 4, (before, entries)
+    assert len(pulses) == len(before), (pulses, t_err)  # every passage before, none after
+    assert all(rise < t_err[0] for rise, _ in pulses)
+    assert len(res.events()) == len(pulses)
+    print(f"watchdog: disarmed {silent_s:.4f} s (simulated) after the host's last line "
+          f"(kHostTimeoutMs {timeout_s * 1e3:.0f}); {len(pulses)} shots before, 0 after")
+
+
+def test_pinging_host_keeps_the_board_armed(build_dir, tmp_path):
+    s = watchdog_stream()
+    end_s = START_S + len(s.slots) / RATE_HZ
+    res = run_sim(build_dir, tmp_path, s.data(), with_keepalive([(0.1, "ARM")], end_s),
+                  duration_s=end_s)
+    assert res.rc == 0, res.stderr
+    assert "ERR host silent, disarmed" not in res.texts(), res.texts()
+    assert res.texts().count("OK PING") >= 7
+    assert len(res.pulses()) == len(s.blade_entries()) == 16
+    assert [e[0] for e in res.events()] == list(range(16))
 
 
 def test_uart1_loop_and_duration(build_dir, tmp_path):
