@@ -14,6 +14,8 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdarg>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -208,21 +210,31 @@ class TriggerBridge {
       }
       const double dt = (ros::WallTime::now() - t0).toSec();
       if (confirmed) {
-        ROS_INFO_NAMED(kLog, "shutting down: trigger board disarmed (OK DISARM after %.3f s)", dt);
+        shutdownLog("shutting down: trigger board disarmed (OK DISARM after %.3f s)", dt);
       } else {
-        ROS_ERROR_NAMED(kLog,
-                        "shutting down: NO 'OK DISARM' from the trigger board within %.3f s: it "
-                        "may stay armed until its host-silence watchdog disarms it",
-                        dt);
+        shutdownLog(
+            "shutting down: NO 'OK DISARM' from the trigger board within %.3f s: it may "
+            "stay armed until its host-silence watchdog disarms it",
+            dt);
       }
     } else {
-      ROS_INFO_NAMED(kLog, "shutting down: no trigger board connected, nothing to disarm");
+      shutdownLog("shutting down: no trigger board connected, nothing to disarm");
     }
     running_ = false;
     io_thread_.join();
   }
 
  private:
+  /// After ros::shutdown() rosconsole prints nothing any more: these go to stderr directly.
+  __attribute__((format(printf, 1, 2))) static void shutdownLog(const char* fmt, ...) {
+    std::va_list args;
+    va_start(args, fmt);
+    std::fprintf(stderr, "[trigger_bridge] ");
+    std::vfprintf(stderr, fmt, args);
+    std::fprintf(stderr, "\n");
+    va_end(args);
+  }
+
   /// Core messages to rosconsole, throttled per kind (5 s) except the rare ones.
   void log(LogLevel level, const std::string& key, const std::string& text) {
     if (level == LogLevel::kDebug) {
