@@ -1,6 +1,6 @@
 #include "turbine_matching/pipeline.h"
 
-#include <chrono>
+#include <ctime>
 #include <sstream>
 
 namespace turbine_matching {
@@ -41,20 +41,23 @@ bool Pipeline::evaluationDue(double stamp_s) const {
 }
 
 void Pipeline::evaluate(double stamp_s, PipelineResult* out) {
-  using clk = std::chrono::steady_clock;
-  auto ms = [](clk::time_point a, clk::time_point b) {
-    return std::chrono::duration<double, std::milli>(b - a).count();
+  // Thread CPU time, not wall time (the machine may be loaded by other processes).
+  auto now = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
   };
+  auto ms = [](double a, double b) { return b - a; };
   last_eval_ = stamp_s;
-  const auto t0 = clk::now();
+  const auto t0 = now();
   map_.extract(&out->map);
-  const auto t1 = clk::now();
+  const auto t1 = now();
   out->ground = removeGround(out->map, cfg_.ground, &out->ground_free, &out->ground_points);
-  const auto t2 = clk::now();
+  const auto t2 = now();
   out->clusters = euclideanClusters(out->ground_free, cfg_.clustering);
-  const auto t3 = clk::now();
+  const auto t3 = now();
   out->evaluation = matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points);
-  const auto t4 = clk::now();
+  const auto t4 = now();
   out->ms_extract = ms(t0, t1);
   out->ms_ground = ms(t1, t2);
   out->ms_cluster = ms(t2, t3);

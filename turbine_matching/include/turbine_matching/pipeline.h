@@ -32,7 +32,7 @@ struct PipelineResult {
   pcl::PointCloud<pcl::PointXYZ> ground_free;    ///< world frame
   pcl::PointCloud<pcl::PointXYZ> ground_points;  ///< world frame, the removed ground
   std::vector<std::vector<int>> clusters;        ///< indices into ground_free
-  double ms_extract = 0, ms_ground = 0, ms_cluster = 0, ms_match = 0;
+  double ms_extract = 0, ms_ground = 0, ms_cluster = 0, ms_match = 0;  ///< thread CPU time [ms]
 };
 
 class Pipeline {

@@ -15,7 +15,7 @@
 
 #include <pcl/io/pcd_io.h>
 #include <boost/make_shared.hpp>
-#include <chrono>
+#include <ctime>
 #include <memory>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
@@ -30,8 +30,14 @@ using CloudXYZ = pcl::PointCloud<pcl::PointXYZ>;
 using CloudXYZL = pcl::PointCloud<pcl::PointXYZL>;
 
 namespace {
-double cpuMs(std::chrono::steady_clock::time_point a) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
+/// CPU time of the calling thread [ms] (not wall time: the machine may be loaded).
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+double cpuMs(double t0_ms) {
+  return threadCpuMs() - t0_ms;
 }
 
 diagnostic_msgs::KeyValue kv(const std::string& k, const std::string& v) {
@@ -106,7 +112,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   }
 
   void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     const double stamp = msg->header.stamp.toSec();
     if (jump_.jumpedBack(stamp)) {
       NODELET_WARN("time jumped backwards (bag loop?): clearing the map and the TF buffer");
@@ -177,10 +183,12 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     s.level = skipped_tf_ > 0 && scans_ == 0 ? diagnostic_msgs::DiagnosticStatus::WARN
                                              : diagnostic_msgs::DiagnosticStatus::OK;
     s.message = skipped_tf_ > 0 && scans_ == 0 ? "no TF for the scans" : "mapping";
-    s.values = {
-        kv("scans", scans_),         kv("scans_skipped_no_tf", skipped_tf_),
-        kv("voxels", map_->size()),  kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
-        kv("last_scan_ms", last_ms), kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0)};
+    s.values = {kv("scans", scans_),
+                kv("scans_skipped_no_tf", skipped_tf_),
+                kv("voxels", map_->size()),
+                kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
+                kv("last_scan_cpu_ms", last_ms),
+                kv("mean_scan_cpu_ms", scans_ ? ms_sum_ / double(scans_) : 0.0)};
     arr.status.push_back(s);
     diag_pub_.publish(arr);
   }
@@ -314,9 +322,9 @@ class MatcherNodelet : public nodelet::Nodelet {
         p.check("model_pcd '" + model_pcd_ + "' could not be read or is empty; ");
     }
     if (!p.finish()) return;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     matcher_ = std::make_unique<TurbineMatcher>(cfg_, model);
-    NODELET_INFO("model %s: %zu points in %.0f ms",
+    NODELET_INFO("model %s: %zu points in %.0f ms CPU",
                  model_pcd_.empty() ? "built from parameters" : model_pcd_.c_str(),
                  matcher_->model()->size(), cpuMs(t0));
     match_pub_ = pnh.advertise<turbine_matching::TurbineMatch>("match_out", 5, true);
@@ -334,7 +342,7 @@ class MatcherNodelet : public nodelet::Nodelet {
   }
 
   void callback(const boost::shared_ptr<const CloudXYZL>& in) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     ros::Time stamp;
     pcl_conversions::fromPCL(in->header.stamp, stamp);
     std::lock_guard<std::mutex> lock(mutex_);
@@ -365,7 +373,7 @@ class MatcherNodelet : public nodelet::Nodelet {
           "turbine ACCEPTED at x=%.2f y=%.2f z=%.2f yaw=%.1f deg, score %.3f m^2 after %u scans",
           ev.T_world_turbine.x, ev.T_world_turbine.y, ev.T_world_turbine.z,
           ev.T_world_turbine.yaw * 180 / M_PI, ev.accepted_score_m2, in->header.seq);
-    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s (%.0f ms)",
+    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s (%.0f ms CPU)",
                           evaluations_, ev.clusters_total, ev.candidates_evaluated,
                           ev.status.c_str(), ms);
 
@@ -417,7 +425,7 @@ class MatcherNodelet : public nodelet::Nodelet {
                 kv("accepted", int(ev.accepted)),
                 kv("candidates", ev.candidates_evaluated),
                 kv("clusters", ev.clusters_total),
-                kv("evaluation_ms", ms),
+                kv("evaluation_cpu_ms", ms),
                 kv("scans_used", m.scans_used)};
     arr.status.push_back(s);
     diag_pub_.publish(arr);
