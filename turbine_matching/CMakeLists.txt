@@ -40,12 +40,13 @@ target_link_libraries(turbine_matching_nodelets turbine_matching_core ${catkin_L
 add_dependencies(turbine_matching_nodelets ${PROJECT_NAME}_generate_messages_cpp)
 
 # ---- tools
-# Offline run of the pipeline (and the textbook baseline) on a bag, scored against the truth file.
-add_executable(match_bag tools/match_bag.cpp)
+# Offline run of the pipeline (and the benchmark's PCL baselines) on a bag, scored against the truth
+# file. The baselines' PCL templates (ICP, SAC, clustering, VoxelGrid) are in tools/baselines.cpp.
+add_executable(match_bag tools/match_bag.cpp tools/baselines.cpp)
 target_link_libraries(match_bag turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
 # The baseline's pcl::IterativeClosestPoint inlines Eigen::umeyama, where GCC 12 reports a known
 # false -Warray-bounds inside xmmintrin.h (Eigen's unaligned packet load of a Vector3f). Only there.
-set_source_files_properties(tools/match_bag.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+set_source_files_properties(tools/baselines.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
 add_executable(sample_model tools/sample_model.cpp)
 target_link_libraries(sample_model turbine_matching_core ${PCL_LIBRARIES})

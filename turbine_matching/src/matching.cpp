@@ -565,20 +565,24 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
   Pose4D best_T_model_cluster;
   double best_coarse = 1e18;
   for (const Pose4D& g : guesses) {
-    const Pose4D T = icp_->align(coarse, g.inverse(), nullptr, cfg_.coarse_iterations);
-    const double f = icp_->fitnessApprox(coarse, T);
+    const Pose4D T = align_ ? align_(coarse, g.inverse(), cfg_.coarse_iterations)
+                            : icp_->align(coarse, g.inverse(), nullptr, cfg_.coarse_iterations);
+    const double f = rank_ ? rank_(coarse, T) : icp_->fitnessApprox(coarse, T);
     if (f < best_coarse) {
       best_coarse = f;
       best_T_model_cluster = T;
     }
   }
   // Fine stage from the best, and from its flip (yaw + pi about the tower axis).
-  const Pose4D fine_T = icp_->align(fine, best_T_model_cluster);
+  const int fine_iterations = cfg_.icp.max_iterations;
+  const Pose4D fine_T = align_ ? align_(fine, best_T_model_cluster, fine_iterations)
+                               : icp_->align(fine, best_T_model_cluster);
   double inl = 0;
   const double score = icp_->fitness(fine, fine_T, cfg_.inlier_distance_m, &inl);
   Pose4D flip_init = fine_T.inverse();
   flip_init.yaw = std::remainder(flip_init.yaw + M_PI, 2 * M_PI);
-  const Pose4D flip_T = icp_->align(fine, flip_init.inverse());
+  const Pose4D flip_T = align_ ? align_(fine, flip_init.inverse(), fine_iterations)
+                               : icp_->align(fine, flip_init.inverse());
   double flip_inl = 0;
   const double flip_score = icp_->fitness(fine, flip_T, cfg_.inlier_distance_m, &flip_inl);
   const bool flipped = flip_score < score;

@@ -1,16 +1,11 @@
 // Offline run of the pipeline on a bag (no roscore): the same core as the nodelets, TF from the
-// bag's /tf and /tf_static, scored against the simulator's truth file. Also runs the textbook PCL
-// baseline (for the benchmark). Prints one `key: value` summary (and optionally JSON).
+// bag's /tf and /tf_static, scored against the simulator's truth file. Also runs the benchmark's
+// PCL baselines (tools/baselines.h: "fair" and "naive"). Prints one `key: value` summary (and
+// optionally JSON).
 //
 //   rosrun turbine_matching match_bag --bag FILE.bag [--truth FILE.truth.yaml] [--config
 //   matching.yaml]
-//       [--pipeline ours|baseline] [--json OUT.json] [--verbose] [--max-scans N]
-#include <pcl/common/transforms.h>
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/registration/icp.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
-#include <pcl/segmentation/sac_segmentation.h>
+//       [--pipeline ours|fair|naive] [--json OUT.json] [--verbose] [--max-scans N]
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sys/resource.h>
@@ -19,6 +14,8 @@
 #include <tf2_msgs/TFMessage.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -26,6 +23,7 @@
 #include <sstream>
 
 #include "../src/ros/cloud_conversion.h"
+#include "baselines.h"
 #include "turbine_matching/config_keys.h"
 
 using namespace turbine_matching;
@@ -33,11 +31,7 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 namespace {
 
-double threadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-}
+using bench::threadCpuMs;
 
 /// Parameter source over one section of config/matching.yaml (same keys as the ROS loader).
 struct YamlSource {
@@ -93,7 +87,7 @@ struct Args {
 void usage() {
   std::cerr
       << "usage: match_bag --bag FILE.bag [--truth FILE.truth.yaml] [--config matching.yaml]\n"
-         "                 [--pipeline ours|baseline] [--json OUT.json] [--verbose] [--max-scans "
+         "                 [--pipeline ours|fair|naive] [--json OUT.json] [--verbose] [--max-scans "
          "N]\n";
 }
 
@@ -110,111 +104,22 @@ Errors errorsOf(const Pose4D& e, const Pose4D& t) {
   return r;
 }
 
-// ------------------------------------------------------------------ the textbook PCL baseline
-/// Re-filters the whole accumulated cloud with VoxelGrid every scan, SACSegmentation plane,
-/// EuclideanClusterExtraction with a kd-tree, 6-DoF pcl::IterativeClosestPoint from the same
-/// initial guesses as ours, accepted on fitness + the same stability rule (no structural checks).
-class Baseline {
- public:
-  explicit Baseline(const PipelineConfig& cfg) : cfg_(cfg), matcher_(cfg.matcher) {}
-  void addScan(const Cloud& scan_sensor, const Eigen::Isometry3f& T_world_sensor) {
-    Cloud valid, world;
-    removeInvalidPoints(scan_sensor, &valid);
-    Cloud ranged;
-    for (const auto& p : valid) {
-      const float r = p.getVector3fMap().norm();
-      if (r >= cfg_.filter.min_range_m && r <= cfg_.filter.max_range_m) ranged.push_back(p);
-    }
-    pcl::transformPointCloud(ranged, world, T_world_sensor.matrix());
-    *map_ += world;
-    pcl::VoxelGrid<pcl::PointXYZ> vg;
-    vg.setInputCloud(map_);
-    const float leaf = float(cfg_.map.leaf_size_m);
-    vg.setLeafSize(leaf, leaf, leaf);
-    Cloud::Ptr filtered(new Cloud);
-    vg.filter(*filtered);
-    map_ = filtered;
-  }
-  std::size_t mapBytes() const { return map_->size() * sizeof(pcl::PointXYZ); }
-  /// Returns true when a match is accepted; *pose = accepted pose.
-  bool evaluate(Pose4D* pose, double* score) {
-    pcl::SACSegmentation<pcl::PointXYZ> seg;
-    seg.setModelType(pcl::SACMODEL_PLANE);
-    seg.setMethodType(pcl::SAC_RANSAC);
-    seg.setDistanceThreshold(cfg_.ground.distance_threshold_m);
-    seg.setMaxIterations(cfg_.ground.iterations);
-    seg.setInputCloud(map_);
-    pcl::PointIndices inliers;
-    pcl::ModelCoefficients coeff;
-    seg.segment(inliers, coeff);
-    Cloud::Ptr free(new Cloud), ground(new Cloud);
-    std::vector<bool> is_ground(map_->size(), false);
-    for (int i : inliers.indices) is_ground[std::size_t(i)] = true;
-    for (std::size_t i = 0; i < map_->size(); ++i)
-      ((is_ground[i]) ? ground : free)->push_back((*map_)[i]);
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-    auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-    ec.setClusterTolerance(cfg_.clustering.tolerance_m);
-    ec.setMinClusterSize(cfg_.clustering.min_points);
-    ec.setMaxClusterSize(cfg_.clustering.max_points);
-    ec.setSearchMethod(tree);
-    ec.setInputCloud(free);
-    std::vector<pcl::PointIndices> clusters;
-    ec.extract(clusters);
-    pcl::PointCloud<pcl::PointXYZ>::Ptr model(new Cloud);
-    for (const auto& q : *matcher_.model()) model->push_back(pcl::PointXYZ(q.x, q.y, q.z));
-    double best = 1e18;
-    Pose4D best_pose;
-    for (const auto& c : clusters) {
-      Cloud::Ptr pts(new Cloud);
-      for (int i : c.indices) pts->push_back((*free)[std::size_t(i)]);
-      for (const Pose4D& g : matcher_.initialGuesses(*pts, ground.get())) {
-        pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-        icp.setInputSource(pts);
-        icp.setInputTarget(model);
-        icp.setMaxCorrespondenceDistance(cfg_.matcher.icp.max_correspondence_start_m);
-        icp.setMaximumIterations(cfg_.matcher.icp.max_iterations);
-        Cloud aligned;
-        icp.align(aligned, g.inverse().isometry().matrix().cast<float>());
-        const double f = icp.getFitnessScore();
-        if (f < best) {
-          best = f;
-          best_pose =
-              Pose4D::fromIsometry(Eigen::Isometry3d(icp.getFinalTransformation().cast<double>()))
-                  .inverse();
-        }
-      }
-    }
-    *score = best;
-    if (best < cfg_.matcher.max_score_m2) {
-      const bool consistent =
-          have_ &&
-          std::hypot(best_pose.x - cand_.x, best_pose.y - cand_.y) <
-              cfg_.matcher.stable_translation_m &&
-          angleDiff(best_pose.yaw, cand_.yaw) < cfg_.matcher.stable_yaw_deg * M_PI / 180;
-      stable_ = consistent ? stable_ + 1 : 1;
-      cand_ = best_pose;
-      have_ = true;
-      if (stable_ >= cfg_.matcher.stable_evaluations) {
-        accepted_ = true;
-        accepted_pose_ = best_pose;
-      }
-    } else {
-      stable_ = 0;
-      have_ = false;
-    }
-    *pose = accepted_pose_;
-    return accepted_;
-  }
-
- private:
-  PipelineConfig cfg_;
-  TurbineMatcher matcher_;
-  Cloud::Ptr map_{new Cloud};
-  bool have_ = false, accepted_ = false;
-  int stable_ = 0;
-  Pose4D cand_, accepted_pose_;
+/// p50 / p95 / max of a sample (nearest rank), 0 for an empty one.
+struct Dist {
+  double p50 = 0, p95 = 0, max = 0;
 };
+Dist distOf(std::vector<double> v) {
+  Dist d;
+  if (v.empty()) return d;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {
+    return v[std::min(v.size() - 1, std::size_t(std::ceil(q * v.size())) - 1)];
+  };
+  d.p50 = rank(0.5);
+  d.p95 = rank(0.95);
+  d.max = v.back();
+  return d;
+}
 
 }  // namespace
 
@@ -248,7 +153,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (a.bag.empty() || (a.pipeline != "ours" && a.pipeline != "baseline")) {
+  if (a.bag.empty() || (a.pipeline != "ours" && a.pipeline != "fair" && a.pipeline != "naive")) {
     usage();
     return 2;
   }
@@ -352,8 +257,12 @@ int main(int argc, char** argv) {
   }
   const std::string world = truth.odom_frame;
   Pipeline ours(cfg);
-  Baseline baseline(cfg);
-  const bool use_baseline = a.pipeline == "baseline";
+  std::unique_ptr<bench::BenchPipeline> baseline;
+  if (a.pipeline == "fair") baseline = bench::makeFairBaseline(cfg);
+  if (a.pipeline == "naive") baseline = bench::makeNaiveBaseline(cfg);
+  const bool use_baseline = baseline != nullptr;
+  // Thread CPU per scan (registration), per evaluation and per stage of the evaluations [ms].
+  std::vector<double> reg_ms, eval_ms, map_ms, ground_ms, cluster_ms, match_ms, amort_ms;
   Cloud pts;
   std::vector<float> times;
   double cpu_ms = 0, cpu_max_scan = 0, cpu_eval_max = 0;
@@ -362,7 +271,7 @@ int main(int argc, char** argv) {
   bool accepted = false;
   Pose4D final_pose;
   double final_score = 0;
-  std::size_t peak_map_bytes = 0, map_bytes_at_60s = 0, map_bytes_end = 0;
+  std::size_t peak_map_bytes = 0, map_bytes_at_60s = 0, map_bytes_end = 0, peak_buffers_bytes = 0;
   long scans_total = 0;
   {
     rosbag::View count(bag, rosbag::TopicQuery(topic));
@@ -414,10 +323,26 @@ int main(int argc, char** argv) {
     bool acc = false;
     double t_eval0 = 0;
     if (use_baseline) {
-      baseline.addScan(pts, in.T_world_sensor_start);
+      baseline->addScan(in, stamp);
       t_eval0 = threadCpuMs();
-      if (eval_now) acc = baseline.evaluate(&pose, &score);
-      peak_map_bytes = std::max(peak_map_bytes, baseline.mapBytes());
+      if (eval_now) {
+        bench::EvalOut eo;
+        bench::StageMs sm;
+        baseline->evaluate(stamp, &eo, &sm);
+        acc = eo.accepted;
+        pose = eo.pose;
+        score = eo.score_m2;
+        map_ms.push_back(sm.map);
+        ground_ms.push_back(sm.ground);
+        cluster_ms.push_back(sm.cluster);
+        match_ms.push_back(sm.match);
+        if (a.verbose)
+          std::fprintf(stderr,
+                       "t=%6.1f map %6zu free %6zu clusters %3zu | %s | ms %.0f/%.0f/%.0f/%.0f\n",
+                       stamp - truth.start, eo.map_points, eo.free_points, eo.clusters,
+                       eo.status.c_str(), sm.map, sm.ground, sm.cluster, sm.match);
+      }
+      peak_map_bytes = std::max(peak_map_bytes, baseline->memoryBytes());
     } else {
       ours.addScan(in, stamp);
       t_eval0 = threadCpuMs();
@@ -437,16 +362,25 @@ int main(int argc, char** argv) {
                        r.evaluation.best.T_world_turbine.yaw * 180 / M_PI,
                        r.evaluation.best.score_m2, r.ms_extract, r.ms_ground, r.ms_cluster,
                        r.ms_match);
+        map_ms.push_back(r.ms_extract);
+        ground_ms.push_back(r.ms_ground);
+        cluster_ms.push_back(r.ms_cluster);
+        match_ms.push_back(r.ms_match);
+        peak_buffers_bytes = std::max(peak_buffers_bytes, bench::oursMemoryBytes(ours, r));
       }
       peak_map_bytes = std::max(peak_map_bytes, ours.map().memoryBytes());
     }
     const double t1 = threadCpuMs();
-    map_bytes_end = use_baseline ? baseline.mapBytes() : ours.map().memoryBytes();
+    map_bytes_end = use_baseline ? baseline->memoryBytes() : ours.map().memoryBytes();
+    if (use_baseline) peak_buffers_bytes = std::max(peak_buffers_bytes, map_bytes_end);
     if (scans == half_scan) map_bytes_at_half = map_bytes_end;
     if (truth.have && map_bytes_at_60s == 0 && stamp - truth.start >= 60.0)
       map_bytes_at_60s = map_bytes_end;
     cpu_ms += t1 - t0;
     cpu_max_scan = std::max(cpu_max_scan, t_eval0 - t0);
+    reg_ms.push_back(t_eval0 - t0);
+    amort_ms.push_back(t1 - t0);
+    if (eval_now) eval_ms.push_back(t1 - t_eval0);
     if (eval_now) {
       last_eval_t = stamp;
       ++evaluations;
@@ -479,6 +413,7 @@ int main(int argc, char** argv) {
       << "\ncpu_ms_max_scan_registration: " << cpu_max_scan
       << "\ncpu_ms_max_evaluation: " << cpu_eval_max
       << "\npeak_map_MiB: " << double(peak_map_bytes) / (1 << 20)
+      << "\npeak_buffers_MiB: " << double(peak_buffers_bytes) / (1 << 20)
       << "\nmap_MiB_at_60s: " << double(map_bytes_at_60s) / (1 << 20)
       << "\nmap_MiB_at_half: " << double(map_bytes_at_half) / (1 << 20)
       << "\nmap_MiB_at_end: " << double(map_bytes_end) / (1 << 20)
@@ -496,6 +431,20 @@ int main(int argc, char** argv) {
       << "\nmax_horizontal_error_while_accepted_m: " << max_err_h
       << "\nmax_yaw_error_while_accepted_deg: " << max_err_yaw
       << "\nwrong_tf_evaluations: " << wrong_tf << "\n";
+  // Distributions of thread CPU [ms]: registration per scan, each evaluation and its stages, and
+  // the whole work of each scan (registration + the evaluation it triggered).
+  const std::pair<const char*, const std::vector<double>*> dists[] = {
+      {"registration", &reg_ms},    {"evaluation", &eval_ms},       {"stage_map", &map_ms},
+      {"stage_ground", &ground_ms}, {"stage_cluster", &cluster_ms}, {"stage_match", &match_ms},
+      {"scan_total", &amort_ms}};
+  for (const auto& [name, v] : dists) {
+    const Dist d = distOf(*v);
+    double sum = 0;
+    for (double x : *v) sum += x;
+    out << "cpu_ms_" << name << "_p50: " << d.p50 << "\ncpu_ms_" << name << "_p95: " << d.p95
+        << "\ncpu_ms_" << name << "_max: " << d.max << "\ncpu_ms_" << name
+        << "_per_scan: " << (scans ? sum / double(scans) : 0) << "\n";
+  }
   std::cout << out.str();
   if (!a.json.empty()) {
     std::ofstream j(a.json);

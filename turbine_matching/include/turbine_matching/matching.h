@@ -12,6 +12,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -195,6 +196,20 @@ class TurbineMatcher {
   Pose4D refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
                           const Pose4D& T_model_source, int iterations = 10) const;
 
+  /// Replaces the 4-DoF ICP of the coarse, fine and flip stages (and the coarse ranking) by another
+  /// aligner, for the benchmark's fair PCL baseline (pcl::IterativeClosestPoint with the same
+  /// estimator). Everything else (gates, thinning, guesses, schedule, checks, tracking) is
+  /// unchanged. `align` returns T_model_source; `rank` is the coarse stage's fitness [m^2].
+  using AlignFn = std::function<Pose4D(const pcl::PointCloud<pcl::PointXYZ>& source,
+                                       const Pose4D& initial_T_model_source, int max_iterations)>;
+  using RankFn = std::function<double(const pcl::PointCloud<pcl::PointXYZ>& source,
+                                      const Pose4D& T_model_source)>;
+  void setAligner(AlignFn align, RankFn rank) {
+    align_ = std::move(align);
+    rank_ = std::move(rank);
+  }
+  const Icp4Dof& icp() const { return *icp_; }
+
   void reset();
   bool accepted() const { return accepted_; }
   const Pose4D& acceptedPose() const { return accepted_pose_; }
@@ -208,6 +223,8 @@ class TurbineMatcher {
   MatcherConfig cfg_;
   pcl::PointCloud<pcl::PointXYZL>::ConstPtr model_;
   std::unique_ptr<Icp4Dof> icp_;
+  AlignFn align_;  ///< empty: icp_
+  RankFn rank_;
   // tracker state
   bool have_candidate_ = false;
   Pose4D candidate_pose_;

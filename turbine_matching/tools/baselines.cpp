@@ -1,0 +1,431 @@
+// The benchmark's comparators: see baselines.h. The one TU holding their PCL templates.
+#include "baselines.h"
+
+#include <pcl/common/transforms.h>
+#include <pcl/filters/random_sample.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/registration/icp.h>
+#include <pcl/registration/transformation_estimation.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+
+namespace turbine_matching {
+namespace bench {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+std::size_t oursMemoryBytes(const Pipeline& p, const PipelineResult& r) {
+  const auto& icp = p.matcher().icp();
+  std::size_t cluster_idx = 0;
+  for (const auto& c : r.clusters) cluster_idx += c.size() * sizeof(int);
+  return p.map().memoryBytes() +
+         (r.map.size() + r.ground_free.size() + r.ground_points.size()) * sizeof(pcl::PointXYZ) +
+         cluster_idx + icp.target().size() * sizeof(pcl::PointXYZL) +
+         kdTreeBytes(icp.target().size()) + icp.grid().cells() * sizeof(int);
+}
+
+namespace {
+
+/// The 4-DoF closed-form estimator (estimateRigid4Dof) as a PCL TransformationEstimation.
+class TransformationEstimation4Dof
+    : public pcl::registration::TransformationEstimation<pcl::PointXYZ, pcl::PointXYZ, float> {
+ public:
+  using Matrix4 = Eigen::Matrix4f;
+  void estimateRigidTransformation(const Cloud& src, const Cloud& tgt, Matrix4& T) const override {
+    std::vector<Eigen::Vector3d> s, d;
+    for (std::size_t i = 0; i < src.size() && i < tgt.size(); ++i) push(src[i], tgt[i], &s, &d);
+    solve(s, d, &T);
+  }
+  void estimateRigidTransformation(const Cloud& src, const pcl::Indices& is, const Cloud& tgt,
+                                   Matrix4& T) const override {
+    std::vector<Eigen::Vector3d> s, d;
+    for (std::size_t i = 0; i < is.size() && i < tgt.size(); ++i)
+      push(src[std::size_t(is[i])], tgt[i], &s, &d);
+    solve(s, d, &T);
+  }
+  void estimateRigidTransformation(const Cloud& src, const pcl::Indices& is, const Cloud& tgt,
+                                   const pcl::Indices& it, Matrix4& T) const override {
+    std::vector<Eigen::Vector3d> s, d;
+    for (std::size_t i = 0; i < is.size() && i < it.size(); ++i)
+      push(src[std::size_t(is[i])], tgt[std::size_t(it[i])], &s, &d);
+    solve(s, d, &T);
+  }
+  void estimateRigidTransformation(const Cloud& src, const Cloud& tgt,
+                                   const pcl::Correspondences& c, Matrix4& T) const override {
+    std::vector<Eigen::Vector3d> s, d;
+    s.reserve(c.size());
+    d.reserve(c.size());
+    for (const auto& k : c)
+      push(src[std::size_t(k.index_query)], tgt[std::size_t(k.index_match)], &s, &d);
+    solve(s, d, &T);
+  }
+
+ private:
+  static void push(const pcl::PointXYZ& a, const pcl::PointXYZ& b, std::vector<Eigen::Vector3d>* s,
+                   std::vector<Eigen::Vector3d>* d) {
+    s->emplace_back(a.x, a.y, a.z);
+    d->emplace_back(b.x, b.y, b.z);
+  }
+  static void solve(const std::vector<Eigen::Vector3d>& s, const std::vector<Eigen::Vector3d>& d,
+                    Matrix4* T) {
+    Pose4D P;
+    if (!estimateRigid4Dof(s, d, &P)) {
+      T->setIdentity();
+      return;
+    }
+    *T = P.isometry().matrix().cast<float>();
+  }
+};
+
+/// Same per-point filter and de-skew as VoxelMap::insertScan (its 32 time bins), points only.
+void registerScan(const ScanInput& scan, const ScanFilterConfig& f, Cloud* world) {
+  const auto& pts = *scan.points;
+  const bool deskew = scan.scan_duration_s > 0.f && scan.point_time_s != nullptr &&
+                      scan.point_time_s->size() == pts.size();
+  const float min_r2 = float(f.min_range_m * f.min_range_m);
+  const float max_r2 = float(f.max_range_m * f.max_range_m);
+  constexpr int kBins = 32;
+  Eigen::Isometry3f poses[kBins];
+  if (deskew) {
+    const Eigen::Quaternionf q0(scan.T_world_sensor_start.linear());
+    const Eigen::Quaternionf q1(scan.T_world_sensor_end.linear());
+    for (int b = 0; b < kBins; ++b) {
+      const float a = (float(b) + 0.5f) / float(kBins);
+      poses[b].setIdentity();
+      poses[b].linear() = q0.slerp(a, q1).toRotationMatrix();
+      poses[b].translation() = (1.f - a) * scan.T_world_sensor_start.translation() +
+                               a * scan.T_world_sensor_end.translation();
+    }
+  }
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const pcl::PointXYZ& p = pts[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
+        (p.x == 0.f && p.y == 0.f && p.z == 0.f))
+      continue;
+    const Eigen::Vector3f ps(p.x, p.y, p.z);
+    const float r2 = ps.squaredNorm();
+    if (r2 < min_r2 || r2 > max_r2) continue;
+    const Eigen::Vector3f pb = scan.T_body_sensor * ps;
+    if ((pb.array() >= f.self_box_min_m.array()).all() &&
+        (pb.array() <= f.self_box_max_m.array()).all())
+      continue;
+    const float a =
+        deskew ? std::clamp((*scan.point_time_s)[i] / scan.scan_duration_s, 0.f, 0.9999f) : 0.f;
+    const Eigen::Vector3f pw =
+        deskew ? Eigen::Vector3f(poses[int(a * kBins)] * ps) : scan.T_world_sensor_start * ps;
+    world->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+  }
+}
+
+// ================================================================= fair
+class FairBaseline : public BenchPipeline {
+ public:
+  explicit FairBaseline(const PipelineConfig& cfg) : cfg_(cfg), matcher_(cfg.matcher) {
+    model_.reset(new Cloud);
+    for (const auto& q : *matcher_.model()) model_->push_back(pcl::PointXYZ(q.x, q.y, q.z));
+    model_tree_.reset(new pcl::search::KdTree<pcl::PointXYZ>);
+    model_tree_->setInputCloud(model_);  // built once, shared by every alignment
+    icp_.setInputTarget(model_);
+    icp_.setSearchMethodTarget(model_tree_, true);
+    icp_.setTransformationEstimation(std::make_shared<TransformationEstimation4Dof>());
+    icp_.setTransformationEpsilon(cfg_.matcher.icp.translation_epsilon_m *
+                                  cfg_.matcher.icp.translation_epsilon_m);  // squared, m^2
+    icp_.setTransformationRotationEpsilon(std::cos(cfg_.matcher.icp.yaw_epsilon_rad));
+    source_.reset(new Cloud);
+    matcher_.setAligner(
+        [this](const Cloud& src, const Pose4D& init, int iters) { return align(src, init, iters); },
+        [this](const Cloud& src, const Pose4D& T) { return rank(src, T); });
+  }
+
+  void addScan(const ScanInput& scan, double) override {
+    registerScan(scan, cfg_.filter, pending_.get());
+    sensor_ = scan.T_world_sensor_start.translation();
+  }
+
+  void evaluate(double, EvalOut* out, StageMs* ms) override {
+    const double t0 = threadCpuMs();
+    // Map: VoxelGrid over the previous map and the points since, at the evaluation rate; then the
+    // same distance bound as ours (max_distance_m from the sensor).
+    *pending_ += *map_;
+    pcl::VoxelGrid<pcl::PointXYZ> vg;
+    const float leaf = float(cfg_.map.leaf_size_m);
+    vg.setLeafSize(leaf, leaf, leaf);
+    vg.setInputCloud(pending_);
+    Cloud::Ptr voxels(new Cloud);
+    vg.filter(*voxels);
+    map_.reset(new Cloud);
+    map_->reserve(voxels->size());
+    const float max_d2 = float(cfg_.map.max_distance_m * cfg_.map.max_distance_m);
+    for (const auto& p : *voxels)
+      if ((p.getVector3fMap() - sensor_).squaredNorm() <= max_d2) map_->push_back(p);
+    pending_.reset(new Cloud);
+    const double t1 = threadCpuMs();
+    // Ground: RANSAC on the same random subset size, perpendicular-plane model with the slope
+    // limit, least-squares refit (optimize coefficients), then the same height rule.
+    Cloud::Ptr sample(new Cloud);
+    pcl::RandomSample<pcl::PointXYZ> rs;
+    rs.setInputCloud(map_);
+    rs.setSample(unsigned(cfg_.ground.sample_size));
+    rs.setSeed(cfg_.ground.seed);
+    rs.filter(*sample);
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setAxis(Eigen::Vector3f::UnitZ());
+    seg.setEpsAngle(cfg_.ground.max_slope_deg * M_PI / 180.0);
+    seg.setDistanceThreshold(cfg_.ground.distance_threshold_m);
+    seg.setMaxIterations(cfg_.ground.iterations);
+    seg.setOptimizeCoefficients(true);
+    seg.setInputCloud(sample);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coeff;
+    seg.segment(inliers, coeff);
+    free_.reset(new Cloud);
+    ground_.reset(new Cloud);
+    const bool found = coeff.values.size() == 4 && inliers.indices.size() * map_->size() >=
+                                                       std::size_t(cfg_.ground.min_inliers) *
+                                                           std::max<std::size_t>(1, sample->size());
+    Eigen::Vector4f plane = Eigen::Vector4f::Zero();
+    if (found) {
+      plane = Eigen::Vector4f(coeff.values[0], coeff.values[1], coeff.values[2], coeff.values[3]);
+      plane /= plane.head<3>().norm();
+      if (plane.z() < 0) plane = -plane;
+    }
+    const float cut = float(cfg_.ground.remove_below_m);
+    for (const auto& p : *map_) {
+      if (found && plane.head<3>().dot(p.getVector3fMap()) + plane[3] <= cut)
+        ground_->push_back(p);
+      else
+        free_->push_back(p);
+    }
+    const double t2 = threadCpuMs();
+    // Clusters: EuclideanClusterExtraction on a kd-tree.
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    ec.setClusterTolerance(cfg_.clustering.tolerance_m);
+    ec.setMinClusterSize(cfg_.clustering.min_points);
+    ec.setMaxClusterSize(cfg_.clustering.max_points);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(free_);
+    std::vector<pcl::PointIndices> found_clusters;
+    ec.extract(found_clusters);
+    std::vector<std::vector<int>> clusters;
+    for (const auto& c : found_clusters) clusters.emplace_back(c.indices.begin(), c.indices.end());
+    tree_points_ = free_->size();
+    const double t3 = threadCpuMs();
+    const Evaluation ev = matcher_.evaluate(*free_, clusters, ground_.get());
+    const double t4 = threadCpuMs();
+    out->accepted = ev.accepted;
+    out->pose = ev.T_world_turbine;
+    out->score_m2 = ev.have_match ? ev.best.score_m2 : 0;
+    out->status = ev.status;
+    out->map_points = map_->size();
+    out->free_points = free_->size();
+    out->clusters = clusters.size();
+    ms->map = t1 - t0;
+    ms->ground = t2 - t1;
+    ms->cluster = t3 - t2;
+    ms->match = t4 - t3;
+  }
+
+  std::size_t memoryBytes() const override {
+    const auto& icp = matcher_.icp();  // the matcher's own kd-tree and grid (surface refinement)
+    return (map_->size() + pending_->size() + free_->size() + ground_->size()) *
+               sizeof(pcl::PointXYZ) +
+           kdTreeBytes(tree_points_) + model_->size() * sizeof(pcl::PointXYZ) +
+           kdTreeBytes(model_->size()) + icp.target().size() * sizeof(pcl::PointXYZL) +
+           kdTreeBytes(icp.target().size()) + icp.grid().cells() * sizeof(int);
+  }
+
+ private:
+  /// pcl::IterativeClosestPoint with the 4-DoF estimator; the correspondence gate shrinks from
+  /// max_correspondence_start_m to _end_m over the first half of the iterations (as ours, in 3
+  /// steps), then stays at _end_m until the epsilons or the iteration limit stop it.
+  Pose4D align(const Cloud& src, const Pose4D& init, int iters) {
+    *source_ = src;
+    icp_.setInputSource(source_);
+    const IcpConfig& c = cfg_.matcher.icp;
+    const int shrink = std::max(1, iters / 2);
+    const int steps[4] = {std::max(1, shrink / 3), std::max(1, shrink / 3),
+                          std::max(1, shrink - 2 * (shrink / 3)), std::max(1, iters - shrink)};
+    Eigen::Matrix4f T = init.isometry().matrix().cast<float>();
+    Cloud aligned;
+    for (int k = 0; k < 4; ++k) {
+      const double a = std::min(1.0, k / 3.0);
+      icp_.setMaxCorrespondenceDistance(
+          c.max_correspondence_start_m *
+          std::pow(c.max_correspondence_end_m / c.max_correspondence_start_m, a));
+      icp_.setMaximumIterations(steps[k]);
+      icp_.align(aligned, T);
+      T = icp_.getFinalTransformation();
+    }
+    return Pose4D::fromIsometry(Eigen::Isometry3d(T.cast<double>()));
+  }
+  /// The coarse ranking on the exact kd-tree, distances capped at the first gate (as ours).
+  double rank(const Cloud& src, const Pose4D& T) {
+    if (src.empty()) return 1e9;
+    const float far2 = float(cfg_.matcher.icp.max_correspondence_start_m *
+                             cfg_.matcher.icp.max_correspondence_start_m);
+    const Eigen::Isometry3f M = T.isometry().cast<float>();
+    pcl::Indices idx(1);
+    std::vector<float> d2(1);
+    double sum = 0;
+    for (const auto& p : src) {
+      const Eigen::Vector3f q = M * p.getVector3fMap();
+      const pcl::PointXYZ pq(q.x(), q.y(), q.z());
+      sum += model_tree_->nearestKSearch(pq, 1, idx, d2) < 1 ? far2 : std::min(far2, d2[0]);
+    }
+    return sum / double(src.size());
+  }
+
+  PipelineConfig cfg_;
+  TurbineMatcher matcher_;
+  Cloud::Ptr map_{new Cloud}, pending_{new Cloud}, free_{new Cloud}, ground_{new Cloud}, model_,
+      source_;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr model_tree_;
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ, float> icp_;
+  Eigen::Vector3f sensor_ = Eigen::Vector3f::Zero();
+  std::size_t tree_points_ = 0;
+};
+
+// ================================================================= naive (the old "baseline")
+class NaiveBaseline : public BenchPipeline {
+ public:
+  explicit NaiveBaseline(const PipelineConfig& cfg) : cfg_(cfg), matcher_(cfg.matcher) {}
+  void addScan(const ScanInput& scan, double) override {
+    Cloud valid, world;
+    removeInvalidPoints(*scan.points, &valid);
+    Cloud ranged;
+    for (const auto& p : valid) {
+      const float r = p.getVector3fMap().norm();
+      if (r >= cfg_.filter.min_range_m && r <= cfg_.filter.max_range_m) ranged.push_back(p);
+    }
+    pcl::transformPointCloud(ranged, world, scan.T_world_sensor_start.matrix());
+    *map_ += world;
+    pcl::VoxelGrid<pcl::PointXYZ> vg;
+    vg.setInputCloud(map_);
+    const float leaf = float(cfg_.map.leaf_size_m);
+    vg.setLeafSize(leaf, leaf, leaf);
+    Cloud::Ptr filtered(new Cloud);
+    vg.filter(*filtered);
+    map_ = filtered;
+  }
+  std::size_t memoryBytes() const override {
+    return map_->size() * sizeof(pcl::PointXYZ) + kdTreeBytes(tree_points_) +
+           matcher_.model()->size() * sizeof(pcl::PointXYZ) + kdTreeBytes(matcher_.model()->size());
+  }
+  void evaluate(double, EvalOut* out, StageMs* ms) override {
+    const double t0 = threadCpuMs();
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setModelType(pcl::SACMODEL_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setDistanceThreshold(cfg_.ground.distance_threshold_m);
+    seg.setMaxIterations(cfg_.ground.iterations);
+    seg.setInputCloud(map_);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coeff;
+    seg.segment(inliers, coeff);
+    Cloud::Ptr free(new Cloud), ground(new Cloud);
+    std::vector<bool> is_ground(map_->size(), false);
+    for (int i : inliers.indices) is_ground[std::size_t(i)] = true;
+    for (std::size_t i = 0; i < map_->size(); ++i)
+      ((is_ground[i]) ? ground : free)->push_back((*map_)[i]);
+    const double t1 = threadCpuMs();
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    ec.setClusterTolerance(cfg_.clustering.tolerance_m);
+    ec.setMinClusterSize(cfg_.clustering.min_points);
+    ec.setMaxClusterSize(cfg_.clustering.max_points);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(free);
+    std::vector<pcl::PointIndices> clusters;
+    ec.extract(clusters);
+    tree_points_ = free->size();
+    const double t2 = threadCpuMs();
+    Cloud::Ptr model(new Cloud);
+    for (const auto& q : *matcher_.model()) model->push_back(pcl::PointXYZ(q.x, q.y, q.z));
+    double best = 1e18;
+    Pose4D best_pose;
+    for (const auto& c : clusters) {
+      Cloud::Ptr pts(new Cloud);
+      for (int i : c.indices) pts->push_back((*free)[std::size_t(i)]);
+      for (const Pose4D& g : matcher_.initialGuesses(*pts, ground.get())) {
+        pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+        icp.setInputSource(pts);
+        icp.setInputTarget(model);
+        icp.setMaxCorrespondenceDistance(cfg_.matcher.icp.max_correspondence_start_m);
+        icp.setMaximumIterations(cfg_.matcher.icp.max_iterations);
+        Cloud aligned;
+        icp.align(aligned, g.inverse().isometry().matrix().cast<float>());
+        const double f = icp.getFitnessScore();
+        if (f < best) {
+          best = f;
+          best_pose =
+              Pose4D::fromIsometry(Eigen::Isometry3d(icp.getFinalTransformation().cast<double>()))
+                  .inverse();
+        }
+      }
+    }
+    if (best < cfg_.matcher.max_score_m2) {
+      const bool consistent =
+          have_ &&
+          std::hypot(best_pose.x - cand_.x, best_pose.y - cand_.y) <
+              cfg_.matcher.stable_translation_m &&
+          angleDiff(best_pose.yaw, cand_.yaw) < cfg_.matcher.stable_yaw_deg * M_PI / 180;
+      stable_ = consistent ? stable_ + 1 : 1;
+      cand_ = best_pose;
+      have_ = true;
+      if (stable_ >= cfg_.matcher.stable_evaluations) {
+        accepted_ = true;
+        accepted_pose_ = best_pose;
+      }
+    } else {
+      stable_ = 0;
+      have_ = false;
+    }
+    const double t3 = threadCpuMs();
+    out->accepted = accepted_;
+    out->pose = accepted_pose_;
+    out->score_m2 = best;
+    out->status = accepted_ ? "accepted" : "searching";
+    out->map_points = map_->size();
+    out->free_points = free->size();
+    out->clusters = clusters.size();
+    ms->map = 0;  // the naive map is re-filtered on every scan (registration)
+    ms->ground = t1 - t0;
+    ms->cluster = t2 - t1;
+    ms->match = t3 - t2;
+  }
+
+ private:
+  PipelineConfig cfg_;
+  TurbineMatcher matcher_;
+  Cloud::Ptr map_{new Cloud};
+  bool have_ = false, accepted_ = false;
+  int stable_ = 0;
+  Pose4D cand_, accepted_pose_;
+  std::size_t tree_points_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<BenchPipeline> makeFairBaseline(const PipelineConfig& cfg) {
+  return std::make_unique<FairBaseline>(cfg);
+}
+std::unique_ptr<BenchPipeline> makeNaiveBaseline(const PipelineConfig& cfg) {
+  return std::make_unique<NaiveBaseline>(cfg);
+}
+
+}  // namespace bench
+}  // namespace turbine_matching
