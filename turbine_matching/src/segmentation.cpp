@@ -41,23 +41,45 @@ std::string validate(const ClusteringConfig& c) {
 }
 
 namespace {
-// Least-squares plane through points (smallest eigenvector of the covariance).
-bool fitPlane(const std::vector<Eigen::Vector3f>& pts, Eigen::Vector3f* n, float* d) {
-  if (pts.size() < 3) return false;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) mean += p.cast<double>();
-  mean /= double(pts.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) {
-    const Eigen::Vector3d q = p.cast<double>() - mean;
-    cov += q * q.transpose();
+/// Least-squares plane through the points of `in` within `thr` of the plane (n, d): the smallest
+/// eigenvector of their covariance, accumulated in one streaming pass (double, centred on a point
+/// of the current plane), so the inliers are never copied. Returns the number of inliers.
+std::size_t refitPlane(const pcl::PointCloud<pcl::PointXYZ>& in, float thr, Eigen::Vector3f* n,
+                       float* d) {
+  const Eigen::Vector3f n0 = *n;
+  const float d0 = *d;
+  const Eigen::Vector3d ref = (-double(d0) * n0.cast<double>());  // on the plane
+  Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
+  double sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+  std::size_t count = 0;
+  for (const auto& p : in) {
+    if (!(std::abs(n0.x() * p.x + n0.y() * p.y + n0.z() * p.z + d0) <= thr)) continue;
+    const double x = p.x - ref.x(), y = p.y - ref.y(), z = p.z - ref.z();
+    s1 += Eigen::Vector3d(x, y, z);
+    sxx += x * x;
+    sxy += x * y;
+    sxz += x * z;
+    syy += y * y;
+    syz += y * z;
+    szz += z * z;
+    ++count;
   }
+  if (count < 3) return count;
+  const double k = double(count);
+  const Eigen::Vector3d mean = s1 / k;
+  Eigen::Matrix3d cov;
+  cov << sxx - k * mean.x() * mean.x(), sxy - k * mean.x() * mean.y(),
+      sxz - k * mean.x() * mean.z(), 0, syy - k * mean.y() * mean.y(),
+      syz - k * mean.y() * mean.z(), 0, 0, szz - k * mean.z() * mean.z();
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   Eigen::Vector3d normal = es.eigenvectors().col(0);
   if (normal.z() < 0) normal = -normal;
   *n = normal.cast<float>();
-  *d = float(-normal.dot(mean));
-  return true;
+  *d = float(-normal.dot(mean + ref));
+  return count;
 }
 }  // namespace
 
@@ -110,33 +132,36 @@ GroundPlane removeGround(const pcl::PointCloud<pcl::PointXYZ>& in, const GroundR
       }
     }
     // Refit on the inliers of the full cloud (twice: the refit tightens the band).
-    std::vector<Eigen::Vector3f> inl;
+    std::size_t inliers = 0;
     for (int refit = 0; refit < 2 && best_count > 0; ++refit) {
-      inl.clear();
-      for (const auto& p : in) {
-        const Eigen::Vector3f q(p.x, p.y, p.z);
-        if (std::abs(best_n.dot(q) + best_d) <= thr) inl.push_back(q);
-      }
-      Eigen::Vector3f nn;
-      float d;
-      if (!fitPlane(inl, &nn, &d) || nn.z() < cos_max) break;
+      Eigen::Vector3f nn = best_n;
+      float d = best_d;
+      inliers = refitPlane(in, thr, &nn, &d);
+      if (inliers < 3 || nn.z() < cos_max) break;
       best_n = nn;
       best_d = d;
     }
-    if (inl.size() >= std::size_t(cfg.min_inliers)) {
+    if (inliers >= std::size_t(cfg.min_inliers)) {
       best.found = true;
       best.normal = best_n;
       best.d = best_d;
-      best.inliers = inl.size();
+      best.inliers = inliers;
     }
   }
-  above->reserve(n);
   const float cut = float(cfg.remove_below_m);
-  for (const auto& p : in) {
-    if (best.found && best.height(Eigen::Vector3f(p.x, p.y, p.z)) <= cut) {
-      if (ground) ground->push_back(p);
-    } else {
-      above->push_back(p);
+  if (!best.found) {
+    *above = in;
+  } else {
+    above->reserve(n - std::min(n, best.inliers));
+    if (ground) ground->reserve(best.inliers + best.inliers / 4);
+    const Eigen::Vector3f nn = best.normal;
+    const float dd = best.d;
+    for (const auto& p : in) {
+      if (nn.x() * p.x + nn.y() * p.y + nn.z() * p.z + dd <= cut) {
+        if (ground) ground->push_back(p);
+      } else {
+        above->push_back(p);
+      }
     }
   }
   above->width = std::uint32_t(above->size());

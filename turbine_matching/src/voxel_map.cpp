@@ -42,7 +42,51 @@ std::string validate(const VoxelMapConfig& c) {
 
 VoxelMap::VoxelMap(const VoxelMapConfig& cfg)
     : cfg_(cfg), inv_leaf_(1.0f / float(cfg.leaf_size_m)) {
-  voxels_.reserve(std::min<std::size_t>(cfg_.max_voxels, 200000));
+  rehash(std::size_t{1} << 16);
+}
+
+void VoxelMap::rehash(std::size_t capacity) {
+  std::vector<Voxel> old;
+  old.swap(slots_);
+  slots_.assign(capacity, Voxel());
+  shift_ = 64;
+  for (std::size_t c = capacity; c > 1; c >>= 1) --shift_;
+  size_ = 0;
+  for (const Voxel& v : old)
+    if (v.key != kEmpty) {
+      findOrInsert(v.key) = v;
+    }
+}
+
+VoxelMap::Voxel& VoxelMap::findOrInsert(std::uint64_t k) {
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t i = std::size_t((k * 0x9E3779B97F4A7C15ull) >> shift_);
+  while (true) {
+    Voxel& v = slots_[i];
+    if (v.key == k) return v;
+    if (v.key == kEmpty) break;
+    i = (i + 1) & mask;
+  }
+  if (10 * (size_ + 1) > 7 * slots_.size()) {  // keep the load <= 0.7
+    rehash(2 * slots_.size());
+    return findOrInsert(k);
+  }
+  ++size_;
+  Voxel& v = slots_[i];
+  v.key = k;
+  return v;
+}
+
+template <typename Pred>
+std::size_t VoxelMap::removeIf(Pred remove) {
+  std::size_t removed = 0;
+  for (Voxel& v : slots_)
+    if (v.key != kEmpty && remove(v)) {
+      v.key = kEmpty;  // linear probing has no tombstones: the table is rebuilt below
+      ++removed;
+    }
+  if (removed > 0) rehash(slots_.size());
+  return removed;
 }
 
 bool VoxelMap::key(const Eigen::Vector3f& p, std::uint64_t* k) const {
@@ -57,10 +101,8 @@ bool VoxelMap::key(const Eigen::Vector3f& p, std::uint64_t* k) const {
   return true;
 }
 
-void VoxelMap::insertPoint(const Eigen::Vector3f& p) {
-  std::uint64_t k;
-  if (!key(p, &k)) return;
-  Voxel& v = voxels_[k];
+void VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {
+  Voxel& v = findOrInsert(k);
   if (v.count < cfg_.max_points_per_voxel) {
     v.sum += p;
     ++v.count;
@@ -127,76 +169,72 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       ++st.out_of_map;
       continue;
     }
-    insertPoint(pw);
+    insertPoint(pw, k);
     ++st.inserted;
   }
-  if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || voxels_.size() > cfg_.max_voxels)
+  if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || size_ > cfg_.max_voxels)
     prune(scan.T_world_sensor_start.translation());
   return st;
 }
 
 void VoxelMap::insertWorldPoints(const pcl::PointCloud<pcl::PointXYZ>& pts) {
   ++scans_;
-  for (const auto& p : pts)
-    if (isValid(p)) insertPoint(Eigen::Vector3f(p.x, p.y, p.z));
+  for (const auto& p : pts) {
+    std::uint64_t k;
+    const Eigen::Vector3f q(p.x, p.y, p.z);
+    if (isValid(p) && key(q, &k)) insertPoint(q, k);
+  }
 }
 
 void VoxelMap::prune(const Eigen::Vector3f& c) {
   const float max_d2 = float(cfg_.max_distance_m * cfg_.max_distance_m);
-  for (auto it = voxels_.begin(); it != voxels_.end();) {
-    const Eigen::Vector3f centroid = it->second.sum / float(it->second.count);
-    if ((centroid - c).squaredNorm() > max_d2)
-      it = voxels_.erase(it);
-    else
-      ++it;
-  }
-  if (voxels_.size() > cfg_.max_voxels) {
-    // Evict the least recently updated voxels (nth_element on the update stamps).
+  removeIf([&](const Voxel& v) { return (v.sum / float(v.count) - c).squaredNorm() > max_d2; });
+  if (size_ > cfg_.max_voxels) {
+    // Evict the least recently updated voxels (nth_element on the update stamps), down to 90 % of
+    // the bound: at capacity the full pass then runs every few scans, not on every scan.
     std::vector<std::uint32_t> stamps;
-    stamps.reserve(voxels_.size());
-    for (const auto& kv : voxels_) stamps.push_back(kv.second.last_scan);
-    // Evict down to 90 % of the bound: at capacity the full pass then runs every few scans, not
-    // on every scan.
-    const std::size_t excess = voxels_.size() - cfg_.max_voxels * 9 / 10;
+    stamps.reserve(size_);
+    for (const Voxel& v : slots_)
+      if (v.key != kEmpty) stamps.push_back(v.last_scan);
+    const std::size_t excess = size_ - cfg_.max_voxels * 9 / 10;
     std::nth_element(stamps.begin(), stamps.begin() + long(excess), stamps.end());
     const std::uint32_t cutoff = stamps[excess];
-    std::size_t removed = 0;
-    // Two passes: everything strictly older than the cut-off, then ties until the bound holds.
-    for (int pass = 0; pass < 2; ++pass) {
-      for (auto it = voxels_.begin(); it != voxels_.end() && removed < excess;) {
-        const bool old = pass == 0 ? it->second.last_scan < cutoff : it->second.last_scan == cutoff;
-        if (old) {
-          it = voxels_.erase(it);
-          ++removed;
-        } else {
-          ++it;
-        }
+    // Everything strictly older than the cut-off, then ties until the bound holds.
+    std::size_t older = 0;
+    for (std::uint32_t s : stamps) older += s < cutoff;
+    std::size_t ties = excess > older ? excess - older : 0;
+    removeIf([&](const Voxel& v) {
+      if (v.last_scan < cutoff) return true;
+      if (v.last_scan == cutoff && ties > 0) {
+        --ties;
+        return true;
       }
-    }
+      return false;
+    });
   }
 }
 
 void VoxelMap::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
-  out->clear();
-  out->reserve(voxels_.size());
-  for (const auto& kv : voxels_) {
-    const Eigen::Vector3f c = kv.second.sum / float(kv.second.count);
-    out->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
-  }
+  out->resize(size_);
+  std::size_t j = 0;
+  for (const Voxel& v : slots_)
+    if (v.key != kEmpty) {
+      const Eigen::Vector3f c = v.sum / float(v.count);
+      (*out)[j++] = pcl::PointXYZ(c.x(), c.y(), c.z());
+    }
   out->width = std::uint32_t(out->size());
   out->height = 1;
   out->is_dense = true;
 }
 
 void VoxelMap::clear() {
-  voxels_.clear();
+  slots_.clear();
+  rehash(std::size_t{1} << 16);
   scans_ = 0;
 }
 
 std::size_t VoxelMap::memoryBytes() const {
-  // unordered_map node: key + value + next pointer + hash, plus the bucket array.
-  return voxels_.size() * (sizeof(std::uint64_t) + sizeof(Voxel) + 2 * sizeof(void*)) +
-         voxels_.bucket_count() * sizeof(void*);
+  return slots_.capacity() * sizeof(Voxel);
 }
 
 void removeInvalidPoints(const pcl::PointCloud<pcl::PointXYZ>& in,

@@ -88,6 +88,75 @@ class TransformationEstimation4Dof
   }
 };
 
+}  // namespace
+
+// ================================================================= PCL ICP with the 4-DoF
+// estimator
+struct PclIcp4Dof::Impl {
+  IcpConfig cfg;
+  Cloud::Ptr model{new Cloud}, source{new Cloud};
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree{new pcl::search::KdTree<pcl::PointXYZ>};
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ, float> icp;
+};
+
+PclIcp4Dof::PclIcp4Dof(const pcl::PointCloud<pcl::PointXYZL>& model, const IcpConfig& cfg)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.cfg = cfg;
+  for (const auto& q : model) m.model->push_back(pcl::PointXYZ(q.x, q.y, q.z));
+  m.tree->setInputCloud(m.model);  // built once, shared by every alignment
+  m.icp.setInputTarget(m.model);
+  m.icp.setSearchMethodTarget(m.tree, true);
+  m.icp.setTransformationEstimation(std::make_shared<TransformationEstimation4Dof>());
+  m.icp.setTransformationEpsilon(cfg.translation_epsilon_m * cfg.translation_epsilon_m);  // m^2
+  m.icp.setTransformationRotationEpsilon(std::cos(cfg.yaw_epsilon_rad));
+}
+PclIcp4Dof::~PclIcp4Dof() = default;
+
+std::size_t PclIcp4Dof::memoryBytes() const {
+  return impl_->model->size() * sizeof(pcl::PointXYZ) + kdTreeBytes(impl_->model->size());
+}
+
+Pose4D PclIcp4Dof::align(const Cloud& src, const Pose4D& init, int iters) {
+  Impl& m = *impl_;
+  *m.source = src;
+  m.icp.setInputSource(m.source);
+  const IcpConfig& c = m.cfg;
+  const int shrink = std::max(1, iters / 2);
+  const int steps[4] = {std::max(1, shrink / 3), std::max(1, shrink / 3),
+                        std::max(1, shrink - 2 * (shrink / 3)), std::max(1, iters - shrink)};
+  Eigen::Matrix4f T = init.isometry().matrix().cast<float>();
+  Cloud aligned;
+  for (int k = 0; k < 4; ++k) {
+    const double a = std::min(1.0, k / 3.0);
+    m.icp.setMaxCorrespondenceDistance(
+        c.max_correspondence_start_m *
+        std::pow(c.max_correspondence_end_m / c.max_correspondence_start_m, a));
+    m.icp.setMaximumIterations(steps[k]);
+    m.icp.align(aligned, T);
+    T = m.icp.getFinalTransformation();
+  }
+  return Pose4D::fromIsometry(Eigen::Isometry3d(T.cast<double>()));
+}
+
+double PclIcp4Dof::rank(const Cloud& src, const Pose4D& T) const {
+  if (src.empty()) return 1e9;
+  const float far2 =
+      float(impl_->cfg.max_correspondence_start_m * impl_->cfg.max_correspondence_start_m);
+  const Eigen::Isometry3f M = T.isometry().cast<float>();
+  pcl::Indices idx(1);
+  std::vector<float> d2(1);
+  double sum = 0;
+  for (const auto& p : src) {
+    const Eigen::Vector3f q = M * p.getVector3fMap();
+    const pcl::PointXYZ pq(q.x(), q.y(), q.z());
+    sum += impl_->tree->nearestKSearch(pq, 1, idx, d2) < 1 ? far2 : std::min(far2, d2[0]);
+  }
+  return sum / double(src.size());
+}
+
+namespace {
+
 /// Same per-point filter and de-skew as VoxelMap::insertScan (its 32 time bins), points only.
 void registerScan(const ScanInput& scan, const ScanFilterConfig& f, Cloud* world) {
   const auto& pts = *scan.points;
@@ -132,20 +201,10 @@ void registerScan(const ScanInput& scan, const ScanFilterConfig& f, Cloud* world
 class FairBaseline : public BenchPipeline {
  public:
   explicit FairBaseline(const PipelineConfig& cfg) : cfg_(cfg), matcher_(cfg.matcher) {
-    model_.reset(new Cloud);
-    for (const auto& q : *matcher_.model()) model_->push_back(pcl::PointXYZ(q.x, q.y, q.z));
-    model_tree_.reset(new pcl::search::KdTree<pcl::PointXYZ>);
-    model_tree_->setInputCloud(model_);  // built once, shared by every alignment
-    icp_.setInputTarget(model_);
-    icp_.setSearchMethodTarget(model_tree_, true);
-    icp_.setTransformationEstimation(std::make_shared<TransformationEstimation4Dof>());
-    icp_.setTransformationEpsilon(cfg_.matcher.icp.translation_epsilon_m *
-                                  cfg_.matcher.icp.translation_epsilon_m);  // squared, m^2
-    icp_.setTransformationRotationEpsilon(std::cos(cfg_.matcher.icp.yaw_epsilon_rad));
-    source_.reset(new Cloud);
-    matcher_.setAligner(
-        [this](const Cloud& src, const Pose4D& init, int iters) { return align(src, init, iters); },
-        [this](const Cloud& src, const Pose4D& T) { return rank(src, T); });
+    icp_ = std::make_unique<PclIcp4Dof>(*matcher_.model(), cfg_.matcher.icp);
+    matcher_.setAligner([this](const Cloud& src, const Pose4D& init,
+                               int iters) { return icp_->align(src, init, iters); },
+                        [this](const Cloud& src, const Pose4D& T) { return icp_->rank(src, T); });
   }
 
   void addScan(const ScanInput& scan, double) override {
@@ -243,58 +302,16 @@ class FairBaseline : public BenchPipeline {
     const auto& icp = matcher_.icp();  // the matcher's own kd-tree and grid (surface refinement)
     return (map_->size() + pending_->size() + free_->size() + ground_->size()) *
                sizeof(pcl::PointXYZ) +
-           kdTreeBytes(tree_points_) + model_->size() * sizeof(pcl::PointXYZ) +
-           kdTreeBytes(model_->size()) + icp.target().size() * sizeof(pcl::PointXYZL) +
-           kdTreeBytes(icp.target().size()) + icp.grid().cells() * sizeof(int);
+           kdTreeBytes(tree_points_) + icp_->memoryBytes() +
+           icp.target().size() * sizeof(pcl::PointXYZL) + kdTreeBytes(icp.target().size()) +
+           icp.grid().cells() * sizeof(int);
   }
 
  private:
-  /// pcl::IterativeClosestPoint with the 4-DoF estimator; the correspondence gate shrinks from
-  /// max_correspondence_start_m to _end_m over the first half of the iterations (as ours, in 3
-  /// steps), then stays at _end_m until the epsilons or the iteration limit stop it.
-  Pose4D align(const Cloud& src, const Pose4D& init, int iters) {
-    *source_ = src;
-    icp_.setInputSource(source_);
-    const IcpConfig& c = cfg_.matcher.icp;
-    const int shrink = std::max(1, iters / 2);
-    const int steps[4] = {std::max(1, shrink / 3), std::max(1, shrink / 3),
-                          std::max(1, shrink - 2 * (shrink / 3)), std::max(1, iters - shrink)};
-    Eigen::Matrix4f T = init.isometry().matrix().cast<float>();
-    Cloud aligned;
-    for (int k = 0; k < 4; ++k) {
-      const double a = std::min(1.0, k / 3.0);
-      icp_.setMaxCorrespondenceDistance(
-          c.max_correspondence_start_m *
-          std::pow(c.max_correspondence_end_m / c.max_correspondence_start_m, a));
-      icp_.setMaximumIterations(steps[k]);
-      icp_.align(aligned, T);
-      T = icp_.getFinalTransformation();
-    }
-    return Pose4D::fromIsometry(Eigen::Isometry3d(T.cast<double>()));
-  }
-  /// The coarse ranking on the exact kd-tree, distances capped at the first gate (as ours).
-  double rank(const Cloud& src, const Pose4D& T) {
-    if (src.empty()) return 1e9;
-    const float far2 = float(cfg_.matcher.icp.max_correspondence_start_m *
-                             cfg_.matcher.icp.max_correspondence_start_m);
-    const Eigen::Isometry3f M = T.isometry().cast<float>();
-    pcl::Indices idx(1);
-    std::vector<float> d2(1);
-    double sum = 0;
-    for (const auto& p : src) {
-      const Eigen::Vector3f q = M * p.getVector3fMap();
-      const pcl::PointXYZ pq(q.x(), q.y(), q.z());
-      sum += model_tree_->nearestKSearch(pq, 1, idx, d2) < 1 ? far2 : std::min(far2, d2[0]);
-    }
-    return sum / double(src.size());
-  }
-
   PipelineConfig cfg_;
   TurbineMatcher matcher_;
-  Cloud::Ptr map_{new Cloud}, pending_{new Cloud}, free_{new Cloud}, ground_{new Cloud}, model_,
-      source_;
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr model_tree_;
-  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ, float> icp_;
+  Cloud::Ptr map_{new Cloud}, pending_{new Cloud}, free_{new Cloud}, ground_{new Cloud};
+  std::unique_ptr<PclIcp4Dof> icp_;
   Eigen::Vector3f sensor_ = Eigen::Vector3f::Zero();
   std::size_t tree_points_ = 0;
 };

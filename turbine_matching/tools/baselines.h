@@ -55,6 +55,24 @@ class BenchPipeline {
   virtual std::size_t memoryBytes() const = 0;
 };
 
+/// pcl::IterativeClosestPoint with the closed-form 4-DoF estimator against a fixed model: one ICP
+/// object, the target kd-tree built once, the correspondence gate shrinking from the first to the
+/// last value of IcpConfig over half the iterations (3 steps), then fixed; epsilons from IcpConfig.
+class PclIcp4Dof {
+ public:
+  PclIcp4Dof(const pcl::PointCloud<pcl::PointXYZL>& model, const IcpConfig& cfg);
+  ~PclIcp4Dof();
+  /// T_model_source from an initial guess (the signature of TurbineMatcher::AlignFn).
+  Pose4D align(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D& init, int iterations);
+  /// Mean squared nearest distance (exact kd-tree), each capped at the first gate squared.
+  double rank(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D& T) const;
+  std::size_t memoryBytes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 std::unique_ptr<BenchPipeline> makeFairBaseline(const PipelineConfig& cfg);
 std::unique_ptr<BenchPipeline> makeNaiveBaseline(const PipelineConfig& cfg);
 

@@ -8,7 +8,6 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 namespace turbine_matching {
@@ -63,6 +62,9 @@ struct ScanInput {
 /// Keys pack 21 bits per axis into a uint64 (range +-2^20 voxels per axis, e.g. +-524 km at 0.5 m),
 /// so the map cannot overflow the way pcl::VoxelGrid's int32 index does (PCL silently returns the
 /// unfiltered cloud then); points outside the key range are counted in ScanStats::out_of_map.
+/// Storage: one flat open-addressing table (linear probing, load <= 0.7, 32-byte slots holding the
+/// key and the voxel): one cache miss per inserted point, where std::unordered_map's node chains
+/// cost 3.5 ms per OS1-64 scan (measured, tools/bench_stages).
 class VoxelMap {
  public:
   explicit VoxelMap(const VoxelMapConfig& cfg = VoxelMapConfig());
@@ -81,7 +83,7 @@ class VoxelMap {
   void extract(pcl::PointCloud<pcl::PointXYZ>* out) const;
 
   void clear();
-  std::size_t size() const { return voxels_.size(); }
+  std::size_t size() const { return size_; }
   std::size_t scans() const { return scans_; }
   /// Approximate memory held by the map [bytes].
   std::size_t memoryBytes() const;
@@ -91,16 +93,25 @@ class VoxelMap {
   bool key(const Eigen::Vector3f& p, std::uint64_t* k) const;
 
  private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  ///< never a key (63 bits used)
   struct Voxel {
+    std::uint64_t key = kEmpty;
     Eigen::Vector3f sum = Eigen::Vector3f::Zero();
     std::int32_t count = 0;
     std::uint32_t last_scan = 0;
   };
-  void insertPoint(const Eigen::Vector3f& p);
+  void insertPoint(const Eigen::Vector3f& p, std::uint64_t k);
+  Voxel& findOrInsert(std::uint64_t k);
+  void rehash(std::size_t capacity);
+  /// Removes every voxel for which remove(v) is true (one pass, then the table is rebuilt).
+  template <typename Pred>
+  std::size_t removeIf(Pred remove);
 
   VoxelMapConfig cfg_;
   float inv_leaf_;
-  std::unordered_map<std::uint64_t, Voxel> voxels_;
+  std::vector<Voxel> slots_;  ///< capacity a power of two
+  std::size_t size_ = 0;
+  int shift_ = 64;  ///< slot = (key * golden) >> shift_
   std::size_t scans_ = 0;
 };
 
