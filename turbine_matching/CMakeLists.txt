@@ -42,16 +42,23 @@ add_dependencies(turbine_matching_nodelets ${PROJECT_NAME}_generate_messages_cpp
 # ---- tools
 # Offline run of the pipeline (and the benchmark's PCL baselines) on a bag, scored against the truth
 # file. The baselines' PCL templates (ICP, SAC, clustering, VoxelGrid) are in tools/baselines.cpp.
-add_executable(match_bag tools/match_bag.cpp tools/baselines.cpp)
-target_link_libraries(match_bag turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
+add_library(turbine_matching_baselines STATIC tools/baselines.cpp)
+target_link_libraries(turbine_matching_baselines turbine_matching_core ${PCL_LIBRARIES})
+add_executable(match_bag tools/match_bag.cpp)
+target_link_libraries(match_bag turbine_matching_baselines turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
 # The baseline's pcl::IterativeClosestPoint inlines Eigen::umeyama, where GCC 12 reports a known
 # false -Warray-bounds inside xmmintrin.h (Eigen's unaligned packet load of a Vector3f). Only there.
 set_source_files_properties(tools/baselines.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
 
+# Per-stage microbenchmark (not a test): each hand-written stage against its PCL equivalent.
+add_executable(bench_stages tools/bench_stages.cpp)
+target_link_libraries(bench_stages turbine_matching_baselines turbine_matching_core ${catkin_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
+set_source_files_properties(tools/bench_stages.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+
 add_executable(sample_model tools/sample_model.cpp)
 target_link_libraries(sample_model turbine_matching_core ${PCL_LIBRARIES})
 
-install(TARGETS match_bag turbine_matching_core turbine_matching_nodelets sample_model
+install(TARGETS match_bag bench_stages turbine_matching_core turbine_matching_nodelets sample_model
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

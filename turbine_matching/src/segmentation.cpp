@@ -1,12 +1,14 @@
 #include "turbine_matching/segmentation.h"
 
+#include <pcl/filters/random_sample.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <climits>
 #include <cmath>
 #include <numeric>
-#include <random>
 #include <sstream>
 #include <unordered_map>
 
@@ -40,112 +42,63 @@ std::string validate(const ClusteringConfig& c) {
   return e.str();
 }
 
-namespace {
-/// Least-squares plane through the points of `in` within `thr` of the plane (n, d): the smallest
-/// eigenvector of their covariance, accumulated in one streaming pass (double, centred on a point
-/// of the current plane), so the inliers are never copied. Returns the number of inliers.
-std::size_t refitPlane(const pcl::PointCloud<pcl::PointXYZ>& in, float thr, Eigen::Vector3f* n,
-                       float* d) {
-  const Eigen::Vector3f n0 = *n;
-  const float d0 = *d;
-  const Eigen::Vector3d ref = (-double(d0) * n0.cast<double>());  // on the plane
-  Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
-  double sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
-  std::size_t count = 0;
-  for (const auto& p : in) {
-    if (!(std::abs(n0.x() * p.x + n0.y() * p.y + n0.z() * p.z + d0) <= thr)) continue;
-    const double x = p.x - ref.x(), y = p.y - ref.y(), z = p.z - ref.z();
-    s1 += Eigen::Vector3d(x, y, z);
-    sxx += x * x;
-    sxy += x * y;
-    sxz += x * z;
-    syy += y * y;
-    syz += y * z;
-    szz += z * z;
-    ++count;
-  }
-  if (count < 3) return count;
-  const double k = double(count);
-  const Eigen::Vector3d mean = s1 / k;
-  Eigen::Matrix3d cov;
-  cov << sxx - k * mean.x() * mean.x(), sxy - k * mean.x() * mean.y(),
-      sxz - k * mean.x() * mean.z(), 0, syy - k * mean.y() * mean.y(),
-      syz - k * mean.y() * mean.z(), 0, 0, szz - k * mean.z() * mean.z();
-  cov(1, 0) = cov(0, 1);
-  cov(2, 0) = cov(0, 2);
-  cov(2, 1) = cov(1, 2);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  Eigen::Vector3d normal = es.eigenvectors().col(0);
-  if (normal.z() < 0) normal = -normal;
-  *n = normal.cast<float>();
-  *d = float(-normal.dot(mean + ref));
-  return count;
-}
-}  // namespace
-
 GroundPlane removeGround(const pcl::PointCloud<pcl::PointXYZ>& in, const GroundRemovalConfig& cfg,
                          pcl::PointCloud<pcl::PointXYZ>* above,
                          pcl::PointCloud<pcl::PointXYZ>* ground) {
+  // PCL's RANSAC (SACSegmentation, perpendicular-plane model: only planes within max_slope_deg of
+  // horizontal) with its least-squares refit, on a fixed-size random subset so the cost does not
+  // grow with the map; measured against the hand-written loop it replaced in tools/bench_stages.
   GroundPlane best;
   above->clear();
   if (ground) ground->clear();
   const std::size_t n = in.size();
+  const float cos_max = float(std::cos(cfg.max_slope_deg * M_PI / 180.0));
+  const float thr = float(cfg.distance_threshold_m);
   if (n >= 3) {
-    std::mt19937 rng(cfg.seed);
-    // Score hypotheses on a fixed random subset: RANSAC cost independent of the map size.
-    std::vector<Eigen::Vector3f> sub;
-    const std::size_t m = std::min<std::size_t>(n, std::size_t(cfg.sample_size));
-    sub.reserve(m);
-    if (m == n) {
-      for (const auto& p : in) sub.emplace_back(p.x, p.y, p.z);
+    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    if (n > std::size_t(cfg.sample_size)) {
+      // A non-owning pointer to the caller's cloud: PCL filters take shared pointers.
+      const pcl::PointCloud<pcl::PointXYZ>::ConstPtr whole(
+          &in, [](const pcl::PointCloud<pcl::PointXYZ>*) {});
+      pcl::RandomSample<pcl::PointXYZ> rs;
+      rs.setInputCloud(whole);
+      rs.setSample(unsigned(cfg.sample_size));
+      rs.setSeed(cfg.seed);
+      rs.filter(*cloud);
     } else {
-      std::uniform_int_distribution<std::size_t> pick(0, n - 1);
-      for (std::size_t i = 0; i < m; ++i) {
-        const auto& p = in[pick(rng)];
-        sub.emplace_back(p.x, p.y, p.z);
-      }
+      *cloud = in;
     }
-    const float cos_max = float(std::cos(cfg.max_slope_deg * M_PI / 180.0));
-    const float thr = float(cfg.distance_threshold_m);
-    std::uniform_int_distribution<std::size_t> pick_sub(0, sub.size() - 1);
-    std::size_t best_count = 0;
-    Eigen::Vector3f best_n(0, 0, 1);
-    float best_d = 0;
-    for (int it = 0; it < cfg.iterations; ++it) {
-      const Eigen::Vector3f& a = sub[pick_sub(rng)];
-      const Eigen::Vector3f& b = sub[pick_sub(rng)];
-      const Eigen::Vector3f& c = sub[pick_sub(rng)];
-      Eigen::Vector3f nn = (b - a).cross(c - a);
+    pcl::SACSegmentation<pcl::PointXYZ> seg;  // deterministic: PCL seeds its RNG with 12345
+    seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setAxis(Eigen::Vector3f::UnitZ());
+    seg.setEpsAngle(cfg.max_slope_deg * M_PI / 180.0);
+    seg.setDistanceThreshold(cfg.distance_threshold_m);
+    seg.setMaxIterations(cfg.iterations);
+    seg.setOptimizeCoefficients(true);
+    seg.setInputCloud(cloud);
+    pcl::PointIndices inl;
+    pcl::ModelCoefficients coeff;
+    seg.segment(inl, coeff);
+    if (coeff.values.size() == 4 && !inl.indices.empty()) {
+      Eigen::Vector3f nn(coeff.values[0], coeff.values[1], coeff.values[2]);
+      float d = coeff.values[3];
       const float len = nn.norm();
-      if (len < 1e-6f) continue;
       nn /= len;
-      if (nn.z() < 0) nn = -nn;
-      if (nn.z() < cos_max) continue;  // not roughly horizontal: a wall, a blade, the tower
-      const float d = -nn.dot(a);
-      std::size_t count = 0;
-      for (const auto& p : sub) count += std::abs(nn.dot(p) + d) <= thr;
-      // Prefer more inliers; among equals the lower plane (ground is below everything).
-      if (count > best_count) {
-        best_count = count;
-        best_n = nn;
-        best_d = d;
+      d /= len;
+      if (nn.z() < 0) {
+        nn = -nn;
+        d = -d;
       }
-    }
-    // Refit on the inliers of the full cloud (twice: the refit tightens the band).
-    std::size_t inliers = 0;
-    for (int refit = 0; refit < 2 && best_count > 0; ++refit) {
-      Eigen::Vector3f nn = best_n;
-      float d = best_d;
-      inliers = refitPlane(in, thr, &nn, &d);
-      if (inliers < 3 || nn.z() < cos_max) break;
-      best_n = nn;
-      best_d = d;
-    }
-    if (inliers >= std::size_t(cfg.min_inliers)) {
-      best.found = true;
-      best.normal = best_n;
-      best.d = best_d;
-      best.inliers = inliers;
+      std::size_t inliers = 0;  // of the whole cloud
+      for (const auto& p : in)
+        inliers += std::abs(nn.x() * p.x + nn.y() * p.y + nn.z() * p.z + d) <= thr;
+      if (inliers >= std::size_t(cfg.min_inliers) && nn.z() >= cos_max) {
+        best.found = true;
+        best.normal = nn;
+        best.d = d;
+        best.inliers = inliers;
+      }
     }
   }
   const float cut = float(cfg.remove_below_m);

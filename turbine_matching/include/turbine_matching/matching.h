@@ -47,7 +47,7 @@ struct IcpConfig {
 /// Approximate nearest-neighbour lookup into a fixed cloud in O(1): a dense grid over the cloud's
 /// bounding box (+ margin) whose cells hold the index of the cloud point nearest to the cell
 /// centre, filled by two raster passes of nearest-site propagation (a 3-D Danielsson-style
-/// distance transform). The correspondence error is bounded by the cell's half diagonal; the
+/// distance transform). The correspondence error is bounded by the cell's diagonal; the
 /// matcher uses it inside ICP and scores with the exact kd-tree.
 class NearestGrid {
  public:

@@ -18,7 +18,7 @@ struct GroundRemovalConfig {
   int iterations = 200;               ///< RANSAC hypotheses
   int sample_size = 8000;             ///< points RANSAC scores each hypothesis on (random subset)
   int min_inliers = 200;              ///< fewer inliers: no ground found, nothing removed
-  std::uint32_t seed = 42;            ///< RANSAC is deterministic for a given seed
+  std::uint32_t seed = 42;            ///< the random subset is deterministic for a given seed
 };
 
 struct GroundPlane {
@@ -33,8 +33,10 @@ struct GroundPlane {
 
 std::string validate(const GroundRemovalConfig& cfg);
 
-/// Finds the near-horizontal plane with the most points near it (RANSAC on a random subset,
-/// least-squares refit on its inliers) and returns the points more than remove_below_m above it.
+/// Finds the near-horizontal plane with the most points near it (PCL's RANSAC, SACSegmentation with
+/// SACMODEL_PERPENDICULAR_PLANE and its least-squares refit, on a pcl::RandomSample subset of
+/// sample_size points) and returns the points more than remove_below_m above it. The seed drives
+/// the subset; PCL's RANSAC itself is seeded with a constant. min_inliers counts the whole cloud.
 /// Without a plane (too few inliers) every point is returned.
 GroundPlane removeGround(const pcl::PointCloud<pcl::PointXYZ>& in, const GroundRemovalConfig& cfg,
                          pcl::PointCloud<pcl::PointXYZ>* above_ground,

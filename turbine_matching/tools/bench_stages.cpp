@@ -1,0 +1,528 @@
+// Per-stage microbenchmark (not a test): each hand-written stage against its PCL equivalent on
+// identical inputs taken from a simulator bag (the map, ground-free cloud and turbine cluster at
+// the end of the flight), thread CPU per repetition (p50 / p95 / max), and whether the outputs
+// agree.
+//
+//   rosrun turbine_matching bench_stages --bag FILE.bag --config matching.yaml [--reps 15]
+#include <pcl/filters/approximate_voxel_grid.h>
+#include <pcl/filters/random_sample.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/octree/octree_pointcloud_voxelcentroid.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <tf2/buffer_core.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_msgs/TFMessage.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "../src/ros/cloud_conversion.h"
+#include "baselines.h"
+#include "turbine_matching/config_keys.h"
+
+using namespace turbine_matching;
+using bench::threadCpuMs;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+namespace {
+
+struct YamlSource {  // the same keys as the ROS loader, from one section of matching.yaml
+  YAML::Node section;
+  std::ostringstream errors;
+  YAML::Node find(const std::string& key) const {
+    YAML::Node n = YAML::Clone(section);
+    std::stringstream ss(key);
+    std::string part;
+    while (std::getline(ss, part, '/')) {
+      if (!n.IsMap() || !n[part]) return YAML::Node();
+      n = n[part];
+    }
+    return n;
+  }
+  template <typename T>
+  void get(const std::string& key, T* v) {
+    const YAML::Node n = find(key);
+    if (n) *v = n.as<T>();
+  }
+  void get(const std::string& key, Eigen::Vector3f* v) {
+    const YAML::Node n = find(key);
+    if (n && n.IsSequence() && n.size() == 3)
+      *v = Eigen::Vector3f(n[0].as<float>(), n[1].as<float>(), n[2].as<float>());
+  }
+  void check(const std::string& m) { errors << m; }
+};
+
+struct Dist {
+  double p50 = 0, p95 = 0, max = 0;
+};
+Dist distOf(std::vector<double> v) {
+  Dist d;
+  if (v.empty()) return d;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {
+    return v[std::min(v.size() - 1, std::size_t(std::ceil(q * double(v.size()))) - 1)];
+  };
+  d.p50 = rank(0.5);
+  d.p95 = rank(0.95);
+  d.max = v.back();
+  return d;
+}
+
+int g_reps = 15;
+/// Evicts the caches (64 MiB touched) so no stage runs on data a previous repetition left hot: in
+/// the pipeline every evaluation and scan finds its data cold.
+void flushCaches() {
+  static std::vector<char> junk(64 << 20);
+  for (std::size_t i = 0; i < junk.size(); i += 64) junk[i] = char(junk[i] + 1);
+}
+/// Runs setup (untimed) + a cache flush + body (timed) g_reps times; prints one row.
+Dist timeIt(const std::string& stage, const std::string& impl, const std::function<void()>& setup,
+            const std::function<void()>& body, const std::string& same) {
+  std::vector<double> ms;
+  for (int r = 0; r < g_reps; ++r) {
+    if (setup) setup();
+    flushCaches();
+    const double t0 = threadCpuMs();
+    body();
+    ms.push_back(threadCpuMs() - t0);
+  }
+  const Dist d = distOf(ms);
+  std::printf("| %s | %s | %.2f | %.2f | %.2f | %s |\n", stage.c_str(), impl.c_str(), d.p50, d.p95,
+              d.max, same.c_str());
+  std::fflush(stdout);
+  return d;
+}
+
+std::set<std::uint64_t> voxelKeys(const VoxelMap& ref, const Cloud& c) {
+  std::set<std::uint64_t> out;
+  for (const auto& p : c) {
+    std::uint64_t k;
+    if (ref.key(p.getVector3fMap(), &k)) out.insert(k);
+  }
+  return out;
+}
+
+std::string compareVoxels(const VoxelMap& ref, const Cloud& ours, const Cloud& other) {
+  const auto a = voxelKeys(ref, ours), b = voxelKeys(ref, other);
+  std::size_t common = 0;
+  for (auto k : a) common += b.count(k);
+  std::ostringstream s;
+  s.precision(4);
+  s << other.size() << " points, voxels in common with ours "
+    << 100.0 * double(common) / double(std::max<std::size_t>(1, std::max(a.size(), b.size())))
+    << " %";
+  return s.str();
+}
+
+/// Partition equality: same clusters as sets of point indices.
+std::string comparePartition(std::vector<std::vector<int>> a, std::vector<std::vector<int>> b) {
+  for (auto& c : a) std::sort(c.begin(), c.end());
+  for (auto& c : b) std::sort(c.begin(), c.end());
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  std::ostringstream s;
+  s << b.size() << " clusters, " << (a == b ? "identical partition" : "DIFFERENT partition");
+  return s.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bag_path, config;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--bag") bag_path = argv[i + 1];
+    if (k == "--config") config = argv[i + 1];
+    if (k == "--reps") g_reps = std::max(1, std::atoi(argv[i + 1]));
+  }
+  if (bag_path.empty() || config.empty()) {
+    std::cerr << "usage: bench_stages --bag FILE.bag --config matching.yaml [--reps N]\n";
+    return 2;
+  }
+  PipelineConfig cfg;
+  const YAML::Node root = YAML::LoadFile(config);
+  YamlSource mb{root["map_builder"], {}}, gf{root["ground_filter"], {}}, cl{root["clusterer"], {}},
+      ma{root["matcher"], {}};
+  loadFilter(mb, &cfg.filter);
+  loadMap(mb, &cfg.map);
+  loadGround(gf, &cfg.ground);
+  loadClustering(cl, &cfg.clustering);
+  loadMatcher(ma, &cfg.matcher);
+  std::string topic, world = "world", base = "base_link";
+  {
+    const std::string truth = bag_path.substr(0, bag_path.size() - 4) + ".truth.yaml";
+    try {
+      const YAML::Node t = YAML::LoadFile(truth);
+      topic = t["points_topic"].as<std::string>();
+      if (t["odom_frame"]) world = t["odom_frame"].as<std::string>();
+      if (t["base_frame"]) base = t["base_frame"].as<std::string>();
+      TurbineDimensions& d = cfg.matcher.turbine;
+      if (t["hub_height"]) d.hub_height = t["hub_height"].as<double>();
+      if (t["rotor_radius"]) d.rotor_radius = t["rotor_radius"].as<double>();
+    } catch (const YAML::Exception&) {
+    }
+  }
+  // ---- the inputs: every scan registered in the world frame (de-skewed, filtered)
+  rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
+  tf2::BufferCore tfb(ros::Duration(1e6));
+  for (const auto& m :
+       rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}))) {
+    auto tfm = m.instantiate<tf2_msgs::TFMessage>();
+    if (tfm)
+      for (const auto& t : tfm->transforms)
+        tfb.setTransform(t, "bag", m.getTopic() == "/tf_static");
+  }
+  std::vector<Cloud> scans_world;  // each scan's points after the filter, world frame
+  Eigen::Vector3f sensor = Eigen::Vector3f::Zero();
+  {
+    Cloud pts;
+    std::vector<float> times;
+    for (const auto& m : rosbag::View(bag, rosbag::TopicQuery(topic))) {
+      auto msg = m.instantiate<sensor_msgs::PointCloud2>();
+      bool has_time = false;
+      std::string why;
+      if (!msg || !cloudFromMsg(*msg, &pts, &times, &has_time, &why)) continue;
+      ScanInput in;
+      try {
+        in.T_world_sensor_start =
+            tf2::transformToEigen(
+                tfb.lookupTransform(world, msg->header.frame_id, msg->header.stamp))
+                .cast<float>();
+        in.T_world_sensor_end =
+            tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
+                                                      msg->header.stamp + ros::Duration(0.1)))
+                .cast<float>();
+        in.T_body_sensor =
+            tf2::transformToEigen(tfb.lookupTransform(base, msg->header.frame_id, ros::Time(0)))
+                .cast<float>();
+      } catch (const tf2::TransformException&) {
+        continue;
+      }
+      in.scan_duration_s = has_time ? 0.1f : 0.f;
+      in.points = &pts;
+      in.point_time_s = has_time ? &times : nullptr;
+      // The registered points of this scan (the map's own filter and de-skew), deduplicated only
+      // within 1 cm.
+      VoxelMapConfig one = cfg.map;
+      one.leaf_size_m = 0.01;
+      VoxelMap tmp(one);
+      tmp.insertScan(in, cfg.filter);
+      Cloud w;
+      tmp.extract(&w);
+      scans_world.push_back(w);
+      sensor = in.T_world_sensor_start.translation();
+    }
+  }
+  const std::size_t n_scans = scans_world.size();
+  const std::size_t period = 10;  // 10 Hz scans, one evaluation per second
+  std::size_t raw = 0;
+  for (const auto& s : scans_world) raw += s.size();
+  std::printf(
+      "inputs: %zu scans, %.0f registered points/scan; voxel stage = one evaluation period "
+      "(the last %zu scans) on the map of the rest\n\n",
+      n_scans, double(raw) / double(n_scans), period);
+  std::printf(
+      "| stage | implementation | CPU ms p50 | p95 | max | output |\n|---|---|---|---|---|---|\n");
+
+  // ================================================================= 1. voxel map
+  VoxelMap before(cfg.map);  // the map before the last period
+  for (std::size_t i = 0; i + period < n_scans; ++i) before.insertWorldPoints(scans_world[i]);
+  Cloud before_map;
+  before.extract(&before_map);
+  Cloud ours_map;
+  {
+    VoxelMap work(cfg.map);
+    timeIt(
+        "voxel map: 10 scans + extract", "ours (flat hash, incremental)", [&] { work = before; },
+        [&] {
+          for (std::size_t i = n_scans - period; i < n_scans; ++i)
+            work.insertWorldPoints(scans_world[i]);
+          work.extract(&ours_map);
+        },
+        "");
+    std::printf("|  |  |  |  |  | %zu voxels |\n", ours_map.size());
+  }
+  const float leaf = float(cfg.map.leaf_size_m);
+  {
+    Cloud::Ptr in(new Cloud);
+    Cloud out;
+    timeIt(
+        "voxel map: 10 scans + extract", "pcl::VoxelGrid (previous map + 10 scans)",
+        [&] {
+          *in = before_map;
+          for (std::size_t i = n_scans - period; i < n_scans; ++i) *in += scans_world[i];
+        },
+        [&] {
+          pcl::VoxelGrid<pcl::PointXYZ> vg;
+          vg.setLeafSize(leaf, leaf, leaf);
+          vg.setInputCloud(in);
+          vg.filter(out);
+        },
+        "");
+    std::printf("|  |  |  |  |  | %s |\n", compareVoxels(before, ours_map, out).c_str());
+    timeIt(
+        "voxel map: 10 scans + extract", "pcl::ApproximateVoxelGrid (previous map + 10 scans)",
+        [&] {
+          *in = before_map;
+          for (std::size_t i = n_scans - period; i < n_scans; ++i) *in += scans_world[i];
+        },
+        [&] {
+          pcl::ApproximateVoxelGrid<pcl::PointXYZ> vg;
+          vg.setLeafSize(leaf, leaf, leaf);
+          vg.setInputCloud(in);
+          vg.filter(out);
+        },
+        "");
+    std::printf("|  |  |  |  |  | %s |\n", compareVoxels(before, ours_map, out).c_str());
+  }
+  {
+    // The incremental octree: its state is rebuilt (untimed) from the map before the period.
+    std::unique_ptr<pcl::octree::OctreePointCloudVoxelCentroid<pcl::PointXYZ>> oct;
+    Cloud::Ptr base_cloud(new Cloud(before_map));
+    std::vector<Cloud::Ptr> chunks;
+    for (std::size_t i = n_scans - period; i < n_scans; ++i)
+      chunks.emplace_back(new Cloud(scans_world[i]));
+    pcl::octree::OctreePointCloudVoxelCentroid<pcl::PointXYZ>::AlignedPointTVector centroids;
+    timeIt(
+        "voxel map: 10 scans + extract", "pcl::octree::OctreePointCloudVoxelCentroid (incremental)",
+        [&] {
+          oct = std::make_unique<pcl::octree::OctreePointCloudVoxelCentroid<pcl::PointXYZ>>(leaf);
+          oct->defineBoundingBox(-1000, -1000, -200, 1000, 1000, 800);
+          oct->setInputCloud(base_cloud);
+          oct->addPointsFromInputCloud();
+        },
+        [&] {
+          for (const auto& c : chunks)
+            for (const auto& p : *c) oct->addPointToCloud(p, base_cloud);
+          oct->getVoxelCentroids(centroids);
+        },
+        "");
+    Cloud oc;
+    for (const auto& p : centroids) oc.push_back(p);
+    std::printf("|  |  |  |  |  | %s (octree voxels are aligned to its bounding box) |\n",
+                compareVoxels(before, ours_map, oc).c_str());
+  }
+
+  // ================================================================= 2. ground
+  Cloud::Ptr map(new Cloud(ours_map));
+  Cloud free_ours, ground_ours;
+  GroundPlane plane;
+  timeIt(
+      "ground (" + std::to_string(map->size()) + " points)",
+      "shipped removeGround (= the PCL calls of the next row)", nullptr,
+      [&] { plane = removeGround(*map, cfg.ground, &free_ours, &ground_ours); }, "");
+  std::printf("|  |  |  |  |  | slope %.3f deg, %zu ground / %zu free |\n", plane.slopeDeg(),
+              ground_ours.size(), free_ours.size());
+  for (int full = 0; full < 2; ++full) {
+    pcl::ModelCoefficients coeff;
+    pcl::PointIndices inl;
+    Cloud free_pcl;
+    timeIt(
+        "ground (" + std::to_string(map->size()) + " points)",
+        full ? "pcl::SACSegmentation PERPENDICULAR_PLANE (whole map) + split"
+             : "pcl::RandomSample + SACSegmentation PERPENDICULAR_PLANE (optimized on the subset) "
+               "+ split",
+        nullptr,
+        [&] {
+          Cloud::Ptr sample(new Cloud);
+          if (full) {
+            sample = map;
+          } else {
+            pcl::RandomSample<pcl::PointXYZ> rs;
+            rs.setInputCloud(map);
+            rs.setSample(unsigned(cfg.ground.sample_size));
+            rs.setSeed(cfg.ground.seed);
+            rs.filter(*sample);
+          }
+          pcl::SACSegmentation<pcl::PointXYZ> seg;
+          seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+          seg.setMethodType(pcl::SAC_RANSAC);
+          seg.setAxis(Eigen::Vector3f::UnitZ());
+          seg.setEpsAngle(cfg.ground.max_slope_deg * M_PI / 180.0);
+          seg.setDistanceThreshold(cfg.ground.distance_threshold_m);
+          seg.setMaxIterations(cfg.ground.iterations);
+          seg.setOptimizeCoefficients(true);
+          seg.setInputCloud(sample);
+          seg.segment(inl, coeff);
+          free_pcl.clear();
+          Eigen::Vector4f pl(coeff.values[0], coeff.values[1], coeff.values[2], coeff.values[3]);
+          pl /= pl.head<3>().norm();
+          if (pl.z() < 0) pl = -pl;
+          for (const auto& p : *map)
+            if (pl.head<3>().dot(p.getVector3fMap()) + pl[3] > float(cfg.ground.remove_below_m))
+              free_pcl.push_back(p);
+        },
+        "");
+    Eigen::Vector4f pl(coeff.values[0], coeff.values[1], coeff.values[2], coeff.values[3]);
+    pl /= pl.head<3>().norm();
+    if (pl.z() < 0) pl = -pl;
+    const double ang =
+        std::acos(std::clamp(double(pl.head<3>().dot(plane.normal)), -1.0, 1.0)) * 180 / M_PI;
+    // Height difference of the two planes under the turbine cluster's footprint (map centre).
+    std::printf("|  |  |  |  |  | normal %.3f deg from ours, offset %.3f m, %zu free |\n", ang,
+                std::abs(double(pl[3] - plane.d)), free_pcl.size());
+  }
+
+  // ================================================================= 3. clusters
+  Cloud::Ptr free_cloud(new Cloud(free_ours));
+  std::vector<std::vector<int>> clusters_ours;
+  timeIt(
+      "clusters (" + std::to_string(free_cloud->size()) + " points)", "ours (hash grid)", nullptr,
+      [&] { clusters_ours = euclideanClusters(*free_cloud, cfg.clustering); }, "");
+  {
+    std::vector<pcl::PointIndices> found;
+    timeIt(
+        "clusters (" + std::to_string(free_cloud->size()) + " points)",
+        "pcl::EuclideanClusterExtraction (kd-tree built inside)", nullptr,
+        [&] {
+          found.clear();
+          pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+          auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+          ec.setClusterTolerance(cfg.clustering.tolerance_m);
+          ec.setMinClusterSize(cfg.clustering.min_points);
+          ec.setMaxClusterSize(cfg.clustering.max_points);
+          ec.setSearchMethod(tree);
+          ec.setInputCloud(free_cloud);
+          ec.extract(found);
+        },
+        "");
+    std::vector<std::vector<int>> pcl_clusters;
+    for (const auto& c : found) pcl_clusters.emplace_back(c.indices.begin(), c.indices.end());
+    std::printf("|  |  |  |  |  | %s |\n", comparePartition(clusters_ours, pcl_clusters).c_str());
+  }
+
+  // ================================================================= 4. nearest model point
+  TurbineMatcher matcher(cfg.matcher);
+  Cloud cluster;
+  for (int i : clusters_ours.at(0)) cluster.push_back((*free_cloud)[std::size_t(i)]);
+  Cloud fine;
+  thinCloud(cluster, cfg.matcher.icp_voxel_m, cfg.matcher.fine_max_points, &fine);
+  const ClusterMatch cm = matcher.matchCluster(cluster, nullptr, &ground_ours);
+  // Queries: the fine cluster at the match, and displaced by up to the first gate (ICP's range).
+  std::vector<Eigen::Vector3f> queries;
+  {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-float(cfg.matcher.icp.max_correspondence_start_m),
+                                            float(cfg.matcher.icp.max_correspondence_start_m));
+    const Eigen::Isometry3f T = cm.T_world_turbine.inverse().isometry().cast<float>();
+    for (int rep = 0; rep < 10; ++rep)
+      for (const auto& p : fine)
+        queries.push_back(T * p.getVector3fMap() + (rep ? Eigen::Vector3f(u(rng), u(rng), u(rng))
+                                                        : Eigen::Vector3f::Zero()));
+  }
+  const auto& icp = matcher.icp();
+  const auto& model = icp.target();
+  std::vector<int> grid_idx(queries.size()), kd_idx(queries.size());
+  timeIt(
+      "nearest model point (" + std::to_string(queries.size()) + " queries, " +
+          std::to_string(model.size()) + " model points)",
+      "ours (nearest-site grid, " + std::to_string(icp.grid().cells() * 4 / (1 << 20)) + " MiB)",
+      nullptr,
+      [&] {
+        for (std::size_t i = 0; i < queries.size(); ++i)
+          grid_idx[i] = icp.grid().nearest(queries[i]);
+      },
+      "");
+  {
+    pcl::KdTreeFLANN<pcl::PointXYZL> tree;
+    tree.setInputCloud(model.makeShared());
+    std::vector<int> idx(1);
+    std::vector<float> d2(1);
+    timeIt(
+        "nearest model point", "pcl::KdTreeFLANN (exact)", nullptr,
+        [&] {
+          for (std::size_t i = 0; i < queries.size(); ++i) {
+            pcl::PointXYZL q;
+            q.x = queries[i].x();
+            q.y = queries[i].y();
+            q.z = queries[i].z();
+            tree.nearestKSearch(q, 1, idx, d2);
+            kd_idx[i] = idx[0];
+          }
+        },
+        "");
+    std::size_t same = 0;
+    double worst = 0, sum_extra = 0;
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+      if (grid_idx[i] < 0) continue;
+      same += grid_idx[i] == kd_idx[i];
+      const double dg = (model[std::size_t(grid_idx[i])].getVector3fMap() - queries[i]).norm();
+      const double dk = (model[std::size_t(kd_idx[i])].getVector3fMap() - queries[i]).norm();
+      worst = std::max(worst, dg - dk);
+      sum_extra += dg - dk;
+    }
+    std::printf(
+        "|  |  |  |  |  | grid = exact nearest for %.1f %% of queries; extra distance mean "
+        "%.3f m, max %.3f m (bound: the cell diagonal, %.3f m) |\n",
+        100.0 * double(same) / double(queries.size()), sum_extra / double(queries.size()), worst,
+        std::sqrt(3.0) * icp.grid().resolution() / 2);
+    std::printf("|  |  |  |  |  | kd-tree build: %.1f ms; grid build: measured at start-up |\n",
+                [&] {
+                  const double t0 = threadCpuMs();
+                  pcl::KdTreeFLANN<pcl::PointXYZL> t2;
+                  t2.setInputCloud(model.makeShared());
+                  return threadCpuMs() - t0;
+                }());
+  }
+
+  // ================================================================= 5. ICP (same guesses)
+  const std::vector<Pose4D> guesses = matcher.initialGuesses(cluster, &ground_ours);
+  Cloud coarse;
+  thinCloud(cluster, cfg.matcher.icp_voxel_m, cfg.matcher.coarse_max_points, &coarse);
+  auto schedule = [&](const std::function<Pose4D(const Cloud&, const Pose4D&, int)>& align,
+                      const std::function<double(const Cloud&, const Pose4D&)>& rank) {
+    Pose4D best;
+    double bf = 1e18;
+    for (const Pose4D& g : guesses) {
+      const Pose4D T = align(coarse, g.inverse(), cfg.matcher.coarse_iterations);
+      const double f = rank(coarse, T);
+      if (f < bf) {
+        bf = f;
+        best = T;
+      }
+    }
+    return align(fine, best, cfg.matcher.icp.max_iterations).inverse();
+  };
+  Pose4D p_ours, p_pcl;
+  timeIt(
+      "ICP: " + std::to_string(guesses.size()) + " coarse hypotheses (" +
+          std::to_string(coarse.size()) + " pts) + fine (" + std::to_string(fine.size()) + " pts)",
+      "ours (4-DoF, grid correspondences)", nullptr,
+      [&] {
+        p_ours = schedule(
+            [&](const Cloud& s, const Pose4D& i, int it) { return icp.align(s, i, nullptr, it); },
+            [&](const Cloud& s, const Pose4D& T) { return icp.fitnessApprox(s, T); });
+      },
+      "");
+  bench::PclIcp4Dof pcl_icp(model, cfg.matcher.icp);
+  timeIt(
+      "ICP", "pcl::IterativeClosestPoint + the 4-DoF estimator (kd-tree built once)", nullptr,
+      [&] {
+        p_pcl = schedule(
+            [&](const Cloud& s, const Pose4D& i, int it) { return pcl_icp.align(s, i, it); },
+            [&](const Cloud& s, const Pose4D& T) { return pcl_icp.rank(s, T); });
+      },
+      "");
+  std::printf(
+      "|  |  |  |  |  | poses differ by %.3f m horizontally, %.3f m vertically, %.3f deg "
+      "yaw; exact fitness ours %.4f / PCL %.4f m^2 |\n",
+      std::hypot(p_ours.x - p_pcl.x, p_ours.y - p_pcl.y), std::abs(p_ours.z - p_pcl.z),
+      angleDiff(p_ours.yaw, p_pcl.yaw) * 180 / M_PI,
+      icp.fitness(fine, p_ours.inverse(), cfg.matcher.inlier_distance_m),
+      icp.fitness(fine, p_pcl.inverse(), cfg.matcher.inlier_distance_m));
+  (void)sensor;
+  return 0;
+}
