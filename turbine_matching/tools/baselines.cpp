@@ -212,7 +212,7 @@ class FairBaseline : public BenchPipeline {
     sensor_ = scan.T_world_sensor_start.translation();
   }
 
-  void evaluate(double, EvalOut* out, StageMs* ms) override {
+  void evaluate(double stamp_s, EvalOut* out, StageMs* ms) override {
     const double t0 = threadCpuMs();
     // Map: VoxelGrid over the previous map and the points since, at the evaluation rate; then the
     // same distance bound as ours (max_distance_m from the sensor).
@@ -283,7 +283,7 @@ class FairBaseline : public BenchPipeline {
     for (const auto& c : found_clusters) clusters.emplace_back(c.indices.begin(), c.indices.end());
     tree_points_ = free_->size();
     const double t3 = threadCpuMs();
-    const Evaluation ev = matcher_.evaluate(*free_, clusters, ground_.get());
+    const Evaluation ev = matcher_.evaluate(*free_, clusters, ground_.get(), stamp_s);
     const double t4 = threadCpuMs();
     out->accepted = ev.accepted;
     out->pose = ev.T_world_turbine;
