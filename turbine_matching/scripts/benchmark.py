@@ -1,19 +1,38 @@
 #!/usr/bin/env python3
-"""Benchmark (not a test): our pipeline against the textbook PCL baseline on the same bags, in one run.
+"""Benchmark (not a test): our pipeline against a fair PCL baseline and the naive one, per stage.
 
-For each sensor it generates the simulator bag (cached), runs `match_bag --pipeline ours` and
-`--pipeline baseline` on the same first N scans, and prints CPU ms per scan (thread CPU time, so the
-load of other processes does not count), peak map memory, peak RSS, time to the first accepted
-match and the errors, with the ratio baseline / ours. With --long it also flies 10 minutes (VLP-16,
-hovering after the climb) through our pipeline and reports the map memory at 1 min, half time and
-the end (flat = bounded).
+One command prints every figure of the README's speed section:
+  1. offline, per scenario (`match_bag`, the same core as the nodelets, no ROS transport):
+     - ours and the fair PCL baseline on the WHOLE flight, the naive baseline on the first
+       --naive-scans scans only (it needs ~0.5 s per scan; labelled so);
+     - thread CPU (CLOCK_THREAD_CPUTIME_ID) p50 / p95 / max of: registration per scan, each
+       evaluation, each evaluation's stages (map, ground, clusters, match), and the amortized total
+       per scan (registration + evaluations / scans); buffers held (map, clouds, kd-trees, grid) and
+       peak RSS; first acceptance and errors; the ratio fair / ours;
+  2. the stage microbenchmark (`bench_stages`: each hand-written stage against its PCL equivalent
+     on identical inputs, with output agreement);
+  3. as a user runs it (--launched): roscore + launch/matching.launch (use_sim_time) + `rosbag play
+     --clock` of the whole flight; the nodelet manager's PROCESS CPU (utime + stime from
+     /proc/<pid>/stat) over the flight divided by the scans, per thread, its peak RSS (VmHWM), and
+     the matcher's per-evaluation thread CPU (diagnostics `evaluation_cpu_ms`).
+CPU time, never wall time: the machine is shared. Figures still move with the load (caches,
+hyper-threads): run it when the machine is quiet, twice, and compare.
 
-  rosrun turbine_matching benchmark.py [--scans 150] [--long] [--bags DIR]
+  rosrun turbine_matching benchmark.py [--scenarios paper_os1_64,vlp16,clutter_mast]
+      [--naive-scans 150] [--launched] [--no-stages] [--bags DIR]
 """
 import argparse
 import os
+import socket
 import subprocess
 import sys
+import threading
+import time
+import xmlrpc.client
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
+CONFIG = os.path.join(HERE, "..", "config", "matching.yaml")
 
 
 def run(cmd):
@@ -21,52 +40,214 @@ def run(cmd):
     return dict(line.split(": ", 1) for line in out.splitlines() if ": " in line)
 
 
-def bag(scenario, bags, hover_s=None):
-    name = f"{scenario}_seed1" + (f"_hover{int(hover_s)}s" if hover_s else "")
-    path = os.path.join(bags, name + ".bag")
+def make_bag(scenario, bags):
+    path = os.path.join(bags, f"{scenario}_seed1.bag")
     if not os.path.exists(path):
-        spec = scenario
-        if hover_s:  # the same scenario, hovering in front of the rotor after the climb
-            spec = os.path.join(bags, name + ".yaml")
-            with open(spec, "w") as f:
-                f.write(f"base: {scenario}\nname: {name}\nflight:\n  hover_s: {hover_s}\n")
-        cmd = ["rosrun", "turbine_sim", "make_bag", "--scenario", spec, "--out", path, "--seed", "1"]
         print(f"generating {path} ...", flush=True)
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        tmp = path + ".tmp.bag"
+        subprocess.run(["rosrun", "turbine_sim", "make_bag", "--scenario", scenario, "--out", tmp, "--seed", "1"],
+                       check=True, stdout=subprocess.DEVNULL)
+        os.replace(tmp, path)
+        os.replace(tmp[:-4] + ".truth.yaml", path[:-4] + ".truth.yaml")
     return path
+
+
+def f(v, nd=1):
+    try:
+        return f"{float(v):.{nd}f}"
+    except (TypeError, ValueError):
+        return str(v)
+
+
+def offline(scenario, bag, naive_scans):
+    res = {}
+    for p in ("ours", "fair", "naive"):
+        cmd = ["rosrun", "turbine_matching", "match_bag", "--bag", bag, "--config", CONFIG, "--pipeline", p]
+        if p == "naive":
+            cmd += ["--max-scans", str(naive_scans)]
+        res[p] = run(cmd)
+    print(f"\n#### {scenario} ({res['ours']['sensor']}, {res['ours']['scans']} scans, "
+          f"{res['ours']['evaluations']} evaluations; naive: first {res['naive']['scans']} scans)\n")
+    print("| thread CPU ms | pipeline | p50 | p95 | max | per scan (amortized) |")
+    print("|---|---|---|---|---|---|")
+    rows = [("registration (per scan)", "registration"), ("evaluation (all stages)", "evaluation"),
+            ("  stage map", "stage_map"), ("  stage ground", "stage_ground"),
+            ("  stage clusters", "stage_cluster"), ("  stage match (ICP, checks, tracking)", "stage_match"),
+            ("**total per scan**", "scan_total")]
+    for label, key in rows:
+        for p in ("ours", "fair", "naive"):
+            r = res[p]
+            name = {"ours": "**ours**", "fair": "fair PCL", "naive": "naive PCL (first scans)"}[p]
+            print(f"| {label} | {name} | {f(r[f'cpu_ms_{key}_p50'])} | {f(r[f'cpu_ms_{key}_p95'])} | "
+                  f"{f(r[f'cpu_ms_{key}_max'])} | {f(r[f'cpu_ms_{key}_per_scan'], 2)} |")
+    print("\n| pipeline | buffers MiB (peak) | peak RSS MiB | first accepted s | horizontal m | yaw deg | wrong TF |")
+    print("|---|---|---|---|---|---|---|")
+    for p in ("ours", "fair", "naive"):
+        r = res[p]
+        acc = r.get("accepted") == "true"
+        print(f"| {p} | {f(r['peak_buffers_MiB'])} | {f(r['peak_rss_MiB'])} | "
+              f"{f(r['first_accept_s']) if acc else 'never'} | {f(r['horizontal_error_m'], 3) if acc else '-'} | "
+              f"{f(r['yaw_error_deg'], 3) if acc else '-'} | {r['wrong_tf_evaluations']} |")
+    o, b = float(res["ours"]["cpu_ms_scan_total_per_scan"]), float(res["fair"]["cpu_ms_scan_total_per_scan"])
+    oe, be = float(res["ours"]["cpu_ms_evaluation_p95"]), float(res["fair"]["cpu_ms_evaluation_p95"])
+    print(f"\n{scenario}: CPU per scan fair/ours = **{b / max(o, 1e-9):.1f}x** ({b:.2f} / {o:.2f} ms), "
+          f"p95 evaluation fair/ours = {be / max(oe, 1e-9):.1f}x ({be:.0f} / {oe:.0f} ms)", flush=True)
+    return res
+
+
+# ------------------------------------------------------------------------------ launched
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def stat_cpu_s(path):
+    with open(path) as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+
+
+def threads(pid):
+    out = {}
+    for t in os.listdir(f"/proc/{pid}/task"):
+        try:
+            out[int(t)] = stat_cpu_s(f"/proc/{pid}/task/{t}/stat")
+        except (FileNotFoundError, ProcessLookupError):
+            pass
+    return out
+
+
+def vmhwm_mib(pid):
+    with open(f"/proc/{pid}/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM"):
+                return int(line.split()[1]) / 1024.0
+    return 0.0
+
+
+def pct(v, q):
+    v = sorted(v)
+    return v[min(len(v) - 1, max(0, int(-(-q * len(v) // 1)) - 1))] if v else 0.0
+
+
+def launched(scenario, bag, points_topic, scans):
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}")
+    procs = []
+    try:
+        procs.append(subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL))
+        master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        for _ in range(60):
+            time.sleep(0.5)
+            try:
+                master.getSystemState("/benchmark")
+                break
+            except OSError:
+                pass
+        procs.append(subprocess.Popen(["roslaunch", os.path.join(REPO, "launch", "matching.launch"),
+                                       "use_sim_time:=true", f"points:={points_topic}"],
+                                      env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        pid = None
+        for _ in range(120):
+            time.sleep(0.5)
+            code, _, uri = master.lookupNode("/benchmark", "/turbine_matching/turbine_matching_manager")
+            _, _, state = master.getSystemState("/benchmark")
+            ready = any(t == "/turbine_matching/clusterer/clusters_out" and any("matcher" in n or "manager" in n
+                                                                                for n in ns)
+                        for t, ns in state[1])
+            if code == 1 and ready:
+                _, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/benchmark")
+                break
+        if pid is None:
+            raise RuntimeError("the nodelet manager did not come up")
+        time.sleep(2.0)  # the nodelets' start-up (model, grid) is not part of the flight
+        # the matcher's evaluation CPU, from /diagnostics (a separate process: not in the manager)
+        diag = subprocess.Popen([sys.executable, "-c", DIAG_LISTENER], env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.DEVNULL, text=True)
+        procs.append(diag)
+        lines = []
+        reader = threading.Thread(target=lambda: lines.extend(diag.stdout), daemon=True)
+        reader.start()
+        time.sleep(1.0)
+        c0, t0 = stat_cpu_s(f"/proc/{pid}/stat"), threads(pid)
+        subprocess.run(["rosbag", "play", "--clock", "-q", bag], env=env, check=True, stdout=subprocess.DEVNULL)
+        time.sleep(3.0)  # the last evaluation
+        c1, t1 = stat_cpu_s(f"/proc/{pid}/stat"), threads(pid)
+        rss = vmhwm_mib(pid)
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            try:
+                p.wait(20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    evals, scan_ms = {}, []
+    for line in lines:  # "eval <n> <ms>" (one per evaluation, deduplicated by n) or "scan <ms>"
+        w = line.split()
+        if len(w) == 3 and w[0] == "eval":
+            evals[int(w[1])] = float(w[2])
+        elif len(w) == 2 and w[0] == "scan":
+            scan_ms.append(float(w[1]))
+    evals = [v for k, v in evals.items() if k > 0]
+    per_thread = sorted(((t1[t] - t0.get(t, 0.0)) * 1e3 / scans for t in t1), reverse=True)
+    return {"cpu_ms_per_scan": (c1 - c0) * 1e3 / scans, "rss": rss, "threads": per_thread,
+            "evals": evals, "scan_samples": scan_ms}
+
+
+DIAG_LISTENER = r"""
+import rospy
+from diagnostic_msgs.msg import DiagnosticArray
+def cb(m):
+    for st in m.status:
+        d = {kv.key: kv.value for kv in st.values}
+        if "evaluation_cpu_ms" in d and "evaluations" in d:
+            print("eval", d["evaluations"], d["evaluation_cpu_ms"], flush=True)
+        if "last_scan_cpu_ms" in d:
+            print("scan", d["last_scan_cpu_ms"], flush=True)
+rospy.init_node("benchmark_diagnostics", anonymous=True)
+for topic in ("/diagnostics", "/turbine_matching/diagnostics"):
+    rospy.Subscriber(topic, DiagnosticArray, cb, queue_size=100)
+rospy.spin()
+"""
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--scans", type=int, default=150, help="scans of each bag both pipelines process")
-    ap.add_argument("--long", action="store_true", help="also the 10-minute memory run")
-    ap.add_argument("--bags", default="/tmp/turbine_matching_test_bags")
-    ap.add_argument("--config", default=os.path.join(os.path.dirname(__file__), "..", "config", "matching.yaml"))
+    ap.add_argument("--scenarios", default="paper_os1_64,vlp16,clutter_mast")
+    ap.add_argument("--naive-scans", type=int, default=150, help="scans the naive baseline processes")
+    ap.add_argument("--launched", action="store_true", help="also play each bag through launch/matching.launch")
+    ap.add_argument("--no-stages", action="store_true", help="skip the stage microbenchmark")
+    ap.add_argument("--bags", default=os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags"))
     a = ap.parse_args()
     os.makedirs(a.bags, exist_ok=True)
-    cols = ["cpu_ms_per_scan", "cpu_ms_max_evaluation", "peak_map_MiB", "peak_rss_MiB", "first_accept_s",
-            "horizontal_error_m", "yaw_error_deg"]
-    print(f"\n{'scenario':14} {'pipeline':9} " + " ".join(f"{c:>22}" for c in cols))
-    for scenario in ("paper_os1_64", "vlp16"):
-        b = bag(scenario, a.bags)
-        res = {}
-        for p in ("ours", "baseline"):
-            res[p] = run(["rosrun", "turbine_matching", "match_bag", "--bag", b, "--config", a.config,
-                          "--pipeline", p, "--max-scans", str(a.scans)])
-            vals = [res[p][c] if res[p].get("accepted") == "true" or "error" not in c and "accept" not in c
-                    else "n/a" for c in cols]
-            print(f"{scenario:14} {p:9} " + " ".join(f"{v:>22}" for v in vals), flush=True)
-        ratio = float(res["baseline"]["cpu_ms_per_scan"]) / max(1e-9, float(res["ours"]["cpu_ms_per_scan"]))
-        mem = float(res["baseline"]["peak_map_MiB"]) / max(1e-9, float(res["ours"]["peak_map_MiB"]))
-        print(f"{scenario:14} ratio     CPU per scan baseline/ours = {ratio:.1f}x, map memory = {mem:.1f}x, "
-              f"{a.scans} scans each")
-    if a.long:
-        b = bag("vlp16", a.bags, hover_s=570)  # 30 s climb + 9.5 min hover
-        r = run(["rosrun", "turbine_matching", "match_bag", "--bag", b, "--config", a.config])
-        print(f"\n10-minute VLP-16 flight (ours): {r['scans']} scans, {r['cpu_ms_per_scan']} ms/scan, map "
-              f"{r['map_MiB_at_60s']} MiB at 1 min, {r['map_MiB_at_half']} MiB at 5 min, {r['map_MiB_at_end']} MiB "
-              f"at the end; peak RSS {r['peak_rss_MiB']} MiB; accepted {r['accepted']}, error "
-              f"{r['horizontal_error_m']} m / {r['yaw_error_deg']} deg")
+    with open("/proc/loadavg") as fh:
+        print(f"load average at start: {fh.read().split()[0]} (2 cores); all figures are CPU time")
+    scenarios = a.scenarios.split(",")
+    bags = {s: make_bag(s, a.bags) for s in scenarios}
+    results = {s: offline(s, bags[s], a.naive_scans) for s in scenarios}
+    if not a.no_stages:
+        print(f"\n#### Stages on identical inputs ({scenarios[0]}, end of the flight; bench_stages)\n", flush=True)
+        out = subprocess.run(["rosrun", "turbine_matching", "bench_stages", "--bag", bags[scenarios[0]], "--config",
+                              CONFIG], check=True, capture_output=True, text=True).stdout
+        print(out, flush=True)
+    if a.launched:
+        print("\n#### As launched: launch/matching.launch + rosbag play --clock, whole flight\n")
+        print("| scenario | scans | manager process CPU ms/scan | busiest threads ms/scan | peak RSS MiB | "
+              "matcher evaluation CPU ms p50 / p95 / max (n) |")
+        print("|---|---|---|---|---|---|")
+        for s in scenarios:
+            r = results[s]["ours"]
+            topic = "/velodyne_points" if "vlp16" in r["sensor"] else "/os_cloud_node/points"
+            scans = int(r["scans"])
+            L = launched(s, bags[s], topic, scans)
+            ev = L["evals"]
+            print(f"| {s} | {scans} | **{L['cpu_ms_per_scan']:.2f}** | "
+                  f"{', '.join(f'{x:.2f}' for x in L['threads'][:4])} | {L['rss']:.0f} | "
+                  f"{pct(ev, 0.5):.1f} / {pct(ev, 0.95):.1f} / {max(ev) if ev else 0:.1f} ({len(ev)}) |", flush=True)
     return 0
 
 
