@@ -19,7 +19,7 @@ CPU time, never wall time: the machine is shared. Figures still move with the lo
 hyper-threads): run it when the machine is quiet, twice, and compare.
 
   rosrun turbine_matching benchmark.py [--scenarios paper_os1_64,vlp16,clutter_mast]
-      [--naive-scans 150] [--launched] [--no-stages] [--bags DIR]
+      [--naive-scans 150] [--launched] [--long] [--no-stages] [--bags DIR]
 """
 import argparse
 import os
@@ -40,12 +40,18 @@ def run(cmd):
     return dict(line.split(": ", 1) for line in out.splitlines() if ": " in line)
 
 
-def make_bag(scenario, bags):
-    path = os.path.join(bags, f"{scenario}_seed1.bag")
+def make_bag(scenario, bags, hover_s=None):
+    name = f"{scenario}_seed1" + (f"_hover{int(hover_s)}s" if hover_s else "")
+    path = os.path.join(bags, name + ".bag")
     if not os.path.exists(path):
         print(f"generating {path} ...", flush=True)
         tmp = path + ".tmp.bag"
-        subprocess.run(["rosrun", "turbine_sim", "make_bag", "--scenario", scenario, "--out", tmp, "--seed", "1"],
+        spec = scenario
+        if hover_s:  # the same scenario, hovering in front of the rotor after the climb
+            spec = os.path.join(bags, name + ".yaml")
+            with open(spec, "w") as fh:
+                fh.write(f"base: {scenario}\nname: {name}\nflight:\n  hover_s: {hover_s}\n")
+        subprocess.run(["rosrun", "turbine_sim", "make_bag", "--scenario", spec, "--out", tmp, "--seed", "1"],
                        check=True, stdout=subprocess.DEVNULL)
         os.replace(tmp, path)
         os.replace(tmp[:-4] + ".truth.yaml", path[:-4] + ".truth.yaml")
@@ -221,6 +227,7 @@ def main():
     ap.add_argument("--naive-scans", type=int, default=150, help="scans the naive baseline processes")
     ap.add_argument("--launched", action="store_true", help="also play each bag through launch/matching.launch")
     ap.add_argument("--no-stages", action="store_true", help="skip the stage microbenchmark")
+    ap.add_argument("--long", action="store_true", help="also the 10-minute memory run (ours, VLP-16 hovering)")
     ap.add_argument("--bags", default=os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags"))
     a = ap.parse_args()
     os.makedirs(a.bags, exist_ok=True)
@@ -248,6 +255,14 @@ def main():
             print(f"| {s} | {scans} | **{L['cpu_ms_per_scan']:.2f}** | "
                   f"{', '.join(f'{x:.2f}' for x in L['threads'][:4])} | {L['rss']:.0f} | "
                   f"{pct(ev, 0.5):.1f} / {pct(ev, 0.95):.1f} / {max(ev) if ev else 0:.1f} ({len(ev)}) |", flush=True)
+    if a.long:
+        b = make_bag("vlp16", a.bags, hover_s=570)  # 30 s climb + 9.5 min hover
+        r = run(["rosrun", "turbine_matching", "match_bag", "--bag", b, "--config", CONFIG])
+        print(f"\n10-minute VLP-16 flight (ours): {r['scans']} scans, {r['cpu_ms_scan_total_per_scan']} ms/scan, map "
+              f"{r['map_MiB_at_60s']} MiB at 1 min, {r['map_MiB_at_half']} MiB at 5 min, {r['map_MiB_at_end']} MiB "
+              f"at the end; all buffers {r['peak_buffers_MiB']} MiB; peak RSS {r['peak_rss_MiB']} MiB; accepted "
+              f"{r['accepted']}, error {r['horizontal_error_m']} m / {r['yaw_error_deg']} deg, "
+              f"wrong TF {r['wrong_tf_evaluations']}", flush=True)
     return 0
 
 
