@@ -468,7 +468,7 @@ int main(int argc, char** argv) {
         "|  |  |  |  |  | grid = exact nearest for %.1f %% of queries; extra distance mean "
         "%.3f m, max %.3f m (bound: the cell diagonal, %.3f m) |\n",
         100.0 * double(same) / double(queries.size()), sum_extra / double(queries.size()), worst,
-        std::sqrt(3.0) * icp.grid().resolution() / 2);
+        std::sqrt(3.0) * icp.grid().resolution());
     std::printf("|  |  |  |  |  | kd-tree build: %.1f ms; grid build: measured at start-up |\n",
                 [&] {
                   const double t0 = threadCpuMs();
