@@ -114,6 +114,8 @@ void VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {
 }
 
 ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f) {
+  DeskewedScan* const deskewed = deskewed_out_;
+  if (deskewed) deskewed->clear();
   ScanStats st;
   ++scans_;
   if (scan.points == nullptr) return st;
@@ -170,7 +172,14 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       continue;
     }
     insertPoint(pw, k);
+    if (scan.world_points_out)
+      scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
     ++st.inserted;
+    if (deskewed) {
+      deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+      const bool timed = scan.point_time_s && scan.point_time_s->size() == pts.size();
+      deskewed->time_s.push_back(timed ? (*scan.point_time_s)[i] : 0.f);
+    }
   }
   if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || size_ > cfg_.max_voxels)
     prune(scan.T_world_sensor_start.translation());

@@ -83,6 +83,20 @@ struct RotorEstimate {
   double azimuthAt(double t_s) const;
 };
 
+/// The next blade pass at an aim point, predicted from a rotor state at constant angular velocity
+/// (what a predictive trigger needs: fire at `time_s - shutter_lag`).
+struct BladePass {
+  bool ok = false;      ///< false for a (nearly) stopped rotor: no pass to predict
+  double time_s = 0;    ///< first instant >= the query time when a blade is at the aim azimuth
+  double period_s = 0;  ///< between passes (a third of a revolution)
+  double std_s = 0;     ///< 1-sigma of time_s from the state's azimuth and angular-velocity std
+};
+/// `aim_azimuth_rad`: azimuth of the aim point in the rotor plane (RotorState convention: about
+/// +x of the rotor from "up"); `t_s` the query time; the state as RotorState carries it.
+BladePass nextBladePass(double stamp_s, double blade_azimuth_rad, double angular_velocity_rad_s,
+                        double blade_azimuth_std_rad, double angular_velocity_std_rad_s,
+                        double aim_azimuth_rad, double t_s, double min_rpm = 0.5);
+
 /// Wraps an angle into [0, 2 pi / 3).
 double wrapBladeAzimuth(double a);
 /// Smallest difference of two blade azimuths modulo 120 deg, in [0, pi / 3].
@@ -147,5 +161,46 @@ class RotorEstimator {
   std::deque<std::vector<Sighting>> sightings_;  ///< per scan
   double newest_t_ = -1e300;
 };
+
+}  // namespace turbine_matching
+
+namespace turbine_matching {
+
+/// The `rotor` section's estimator keys (config/matching.yaml), for any source providing
+/// get(key, T*) (the strict ROS loader, the offline tools' YAML reader). Ranges: validate().
+template <typename Src>
+void loadRotorEstimator(Src& p, RotorEstimatorConfig* c) {
+  p.get("slab/axial_margin_m", &c->axial_margin_m);
+  p.get("slab/min_radius_m", &c->min_radius_m);
+  p.get("slab/radial_margin_m", &c->radial_margin_m);
+  p.get("sightings/group_time_s", &c->group_time_s);
+  p.get("sightings/group_radial_m", &c->group_radial_m);
+  p.get("sightings/min_group_points", &c->min_group_points);
+  p.get("fit/window_s", &c->window_s);
+  p.get("fit/max_rpm", &c->max_rpm);
+  p.get("fit/periodogram_oversampling", &c->periodogram_oversampling);
+  p.get("fit/gate_m", &c->gate_m);
+  p.get("fit/gate_sigmas", &c->gate_sigmas);
+  p.get("fit/accel_min_span_s", &c->accel_min_span_s);
+  p.get("fit/pose_rebuild_m", &c->pose_rebuild_m);
+  p.get("fit/pose_rebuild_deg", &c->pose_rebuild_deg);
+  p.get("fit/max_window_points", &c->max_window_points);
+  p.get("valid/min_span_s", &c->min_span_s);
+  p.get("valid/min_observations", &c->min_observations);
+  p.get("valid/min_inlier_fraction", &c->min_inlier_fraction);
+  p.get("valid/max_angular_velocity_std_rad_s", &c->max_angular_velocity_std_rad_s);
+  p.get("valid/max_azimuth_std_rad", &c->max_azimuth_std_rad);
+  p.get("valid/max_peak_ratio", &c->max_peak_ratio);
+}
+
+/// The rotor-relevant turbine dimensions (`turbine/*`, as the matcher's).
+template <typename Src>
+void loadRotorDimensions(Src& p, TurbineDimensions* d) {
+  p.get("turbine/hub_height", &d->hub_height);
+  p.get("turbine/rotor_radius", &d->rotor_radius);
+  p.get("turbine/rotor_width", &d->rotor_width);
+  p.get("turbine/rotor_overhang", &d->rotor_overhang);
+  p.get("turbine/rotor_tilt_deg", &d->rotor_tilt_deg);
+}
 
 }  // namespace turbine_matching
