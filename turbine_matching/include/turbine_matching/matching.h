@@ -13,6 +13,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -47,7 +48,7 @@ struct IcpConfig {
 /// Approximate nearest-neighbour lookup into a fixed cloud in O(1): a dense grid over the cloud's
 /// bounding box (+ margin) whose cells hold the index of the cloud point nearest to the cell
 /// centre, filled by two raster passes of nearest-site propagation (a 3-D Danielsson-style
-/// distance transform). The correspondence error is bounded by the cell's half diagonal; the
+/// distance transform). The correspondence error is bounded by the cell's diagonal; the
 /// matcher uses it inside ICP and scores with the exact kd-tree.
 class NearestGrid {
  public:
@@ -283,6 +284,20 @@ class TurbineMatcher {
   Pose4D refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
                           const Pose4D& T_model_source, int iterations = 10) const;
 
+  /// Replaces the 4-DoF ICP of the coarse, fine and flip stages (and the coarse ranking) by another
+  /// aligner, for the benchmark's fair PCL baseline (pcl::IterativeClosestPoint with the same
+  /// estimator). Everything else (gates, thinning, guesses, schedule, checks, tracking) is
+  /// unchanged. `align` returns T_model_source; `rank` is the coarse stage's fitness [m^2].
+  using AlignFn = std::function<Pose4D(const pcl::PointCloud<pcl::PointXYZ>& source,
+                                       const Pose4D& initial_T_model_source, int max_iterations)>;
+  using RankFn = std::function<double(const pcl::PointCloud<pcl::PointXYZ>& source,
+                                      const Pose4D& T_model_source)>;
+  void setAligner(AlignFn align, RankFn rank) {
+    align_ = std::move(align);
+    rank_ = std::move(rank);
+  }
+  const Icp4Dof& icp() const { return *icp_; }
+
   /// Back to SEARCHING with nothing known (a confirmed time jump).
   void reset();
   bool accepted() const { return accepted_; }
@@ -304,6 +319,8 @@ class TurbineMatcher {
   MatcherConfig cfg_;
   pcl::PointCloud<pcl::PointXYZL>::ConstPtr model_;
   std::unique_ptr<Icp4Dof> icp_;
+  AlignFn align_;  ///< empty: icp_
+  RankFn rank_;
   // tracker state
   bool have_candidate_ = false;
   Pose4D candidate_pose_;

@@ -17,6 +17,7 @@
 #include <pcl/io/pcd_io.h>
 #include <boost/make_shared.hpp>
 #include <chrono>
+#include <ctime>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -34,8 +35,14 @@ using CloudXYZ = pcl::PointCloud<pcl::PointXYZ>;
 using CloudXYZL = pcl::PointCloud<pcl::PointXYZL>;
 
 namespace {
-double cpuMs(std::chrono::steady_clock::time_point a) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
+/// CPU time of the calling thread [ms] (not wall time: the machine may be loaded).
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+double cpuMs(double t0_ms) {
+  return threadCpuMs() - t0_ms;
 }
 
 diagnostic_msgs::KeyValue kv(const std::string& k, const std::string& v) {
@@ -148,7 +155,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   }
 
   void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     std::lock_guard<std::mutex> lock(mutex_);
     // Validation before any state changes (README "Input validation"): the clock, the stamp, the
     // layout, the points, the TF; only then the map.
@@ -266,8 +273,8 @@ class MapBuilderNodelet : public nodelet::Nodelet {
                 kv("newest_scan_stamp", guard_.newest() > 0 ? guard_.newest() : 0.0),
                 kv("voxels", map_->size()),
                 kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
-                kv("last_scan_ms", last_ms_),
-                kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0),
+                kv("last_scan_cpu_ms", last_ms_),
+                kv("mean_scan_cpu_ms", scans_ ? ms_sum_ / double(scans_) : 0.0),
                 kv("lidar_driver", lidar_driver_),
                 kv("point_time_field", time_unit_),
                 kv("point_times_out_of_scan", time_out_of_scan_),
@@ -422,9 +429,9 @@ class MatcherNodelet : public nodelet::Nodelet {
         p.check("model_pcd '" + model_pcd_ + "' could not be read or is empty");
     }
     if (!p.finish()) return;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     matcher_ = std::make_unique<TurbineMatcher>(cfg_, model);
-    NODELET_INFO("model %s: %zu points in %.0f ms",
+    NODELET_INFO("model %s: %zu points in %.0f ms CPU",
                  model_pcd_.empty() ? "built from parameters" : model_pcd_.c_str(),
                  matcher_->model()->size(), cpuMs(t0));
     match_pub_ = pnh.advertise<turbine_matching::TurbineMatch>("match_out", 5, true);
@@ -472,7 +479,7 @@ class MatcherNodelet : public nodelet::Nodelet {
   }
 
   void callback(const boost::shared_ptr<const CloudXYZL>& in) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     ros::Time stamp;
     pcl_conversions::fromPCL(in->header.stamp, stamp);
     std::lock_guard<std::mutex> lock(mutex_);
@@ -507,7 +514,7 @@ class MatcherNodelet : public nodelet::Nodelet {
     ++evaluations_;
     const double ms = cpuMs(t0);
     if (ev.state != before) logTransition(before, ev);
-    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s: %s (%.0f ms)",
+    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s: %s (%.0f ms CPU)",
                           evaluations_, ev.clusters_total, ev.candidates_evaluated,
                           toString(ev.state), ev.status.c_str(), ms);
 
@@ -650,7 +657,7 @@ class MatcherNodelet : public nodelet::Nodelet {
                 kv("candidates", last_msg_.candidates_evaluated),
                 kv("clusters", last_msg_.clusters_total),
                 kv("evaluations", evaluations_),
-                kv("evaluation_ms", last_eval_ms_),
+                kv("evaluation_cpu_ms", last_eval_ms_),
                 kv("scans_used", last_msg_.scans_used)};
     arr.status.push_back(s);
     diag_pub_.publish(arr);
