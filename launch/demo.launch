@@ -2,23 +2,28 @@
   <!-- The simulated inspection mission, end to end, headless by default:
          roslaunch launch/demo.launch output:=/tmp/turbine_demo
        Phase 1 (real time): turbine_sim's live simulator flies the climb in front of the turning
-       turbine, the matching pipeline locks on (TF world -> turbine), trajectory_gen builds the
-       trajectory from the accepted TF. Phase 2 (faster than real time): the mission node stops the
-       simulator, flies the trajectory with a simulated UAV, and at every station runs the range
-       finder through the real trigger firmware in simavr, renders the gimbal camera at every
-       shutter pulse and tags the images. It then writes OUTPUT/report.json, report.md,
-       coverage.png, images/ and exits, which ends this launch (required="true"). -->
+       turbine, the matching pipeline locks on (TF world -> turbine, TurbineMatch accepted).
+       Phase 2 (real time): the mission node hands the UAV over to the demo's simulated UAV
+       (uav_sim_node: a LARICS TOPP tracker emulator + a 5 kg multirotor model in 5 m/s gusts);
+       the executive flies station by station through it (legs at the tracker's 100 Hz,
+       arrival, gimbal, arm, dwell, disarm, return to the start). The mission node is the
+       simulated trigger: at every arm it runs the range finder through the real trigger
+       firmware in simavr at the UAV's actual pose, renders the gimbal camera at every shutter
+       pulse and tags the images. When the executive is back at the start it writes
+       OUTPUT/report.json, report.md, coverage.png, images/ and exits, which ends this launch
+       (required="true"). The LiDAR simulator and the matcher keep running (fresh evidence). -->
   <arg name="output" default="/tmp/turbine_demo" doc="output directory: report.json, report.md, coverage.png, images/, trajectory/ (created)"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
   <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults"/>
   <arg name="seed" default="-1" doc="simulator noise seed; -1 keeps the scenario's"/>
   <arg name="points_topic" default="/os_cloud_node/points" doc="LiDAR topic: /os_cloud_node/points for os1-* scenarios, /velodyne_points for vlp16"/>
-  <arg name="max_stations" default="0" doc="0 = fly every station; N = stop after the first N (short test runs)"/>
-  <arg name="time_scale" default="20.0" doc="x real time of the simulated flight between stations in phase 2 (0 = no pacing)"/>
+  <arg name="max_stations" default="0" doc="0 = fly every station; N = only the first N, then return (short test runs)"/>
+  <arg name="tracker" default="topp" doc="executive's tracker adapter: topp (tracker/input_trajectory at 100 Hz) or pose (tracker/input_pose via points); the simulated UAV speaks both"/>
+  <arg name="gust_amplitude_mps" default="5.0" doc="m/s, peak wind gust of the simulated UAV (0 = calm)"/>
   <arg name="accept_timeout_s" default="300.0" doc="s of wall time to wait for an accepted match before the mission gives up (and still writes a report)"/>
   <arg name="firmware_dir" default="$(dirname)/../firmware" doc="firmware/ folder: build/camera_trigger.elf and build/fw_sim (built with make if missing)"/>
   <arg name="firmware_build_dir" default="$(arg firmware_dir)/build" doc="where camera_trigger.elf and fw_sim are (or are built to)"/>
-  <arg name="firmware_backend" default="auto" doc="auto: the real ELF in simavr if available, else firmware/lib/trigger built for the host (fw_host); simavr; host"/>
+  <arg name="firmware_backend" default="host" doc="host: firmware/lib/trigger built for the host (fw_host, faster than real time, fires within 0.2 ms of the ELF); simavr: the real ELF in simavr (on a loaded 2-core machine ~1.4x slower than real time: the dwells then stretch until the shots arrive); auto: simavr if available"/>
 
   <!-- A relative output is relative to where roslaunch was started (nodes run in ROS_HOME). -->
   <arg name="output_dir" value="$(eval arg('output') if arg('output').startswith('/') else optenv('PWD', '.') + '/' + arg('output'))" doc="absolute form of output (not to be set)"/>
@@ -34,27 +39,44 @@
     <arg name="points" value="$(arg points_topic)"/>
   </include>
 
+  <!-- The trajectory node writes the plan's CSVs and markers; its trajectory goes to a display
+       topic, NOT to the tracker: the executive flies the plan leg by leg. -->
   <include file="$(find trajectory_gen)/launch/trajectory.launch">
     <arg name="output_dir" value="$(arg output_dir)/trajectory"/>
+    <arg name="tracker_topic" value="/trajectory_node/planned_trajectory"/>
   </include>
 
-  <!-- The mission: lock-on bookkeeping, simulated flight, stations, report. Ends the launch. -->
+  <!-- Phase 2: the simulated UAV (TOPP tracker emulator + multirotor in gusts) and the executive. -->
+  <include file="$(find turbine_inspection)/launch/uav_sim.launch">
+    <arg name="initial_pose_topic" value="/mission/initial_pose_out"/>
+    <arg name="odometry_topic" value="/odometry"/>
+  </include>
+  <param name="uav_sim/uav/gust_amplitude_mps" value="$(arg gust_amplitude_mps)"/>
+  <include file="$(find turbine_inspection)/launch/executive.launch">
+    <arg name="tracker" value="$(arg tracker)"/>
+    <arg name="odometry_topic" value="/odometry"/>
+    <arg name="trigger_ns" value="/mission"/>
+    <arg name="progress_file" value="$(arg output_dir)/executive_progress.json"/>
+  </include>
+  <param name="executive/max_stations" value="$(arg max_stations)"/>
+
+  <!-- The mission: lock-on bookkeeping, hand-over, the simulated trigger and camera, report.
+       Ends the launch. -->
   <node pkg="turbine_inspection" type="mission_node" name="mission" output="screen" required="true">
     <rosparam command="load" file="$(find turbine_inspection)/config/mission.yaml"/>
     <param name="output_dir" value="$(arg output_dir)"/>
-    <param name="trajectory_dir" value="$(arg output_dir)/trajectory"/>
     <param name="scenario" value="$(arg scenario)"/>
     <param name="max_stations" value="$(arg max_stations)"/>
-    <param name="time_scale" value="$(arg time_scale)"/>
     <param name="accept_timeout_s" value="$(arg accept_timeout_s)"/>
     <param name="firmware_dir" value="$(arg firmware_dir)"/>
     <param name="firmware_build_dir" value="$(arg firmware_build_dir)"/>
     <param name="firmware_backend" value="$(arg firmware_backend)"/>
-    <param name="simulator_node" value="/turbine_sim"/>
-    <param name="trajectory_node" value="/trajectory_node"/>
     <remap from="~match_in" to="/turbine_matching/matcher/match_out"/>
     <remap from="~true_pose_in" to="/sim/base_link_pose_true"/>
-    <remap from="~trajectory_in" to="/tracker/input_trajectory"/>
+    <remap from="~odometry_in" to="/odometry"/>
+    <remap from="~executive_state_in" to="/executive/state"/>
+    <remap from="~station_report_in" to="/executive/station_report"/>
+    <remap from="~gimbal_in" to="/gimbal/pitch_command"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

@@ -1,13 +1,23 @@
 <launch>
-  <!-- The real inspection flight on the UAV: LiDAR driver topic -> turbine matching (one nodelet
-       manager, launch/matching.launch) -> TF world -> turbine -> trajectory_gen -> the tracker;
-       the trigger board on a serial port (camera_trigger's trigger_bridge) and the image tagger on
-       the camera topic. The drivers (Ouster / Velodyne, odometry, camera, gimbal) are started
-       separately.
-         roslaunch launch/drone.launch lidar:=velodyne port:=/dev/ttyACM0 image_topic:=/camera/image_raw -->
-  <arg name="lidar" default="ouster" doc="ouster (organized /os_cloud_node/points) or velodyne (/velodyne_points)"/>
-  <arg name="points" default="$(eval '/velodyne_points' if arg('lidar') == 'velodyne' else '/os_cloud_node/points')"
-       doc="sensor_msgs/PointCloud2 topic of the LiDAR driver (default chosen by lidar)"/>
+  <!-- The real inspection flight on the UAV, everything in the UAV's namespace `ns` with relative
+       topics: LiDAR driver topic -> turbine matching (one nodelet manager, launch/matching.launch)
+       -> TurbineMatch + TF world -> turbine -> the mission executive (turbine_inspection), which
+       plans with trajectory_gen's core and flies station by station through the tracker
+       (`tracker`: topp = LARICS uav_ros_tracker's TOPP tracker: tracker/input_trajectory,
+       tracker/status, tracker/enable, tracker/reset; pose = tracker/input_pose only), points the
+       gimbal, arms and disarms the trigger board (camera_trigger's trigger_bridge on a serial
+       port) and returns to the start point; the image tagger on the camera topic. The trajectory
+       node only writes the plan's CSVs and markers (its trajectory goes to a display topic, not to
+       the tracker). The drivers (LiDAR, autopilot/odometry, tracker, camera, gimbal) are started
+       separately, in the same namespace.
+         roslaunch launch/drone.launch ns:=red tracker:=topp lidar:=velodyne port:=/dev/ttyACM0 -->
+  <arg name="ns" default="uav" doc="the UAV's namespace (LARICS: UAV_NAMESPACE, e.g. red); every topic below is relative to it"/>
+  <arg name="tracker" default="topp" doc="topp (LARICS TOPP tracker: tracker/input_trajectory at its sampling rate, tracker/status, tracker/enable, tracker/reset) or pose (tracker/input_pose)"/>
+  <arg name="odometry" default="mavros/global_position/local" doc="nav_msgs/Odometry of the UAV, relative to ns (the LARICS default)"/>
+  <arg name="gimbal_interface" default="auto" doc="float64 (gimbal/pitch_command, rad), mavros_mount (mavros_msgs/MountControl on mavros/mount_control/command, deg; needs mavros_msgs, not in Debian) or auto (mavros_mount when mavros_msgs is installed)"/>
+  <arg name="lidar" default="ouster" doc="ouster (organized os_cloud_node/points) or velodyne (velodyne_points)"/>
+  <arg name="points" default="$(eval ('/' + arg('ns') if arg('ns') else '') + ('/velodyne_points' if arg('lidar') == 'velodyne' else '/os_cloud_node/points'))"
+       doc="sensor_msgs/PointCloud2 topic of the LiDAR driver (default: the driver's topic in ns, chosen by lidar)"/>
   <arg name="world_frame" default="world" doc="odometry / map frame (TF world -> base_link from the autopilot)"/>
   <arg name="base_frame" default="base_link" doc="UAV body frame"/>
   <arg name="turbine_frame" default="turbine" doc="frame broadcast once the match is accepted"/>
@@ -20,12 +30,13 @@
   <arg name="tower_diameter_top" default="2.5" doc="m, tower diameter below the nacelle"/>
   <arg name="hub_diameter" default="3.0" doc="m, spinner sphere"/>
   <arg name="port" default="/dev/ttyACM0" doc="serial device of the trigger board (Arduino Mega 2560 USB)"/>
-  <arg name="image_topic" default="/camera/image_raw" doc="camera images (sensor_msgs/Image) for the tagger"/>
-  <arg name="gimbal_pitch_topic" default="/gimbal/pitch" doc="gimbal pitch (std_msgs/Float64, rad, negative = down)"/>
-  <arg name="tracker_topic" default="/tracker/input_trajectory" doc="MultiDOFJointTrajectory input of the trajectory tracker"/>
+  <arg name="image_topic" default="camera/image_raw" doc="camera images (sensor_msgs/Image) for the tagger, relative to ns"/>
+  <arg name="gimbal_pitch_topic" default="gimbal/pitch" doc="measured gimbal pitch (std_msgs/Float64, rad, negative = down), relative to ns"/>
   <arg name="output" default="$(env HOME)/inspection" doc="output directory: trajectory/ CSVs and images/ with their sidecars"/>
-  <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
+  <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz (on the drone; the ground station uses launch/ground.launch)"/>
+  <arg name="matcher_node" value="$(eval ('/' + arg('ns') if arg('ns') else '') + '/turbine_matching/turbine_matching_manager')" doc="the matcher's node name on the master (the nodelet manager): the only accepted TurbineMatch publisher (not to be set)"/>
 
+  <group ns="$(arg ns)">
   <include file="$(dirname)/matching.launch">
     <arg name="points" value="$(arg points)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
@@ -44,8 +55,19 @@
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
     <arg name="output_dir" value="$(arg output)/trajectory"/>
-    <arg name="tracker_topic" value="$(arg tracker_topic)"/>
+    <arg name="tracker_topic" value="trajectory_node/planned_trajectory"/>
   </include>
+
+  <include file="$(find turbine_inspection)/launch/executive.launch">
+    <arg name="tracker" value="$(arg tracker)"/>
+    <arg name="match_topic" value="turbine_matching/matcher/match_out"/>
+    <arg name="turbine_publisher" value="$(arg matcher_node)"/>
+    <arg name="odometry_topic" value="$(arg odometry)"/>
+    <arg name="trigger_ns" value="trigger_bridge"/>
+    <arg name="progress_file" value="$(arg output)/executive_progress.json"/>
+    <arg name="world_frame" value="$(arg world_frame)"/>
+  </include>
+  <param name="executive/gimbal/interface" value="$(arg gimbal_interface)"/>
 
   <include file="$(find camera_trigger)/launch/camera_trigger.launch">
     <arg name="port" value="$(arg port)"/>
@@ -90,6 +112,18 @@
     <param name="hub_diameter" value="$(arg hub_diameter)"/>
   </group>
 
+  <group ns="executive/trajectory/turbine">
+    <param name="hub_height" value="$(arg hub_height)"/>
+    <param name="rotor_radius" value="$(arg rotor_radius)"/>
+    <param name="rotor_width" value="$(arg rotor_width)"/>
+    <param name="rotor_overhang" value="$(arg rotor_overhang)"/>
+    <param name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
+    <param name="tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
+    <param name="tower_diameter_top" value="$(arg tower_diameter_top)"/>
+    <param name="hub_diameter" value="$(arg hub_diameter)"/>
+  </group>
+
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find turbine_inspection)/../rviz/inspection.rviz"/>
+  </group>
 </launch>

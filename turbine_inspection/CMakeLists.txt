@@ -4,12 +4,12 @@ project(turbine_inspection)
 # The ROS-free mission core (Python, src/turbine_inspection), a rospy node, and fw_host: the
 # firmware's portable library (firmware/lib/trigger, not a catkin package) built for the host as
 # the mission's fallback when simavr or the AVR ELF is missing.
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
+find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
 catkin_python_setup()
 # The executive's state message (~state): code + name + reason + station progress.
-add_message_files(FILES ExecutiveState.msg)
-generate_messages(DEPENDENCIES std_msgs)
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
+add_message_files(FILES ExecutiveState.msg StationReport.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -26,7 +26,7 @@
   <exec_depend>rosnode</exec_depend>
   <exec_depend>roslib</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
+  <depend>geometry_msgs</depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>

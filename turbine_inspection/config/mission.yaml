@@ -1,15 +1,16 @@
-# mission_node parameters (private namespace). Units in the comments.
+# mission_node parameters (private namespace). Units in the comments. Every key is required
+# (param_loader, docs/CONTRACTS.md 8.1): the defaults live here only.
+output_dir: /tmp/turbine_demo # report, images/, work/ (launch/demo.launch sets it)
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
 seed: 1                       # range-finder noise seed of station 0 (station k: seed + k)
-max_stations: 0               # 0 = fly every station; N = only the first N (short test runs)
-time_scale: 20.0              # x real time for the simulated flight between stations; 0 = no pacing
-accept_timeout_s: 300.0       # s (wall) to wait for an accepted match before giving up
-trajectory_timeout_s: 60.0    # s (wall) after the lock-on to wait for the trajectory
-stop_simulator: true          # stop the LiDAR simulator once the trajectory is in (phase 2 is LiDAR-free)
-simulator_node: /turbine_sim  # node name of turbine_sim's sim_node
-trajectory_node: /trajectory_node  # where trajectory_gen's parameters (turbine/, inspection/) live
+max_stations: 0               # 0 = every station; N = only the first N (short test runs; the executive's max_stations)
+accept_timeout_s: 300.0       # s (wall) to wait for an accepted match (and the climb) before giving up
+mission_timeout_s: 1800.0     # s (wall) after the hand-over for the executive to finish
+handover_min_height_m: 10.0   # m, the simulated UAV takes over once the simulator's UAV is this high
+executive_node: /executive    # where the executive's parameters (trajectory/turbine, /inspection) live
+uav_sim_node: /uav_sim        # the simulated UAV's parameters (written into the report)
 world_frame: world            # odometry / map frame
-base_frame: base_link         # UAV body frame (TF published in phase 2 when stop_simulator)
+base_frame: base_link         # UAV body frame (the simulator's TF at the hand-over)
 firmware_dir: ""              # firmware/ sources (Makefile); the launch file sets it
 firmware_build_dir: ""        # where camera_trigger.elf and fw_sim are; "" = firmware_dir/build
 build_firmware: true          # run `make -C firmware_dir BUILD_DIR=... elf sim` if the ELF or fw_sim is missing
@@ -22,6 +23,7 @@ blur_threshold: 100.0         # variance of the Laplacian below which an image c
 level_tolerance_m: 2.0        # m, the tagger's "on" band around hub height
 accept_max_horizontal_error_m: 0.5  # m, the report's pass criterion for the match
 accept_max_yaw_error_deg: 2.0       # deg
+dwell_tolerance: 0.1          # the report's pass criterion: dwell held within this fraction of the planned
 camera:
   width_px: 640               # px
   height_px: 480              # px

@@ -5,6 +5,6 @@
   <arg name="output" default="/tmp/turbine_demo" doc="output directory of the report, images and trajectory"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
   <arg name="max_stations" default="0" doc="0 = every station; N = only the first N"/>
-  <arg name="time_scale" default="20.0" doc="x real time of the phase-2 flight between stations (0 = no pacing)"/>
+  <arg name="tracker" default="topp" doc="executive's tracker adapter: topp or pose"/>
   <include file="$(find turbine_inspection)/../launch/demo.launch" pass_all_args="true"/>
 </launch>

@@ -116,6 +116,7 @@ class StationRecord:
     shots: int = 0
     timed_out: bool = False
     t_armed: float = float("nan")
+    arrived: object = None  # odometry position (3,) when the dwell started
 
 
 class Executive:
@@ -142,12 +143,18 @@ class Executive:
         self.resume_to = None
         self.legs_sent = 0
         self.transitions = []
-        if store is not None:
-            saved = store.load()
-            if saved:
-                self.done = [int(v) for v in saved.get("stations_done", [])]
-                sp = saved.get("start_point")
-                self.start_point = None if sp is None else np.asarray(sp, float)
+        self.loaded = False
+
+    def load_progress(self):
+        """The stations done and the start point of an interrupted run (read when the first
+        plan is made, so that whoever starts the mission can set the file aside first)."""
+        self.loaded = True
+        saved = self.store.load() if self.store is not None else None
+        if saved:
+            self.done = [int(v) for v in saved.get("stations_done", [])]
+            sp = saved.get("start_point")
+            self.start_point = None if sp is None else np.asarray(sp, float)
+        return saved
 
     # ---- helpers --------------------------------------------------------------------------
     def _to(self, state, reason, now, out):
@@ -308,6 +315,10 @@ class Executive:
                 if why != self.reason:
                     self._to(State.WAIT_MATCH, why, now, out)
                 return out
+            if not self.loaded and self.load_progress():
+                out.append(Action("log", text="progress file: stations %s done already, "
+                                  "not flown again; start point %s" % (self.done,
+                                                                       self.start_point)))
             self.plan = self.make_plan(inp.match_pose4)
             if self.start_point is None:
                 self.start_point = np.asarray(inp.odom_position, float).copy()
@@ -334,7 +345,8 @@ class Executive:
             arrived, err = self._arrived(now, inp, st.position)
             if arrived:
                 self.rec = StationRecord(self.current, st.station_id, round(err, 3),
-                                         st.dwell_s, t_armed=now)
+                                         st.dwell_s, t_armed=now,
+                                         arrived=np.asarray(inp.odom_position, float).copy())
                 out.append(Action("gimbal", value=st.gimbal_pitch))
                 out.append(Action("arm"))
                 self._to(State.DWELL, "at station %d (error %.2f m): gimbal %.1f deg, armed, "

@@ -172,9 +172,13 @@ class StationRunner:
         self.log = log or (lambda msg: None)
         self.indexer = tagging.BladeIndexer(blades=r.blades, rpm=world.rpm)
 
-    def run(self, k, st, t_mission_start_s):
+    def run(self, k, st, t_mission_start_s, on_pulses=None):
         """Station k (flight order) with its dict from extract_stations; t_mission_start_s: the
-        mission time of arrival (rotor phase)."""
+        mission time of arrival (rotor phase). on_pulses([(seq, t_mission_s, distance_m)]) is
+        called as soon as the firmware has fired, before the stills are rendered (a simulated
+        trigger releases its shots then)."""
+        import time
+        t0 = time.monotonic()
         cfg, w = self.cfg, self.world
         T_wb = transform(st["position"], st["q_xyzw"])
         geo = rangefinder.station_geometry(self.turbine, w.T_world_turbine_phys, T_wb,
@@ -205,6 +209,10 @@ class StationRunner:
                                       st["dwell_s"], wd, cfg.uart1_start_s,
                                       cfg.rangefinder_rate_hz, self.tools.fw_host,
                                       self.tools.backend)
+        t_fw = time.monotonic()
+        if on_pulses is not None:
+            on_pulses([(p.seq, t_mission_start_s + p.t_sim_s - cfg.uart1_start_s,
+                        p.distance_cm / 100.0) for p in fw.pulses])
         res.update({"window_cm": list(win), "blade_passes_in_stream": passes,
                     "firmware_backend": fw.backend,
                     "frames": int(len(present)), "firmware_status": fw.status,
@@ -251,4 +259,6 @@ class StationRunner:
                                   "sharpness": round(sharp, 1),
                                   "distance_m": p.distance_cm / 100.0})
         res["shots"] = len(fw.pulses)
+        res["wall_s"] = {"stream_and_firmware": round(t_fw - t0, 3),
+                         "render_and_tag": round(time.monotonic() - t_fw, 3)}
         return res

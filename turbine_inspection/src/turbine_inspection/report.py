@@ -39,8 +39,11 @@ def build(*, scenario, trigger_source, match, trajectory, stations, coverage, ti
             "timing": timing, "notes": list(notes)}
 
 
-def check(report, max_horizontal_m=0.5, max_yaw_deg=2.0):
-    """Problems of a finished mission (empty list = success)."""
+def check(report, max_horizontal_m=0.5, max_yaw_deg=2.0, dwell_tolerance=0.1,
+          stations_expected=None):
+    """Problems of a finished mission (empty list = success): match accuracy, clearance flown,
+    every expected station reached with a shot and its dwell held within dwell_tolerance (a
+    fraction of the planned dwell), the executive back at the start (DONE)."""
     p = []
     m = report.get("match", {})
     if not m.get("accepted"):
@@ -60,6 +63,16 @@ def check(report, max_horizontal_m=0.5, max_yaw_deg=2.0):
     for s in report.get("stations", []):
         if s["shots"] < 1:
             p.append("station %d (%s/%s) without a shot" % (s["id"], s["side"], s["level"]))
+        if "dwell_planned_s" in s and not abs(s["dwell_held_s"] - s["dwell_planned_s"]) <= \
+                dwell_tolerance * s["dwell_planned_s"]:
+            p.append("station %d held %.2f s of a %.2f s dwell (more than %.0f %% off)" % (
+                s["id"], s["dwell_held_s"], s["dwell_planned_s"], 100 * dwell_tolerance))
+    if stations_expected is not None and len(report.get("stations", [])) < stations_expected:
+        p.append("%d of %d stations reached" % (len(report.get("stations", [])),
+                                                stations_expected))
+    state = t.get("executive_final_state")
+    if state is not None and state != "DONE":
+        p.append("executive ended in %s: %s" % (state, t.get("executive_final_reason", "")))
     return p
 
 
@@ -85,23 +98,31 @@ def markdown(r):
     else:
         L += ["**No match was accepted.**", ""]
     L += ["## Trajectory", "",
-          "%d samples, %d stations flown, %.1f m, %.1f s (of %.1f s planned)." % (
-              t["samples"], t["stations_flown"], t["length_m"], t["duration_s"],
-              t["planned_duration_s"]), "",
-          "Minimum clearance flown against the physical turbine: **%.2f m** (required %.2f m: %s);"
-          " by part: %s; lowest height %.2f m." % (
+          "%d samples, %d of %d stations flown, %.1f m in %.1f s%s." % (
+              t["samples"], t["stations_flown"], t["stations_planned"], t["length_m"],
+              t["duration_s"], "; executive: %s (%s)" % (t["executive_final_state"],
+                                                        t.get("executive_final_reason", ""))
+              if "executive_final_state" in t else ""), "",
+          "Minimum clearance flown against the physical turbine: **%.2f m** (required %.2f m: %s;"
+          " planned with %s m); by part: %s; lowest height %.2f m." % (
               t["min_clearance_m"], t["safe_distance_m"],
               "violated" if t["clearance_violation"] else "kept",
+              _f(t.get("planned_clearance_m")),
               ", ".join("%s %.2f" % kv for kv in t["min_clearance_by_part_m"].items()),
               t["min_height_m"]), ""]
+    if "tracker" in r:
+        L += ["Tracker: %s, %s adapter." % (r["tracker"].get("model"),
+                                            r["tracker"].get("adapter")), ""]
     L += ["## Stations (trigger: %s)" % r["trigger_source"], "",
-          "| # | id | side | level | radial [m] | range [m] | window [cm] | blade passes | shots |",
-          "|---|---|---|---|---|---|---|---|---|"]
+          "| # | id | side | level | radial [m] | range [m] | window [cm] | blade passes | "
+          "arrival error [m] | dwell planned / held [s] | shots |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in r["stations"]:
-        L.append("| %d | %d | %s | %s | %s | %s | %s | %s | %d |" % (
+        L.append("| %d | %d | %s | %s | %s | %s | %s | %s | %s | %s / %s | %d |" % (
             s["index"], s["id"], s["side"], s["level"], _f(s.get("radial_m")),
             _f(s.get("distance_m")), "-".join(str(v) for v in s.get("window_cm", [])) or "-",
-            s.get("blade_passes_in_stream", "-"), s["shots"]))
+            s.get("blade_passes_in_stream", "-"), _f(s.get("arrival_error_m")),
+            _f(s.get("dwell_planned_s")), _f(s.get("dwell_held_s")), s["shots"]))
     L += ["", "Shots: %d in total." % r["shots_total"], ""]
     L += ["## Coverage", "",
           "Cells blade x face x level x radial section: %d of %d covered: **coverage_fraction "

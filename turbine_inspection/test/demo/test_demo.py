@@ -1,9 +1,11 @@
-"""The demo end to end, short variant: `roslaunch launch/demo.launch max_stations:=3
-time_scale:=0` (the full phase 1: live simulator climb, matching lock-on, trajectory; then only
-the first 3 of the 14 stations, without pacing), on its own roscore on a free port. Checks the
-report: accepted match within the matching accuracy (<= 0.5 m, <= 2 deg against the apparent
-pose), no clearance violation, every station with >= 1 shot, images with sidecars, the coverage
-picture. And that a bad parameter stops the mission at once with the reason."""
+"""The demo end to end, short variant: `roslaunch launch/demo.launch max_stations:=2` (the full
+phase 1: live simulator climb, matching lock-on; then the executive flies the first 2 of the 14
+stations through the TOPP tracker emulator with 5 m/s gusts, in real time, and returns to the
+start), on its own roscore on a free port. Checks the report: accepted match within the matching
+accuracy (<= 0.5 m, <= 2 deg against the apparent pose), the clearance FLOWN >= the safe
+distance, every station reached (arrival error), its dwell held within 10 %, >= 1 shot, images
+with sidecars, the tracker section, the coverage picture. And that a bad parameter stops the
+mission at once with the reason."""
 import json
 import os
 import socket
@@ -34,7 +36,7 @@ def _roslaunch(tmp, args, timeout_s):
 
 def test_short_demo_report(tmp_path):
     out = tmp_path / "demo"
-    args = ["output:=%s" % out, "max_stations:=3", "time_scale:=0", "firmware_backend:=simavr"]
+    args = ["output:=%s" % out, "max_stations:=2", "firmware_backend:=host"]
     if os.environ.get("TI_FW_BUILD_DIR"):  # the tests' own firmware build
         args.append("firmware_build_dir:=" + os.environ["TI_FW_BUILD_DIR"])
     res = _roslaunch(tmp_path, args, 480)
@@ -47,12 +49,20 @@ def test_short_demo_report(tmp_path):
     assert m["horizontal_error_m"] <= 0.5 and m["yaw_error_deg"] <= 2.0, m
     t = r["trajectory"]
     assert not t["clearance_violation"] and t["min_clearance_m"] >= t["safe_distance_m"] == 15.0
-    assert t["stations_flown"] == 3 and t["stations_planned"] >= 3
-    assert len(r["stations"]) == 3 and all(s["shots"] >= 1 for s in r["stations"]), r["stations"]
-    assert "simavr" in r["trigger_source"]
+    assert t["stations_flown"] == 2 and t["stations_planned"] == 14
+    assert t["executive_final_state"] == "DONE", t
+    assert t["planned_clearance_m"] == 16.0 and t["tracking_margin_m"] == 1.0
+    assert len(r["stations"]) == 2 and all(s["shots"] >= 1 for s in r["stations"]), r["stations"]
+    for s in r["stations"]:
+        assert 0.0 <= s["arrival_error_m"] <= 1.0, s
+        assert abs(s["dwell_held_s"] - s["dwell_planned_s"]) <= 0.1 * s["dwell_planned_s"], s
+    assert r["tracker"]["model"] == "larics_topp_emulator"
+    assert r["tracker"]["params"]["uav"]["gust_amplitude_mps"] == 5.0
+    assert r["tracker"]["params"]["topp"]["sampling_frequency"] == 100.0
+    assert "fw_host" in r["trigger_source"]
     assert 0.0 < r["coverage_fraction"] <= 1.0
     for s in r["stations"]:
-        assert s["shots"] == len(s["images"])
+        assert s["shots"] == len([im for im in s["images"] if im["released_while_armed"]])
         for im in s["images"]:
             png = out / im["file"]
             assert png.is_file()
@@ -69,5 +79,5 @@ def test_short_demo_report(tmp_path):
 def test_bad_parameter_refused(tmp_path):
     out = tmp_path / "bad"
     res = _roslaunch(tmp_path, ["output:=%s" % out, "max_stations:=-1"], 120)
-    assert "max_stations must be >= 0" in res.stdout, res.stdout[-3000:]
+    assert "max_stations = -1: must be >= 0" in res.stdout, res.stdout[-3000:]
     assert not (out / "report.json").exists()

@@ -38,12 +38,14 @@ def test_loads_and_every_node_executable_exists(name, args):
     names = {n.name for n in cfg.nodes}
     assert ("rviz" in names) == ("rviz:=true" in args)
     if name == "demo.launch":
-        assert {"turbine_sim", "map_builder", "matcher", "trajectory_node", "mission"} <= names
+        assert {"turbine_sim", "map_builder", "matcher", "trajectory_node", "mission",
+                "executive", "uav_sim"} <= names
         mission = [n for n in cfg.nodes if n.name == "mission"][0]
         assert mission.required
     else:
         assert {"map_builder", "matcher", "trajectory_node", "trigger_bridge",
-                "image_tagger"} <= names
+                "image_tagger", "executive"} <= names
+        assert "uav_sim" not in names  # the real flight has a real tracker
 
 
 @pytest.mark.parametrize("name,args", [("demo.launch", ["max_stations:=3", "output:=/tmp/x"]),
@@ -68,14 +70,67 @@ def test_every_arg_documented(path):
 
 
 def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node():
-    for lidar, topic in (("velodyne", "/velodyne_points"), ("ouster", "/os_cloud_node/points")):
+    for lidar, topic in (("velodyne", "/uav/velodyne_points"),
+                         ("ouster", "/uav/os_cloud_node/points")):
         cfg = _load("drone.launch", ["lidar:=" + lidar, "hub_height:=80", "rotor_radius:=45"])
         mb = [n for n in cfg.nodes if n.name == "map_builder"][0]
         assert ["~points_in", topic] in [list(r) for r in mb.remap_args]
-        for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/",
-                   "/trigger_bridge/turbine/", "/image_tagger/turbine/"):
+        for ns in ("/uav/turbine_matching/matcher/turbine/", "/uav/trajectory_node/turbine/",
+                   "/uav/trigger_bridge/turbine/", "/uav/image_tagger/turbine/",
+                   "/uav/executive/trajectory/turbine/"):
             assert cfg.params[ns + "hub_height"].value == 80.0, ns
             assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
+
+
+def _resolve(name, node):
+    """A name as the running node resolves it: its namespace, ~ = the node's private namespace,
+    then the node's remaps (resolved the same way)."""
+    def res(n):
+        if n.startswith("/"):
+            return n
+        if n.startswith("~"):
+            return node.namespace + node.name + "/" + n[1:]
+        return node.namespace + n
+    remaps = {res(a): res(b) for a, b in node.remap_args}
+    r = res(name)
+    return remaps.get(r, r)
+
+
+# uav_ros_tracker's TOPP tracker (scripts/topp_tracker.py) runs in the UAV namespace with these
+# names unremapped (its launch file only remaps output/point and odometry): the truth to match
+TOPP_TRACKER_NAMES = ["tracker/input_trajectory", "tracker/input_pose", "tracker/status",
+                      "tracker/enable", "tracker/reset"]
+
+
+def test_drone_ns_red_topp_resolves_to_the_topp_trackers_names():
+    from turbine_inspection.tracker_names import TOPP
+    cfg = _load("drone.launch", ["ns:=red", "tracker:=topp"])
+    ex = [n for n in cfg.nodes if n.name == "executive"][0]
+    assert ex.namespace == "/red/"
+    assert cfg.params["/red/executive/tracker"].value == "topp"
+    got = sorted(_resolve(v, ex) for v in TOPP.values())
+    assert got == sorted("/red/" + n for n in TOPP_TRACKER_NAMES)
+    assert _resolve("odometry", ex) == "/red/mavros/global_position/local"
+    assert _resolve("~match_in", ex) == "/red/turbine_matching/matcher/match_out"
+    assert _resolve("trigger/arm", ex) == "/red/trigger_bridge/arm"
+    assert _resolve("trigger/shots_in", ex) == "/red/trigger_bridge/shots_out"
+    # the only accepted TurbineMatch publisher is the matcher's manager, as named on the master
+    mgr = [n for n in cfg.nodes if n.name == "turbine_matching_manager"][0]
+    assert cfg.params["/red/executive/turbine_publisher"].value == mgr.namespace + mgr.name
+    # nobody else feeds the tracker: the trajectory node's output goes to a display topic
+    tn = [n for n in cfg.nodes if n.name == "trajectory_node"][0]
+    assert _resolve("tracker/input_trajectory", tn) == "/red/trajectory_node/planned_trajectory"
+    # every node of the flight is in the UAV's namespace
+    assert all(n.namespace.startswith("/red/") for n in cfg.nodes), \
+        [(n.namespace, n.name) for n in cfg.nodes]
+
+
+def test_drone_pose_tracker_and_gimbal_interface():
+    cfg = _load("drone.launch", ["ns:=blue", "tracker:=pose", "gimbal_interface:=float64"])
+    assert cfg.params["/blue/executive/tracker"].value == "pose"
+    assert cfg.params["/blue/executive/gimbal/interface"].value == "float64"
+    ex = [n for n in cfg.nodes if n.name == "executive"][0]
+    assert _resolve("tracker/input_pose", ex) == "/blue/tracker/input_pose"
 
 
 def test_relative_output_is_relative_to_the_callers_directory(monkeypatch):
