@@ -49,6 +49,9 @@ class ToppParams:
         return out
 
 
+GRID_M = 0.05  # m, resolution of the emulator's speed profile
+
+
 def retime(points, yaws, vel_axis, a_max, f):
     """Rest-to-rest, time-optimal speed along the polyline (forward/backward passes), sampled at
     1/f. Returns (positions (M,3), yaws (M,), velocities (M,3))."""
@@ -58,6 +61,11 @@ def retime(points, yaws, vel_axis, a_max, f):
     p, y = p[keep], y[keep]
     if len(p) < 2:
         return p[-1:].copy(), y[-1:].copy(), np.zeros((1, 3))
+    # the speed profile on a fine grid along the path (TOPP-RA: n_gridpoints)
+    s0 = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    grid = np.union1d(s0, np.arange(0.0, s0[-1], GRID_M))
+    p = np.stack([np.interp(grid, s0, p[:, c]) for c in range(3)], axis=1)
+    y = np.interp(grid, s0, y)
     d = np.diff(p, axis=0)
     ds = np.linalg.norm(d, axis=1)
     s = np.concatenate([[0.0], np.cumsum(ds)])

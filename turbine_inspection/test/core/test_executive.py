@@ -1,0 +1,270 @@
+"""The executive's core without ROS: the state machine flying the TOPP tracker emulator + the
+multirotor model in gusts (turbine_inspection.uav_sim), the flight-plan geometry, the progress
+file, and the emulator's TOPP behaviour. Seeds are fixed (UavParams.seed) and printed on failure."""
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from trajectory_gen.params import InspectionParams, TurbineParams
+from trajectory_gen.trajectory import generate
+from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
+from turbine_inspection.flight_plan import FlightPlan, PlanError, resample_by_time
+from turbine_inspection.progress import ProgressStore
+from turbine_inspection.uav_sim import (SimulatedUav, ToppEmulator, ToppParams, UavParams,
+                                        retime)
+
+POSE = [10.0, -5.0, 0.0, 0.5]
+TP = TurbineParams()
+IP = InspectionParams(min_rpm=30.0)  # 1 s dwell: short runs
+BASE = generate(TP, IP)
+
+
+def config(**kw):
+    d = dict(max_turbine_age_s=2.0, max_odometry_age_s=0.5, arrival_tolerance_m=1.0,
+             arrival_speed_mps=0.3, settle_s=0.5, min_shots=1, dwell_timeout_factor=1.5,
+             transfer_timeout_factor=2.0, hold_timeout_s=5.0, standoff_m=22.0,
+             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True)
+    d.update(kw)
+    return ExecutiveConfig(**d)
+
+
+class Flight:
+    """The executive in a loop with the emulator: 20 Hz ticks, a shot every 0.3 s while armed."""
+
+    def __init__(self, cfg=None, store=None, seed=1, pose=POSE, start=None, gust=5.0):
+        self.cfg = cfg or config()
+        self.pose = list(pose)
+        self.ex = Executive(self.cfg, lambda p4: FlightPlan(TP, IP, p4, BASE), store)
+        plan = FlightPlan(TP, IP, pose, BASE)
+        self.start = plan.traj.pos[0] + [0, 0, 3.0] if start is None else np.asarray(start)
+        self.uav = SimulatedUav(ToppParams(), UavParams(seed=seed, gust_amplitude_mps=gust),
+                                self.start, 0.0)
+        self.now, self.armed_t, self.flown, self.legs = 0.0, None, [], []
+        self.match_ok, self.commands, self.seed = True, [], seed
+
+    def step(self, dt=0.05):
+        self.now += dt
+        pos = self.uav.step(self.now)
+        self.flown.append(pos.copy())
+        shots = 0 if self.armed_t is None else int((self.now - self.armed_t) / 0.3)
+        inp = Inputs(self.match_ok, 0.2 if self.match_ok else 9.0, self.pose,
+                     "TRACKING" if self.match_ok else "STALE", pos.copy(),
+                     float(np.linalg.norm(self.uav.model.vel)), 0.02,
+                     self.uav.tracker.status(), True, shots, self.commands)
+        self.commands = []
+        acts = self.ex.tick(self.now, inp)
+        for a in acts:
+            if a.kind == "send_leg":
+                assert a.leg.kind in ("return", "abort", "retreat") or self.match_ok, \
+                    "inspection leg without a fresh match (seed %d)" % self.seed
+                self.legs.append((self.now, a.leg))
+                self.uav.tracker.input_trajectory(*resample_by_time(a.leg, 0.01))
+            elif a.kind == "hold":
+                self.uav.tracker.reset()
+            elif a.kind == "arm":
+                self.armed_t = self.now
+            elif a.kind == "disarm":
+                self.armed_t = None
+        return acts
+
+    def until(self, pred, max_s=900.0):
+        t_end = self.now + max_s
+        while not pred():
+            assert self.now < t_end, "timed out in %s (%s), seed %d" % (
+                self.ex.state.name, self.ex.reason, self.seed)
+            self.step()
+
+
+def test_full_inspection_in_gusts_dwell_and_clearance():
+    f = Flight(config(settle_s=1.0), seed=3)
+    f.until(lambda: f.ex.state in (State.DONE, State.ABORTED, State.FAILED), 1500)
+    assert f.ex.state == State.DONE, f.ex.reason
+    n = len(f.ex.plan.stations)
+    assert [r.station_id for r in f.ex.records] == [s.station_id for s in f.ex.plan.stations]
+    for r in f.ex.records:
+        assert r.arrival_error_m <= 1.0
+        assert abs(r.dwell_held_s - r.dwell_planned_s) <= 0.1 * r.dwell_planned_s + 0.05, r
+        assert r.shots >= 1 and not r.timed_out
+    c = f.ex.plan.clearance_along(np.array(f.flown))
+    print("seed 3: %d stations, min clearance flown %.3f m" % (n, c))
+    assert c >= IP.safe_distance
+    assert np.linalg.norm(f.flown[-1] - f.start) <= 1.0
+
+
+def test_replan_continues_at_the_next_undone_station():
+    f = Flight()
+    f.until(lambda: len(f.ex.done) == 2 and f.ex.state == State.TRANSFER)
+    first = f.ex.plan.stations[2].position.copy()
+    f.pose = [POSE[0] + 0.8, POSE[1], POSE[2], POSE[3] + math.radians(3.0)]
+    n_legs = len(f.legs)
+    f.step()
+    assert len(f.legs) == n_legs + 1 and f.legs[-1][1].kind == "join"
+    assert f.ex.current == 2
+    assert np.linalg.norm(f.legs[-1][1].end - f.ex.plan.stations[2].position) < 1e-9
+    assert np.linalg.norm(f.legs[-1][1].end - first) > 0.5
+    f.until(lambda: len(f.ex.done) == 3)
+    assert f.ex.done == [0, 1, 2]
+
+
+def test_stale_match_holds_then_retreats_then_continues():
+    f = Flight(config(hold_timeout_s=3.0))
+    f.until(lambda: f.ex.state == State.TRANSFER and f.ex.current == 1)
+    f.match_ok = False
+    n_legs = len(f.legs)
+    f.step()
+    assert f.ex.state == State.HOLD and len(f.legs) == n_legs
+    f.until(lambda: f.ex.state == State.RETREAT)
+    assert f.legs[-1][1].kind == "retreat"
+    f.until(lambda: f.ex.state == State.HOLD_SAFE)
+    assert f.ex.plan.clearance(f.flown[-1]) >= 22.0 - 1.0  # standoff, within the tracking error
+    f.match_ok = True
+    f.step()
+    assert f.ex.state == State.TRANSFER and f.ex.current == 1 and f.legs[-1][1].kind == "join"
+    f.until(lambda: len(f.ex.done) == 2)
+
+
+def test_pause_resume_and_abort():
+    f = Flight()
+    f.until(lambda: f.ex.state == State.DWELL and f.ex.current == 0)
+    f.commands = ["pause"]
+    acts = f.step()
+    assert f.ex.state == State.PAUSED and [a.kind for a in acts][:2] == ["disarm", "hold"]
+    for _ in range(60):
+        f.step()
+    assert f.ex.state == State.PAUSED and f.armed_t is None
+    f.commands = ["resume"]
+    f.step()
+    assert f.ex.state == State.TRANSFER and f.ex.current == 0  # the interrupted station again
+    f.until(lambda: len(f.ex.done) == 1)
+    f.commands = ["abort"]
+    f.step()
+    assert f.ex.state == State.ABORT and f.legs[-1][1].kind == "abort"
+    f.until(lambda: f.ex.state == State.ABORTED)
+    assert np.linalg.norm(f.flown[-1] - f.start) <= 1.0
+    assert f.ex.plan.clearance_along(np.array(f.flown)) >= IP.safe_distance
+
+
+def test_no_leg_before_an_accepted_fresh_match():
+    f = Flight()
+    f.match_ok = False
+    for _ in range(100):
+        f.step()
+    assert f.legs == [] and f.ex.state == State.WAIT_MATCH and "not accepted" in f.ex.reason
+    f.match_ok = True
+    f.step()
+    assert len(f.legs) == 1 and f.ex.state == State.TRANSFER
+
+
+def test_progress_file_restart_skips_done_stations(tmp_path):
+    path = str(tmp_path / "p" / "progress.json")
+    store = ProgressStore(path, "key-1")
+    f = Flight(store=store)
+    f.until(lambda: len(f.ex.done) == 2)
+    saved = json.load(open(path))
+    assert saved["stations_done"] == [0, 1] and saved["plan_key"] == "key-1"
+    assert not [n for n in os.listdir(os.path.dirname(path)) if n.startswith(".progress.")]
+    # a restarted executive (same plan) continues at the third station from where the UAV is
+    g = Flight(store=ProgressStore(path, "key-1"), start=f.flown[-1])
+    g.step()
+    assert g.ex.done == [0, 1] and g.ex.current == 2 and g.legs[0][1].kind == "join"
+    assert np.allclose(g.ex.start_point, f.ex.start_point)
+    # another plan's file is ignored, with the reason
+    other = ProgressStore(path, "key-2")
+    assert other.load() is None and "another plan" in other.ignored_reason
+
+
+def test_join_refuses_a_path_through_the_rotor():
+    plan = FlightPlan(TP, IP, POSE, BASE)
+    T = plan.T
+    inside = T[:3, :3] @ np.array([TP.rotor_overhang + 3.0, 10.0, TP.hub_height]) + T[:3, 3]
+    # 3 m in front of the disc: no link keeps the safe distance
+    with pytest.raises(PlanError):
+        plan.join_leg(inside, 0)
+    # a back station from the front: the straight line crosses the disc, the join must not
+    back = [s.index for s in plan.stations if s.side == "back"][0]
+    front_pt = plan.stations[0].position
+    leg = plan.join_leg(front_pt, back)
+    assert plan.clearance_along(leg.positions) >= IP.safe_distance
+
+
+def test_return_path_goes_around_the_rotor():
+    plan = FlightPlan(TP, IP, POSE, BASE)
+    back = [s for s in plan.stations if s.side == "back"][-1]
+    start = plan.traj.pos[0] + [0, 0, 3.0]
+    assert not plan.segment_safe(back.position, start)
+    leg = plan.path_to(back.position, start, "return")
+    assert np.linalg.norm(leg.end - start) < 1e-9
+    assert plan.clearance_along(leg.positions) >= IP.safe_distance
+    assert np.all(np.diff(leg.times) >= 0)
+
+
+def test_retreat_reaches_the_standoff():
+    plan = FlightPlan(TP, IP, POSE, BASE)
+    leg = plan.retreat_leg(plan.stations[5].position, 25.0)
+    assert plan.clearance(leg.end) >= 25.0
+    c = [plan.clearance(p) for p in leg.positions]
+    assert all(b >= a - 1e-6 for a, b in zip(c, c[1:]))  # monotonically away
+
+
+def test_topp_emulator_protocol():
+    e = ToppEmulator(ToppParams(request_permission=True))
+    assert e.status() == "OFF"
+    assert "dropped" in e.input_trajectory([[1, 0, 0]], [0.0])
+    e.set_reference([0, 0, 10], 0.0)
+    assert e.status() == "ACCEPT"
+    pts = np.array([[5.0, 0, 10], [5.0, 0, 10], [5.0, 0, 10], [10.0, 0, 10]])
+    e.input_trajectory(pts, [0.0] * 4)
+    assert e.status() == "WAIT"  # permission requested
+    n0 = e.remaining
+    e.step(0.0)
+    e.step(1.0)
+    assert e.remaining == n0  # nothing popped while waiting
+    e.enable(True)
+    e.step(1.5)
+    assert e.status() == "ACTIVE" and n0 - e.remaining == 50  # 100 Hz: 50 points in 0.5 s
+    # a new trajectory replaces the one playing (and asks for permission again)
+    e.input_trajectory([[0.0, 3.0, 10.0]], [0.0])
+    assert e.status() == "WAIT"
+    e.enable(True)
+    e.step(100.0)
+    assert e.status() == "ACCEPT" and np.allclose(e.ref_pos, [0, 3, 10])
+    e.input_trajectory([[0.0, 9.0, 10.0]], [0.0])
+    e.reset()
+    assert e.status() == "ACCEPT"
+
+
+def test_topp_retiming_ignores_time_and_dwell():
+    """Repeated points (a dwell written as a hold) add no time: rest to rest at v/a limits."""
+    line = np.array([[0.0, 0, 0], [10.0, 0, 0]])
+    held = np.vstack([line[:1]] * 300 + [line[1:]])
+    p1, _, v1 = retime(line, [0.0, 0.0], (2.0, 2.0, 2.0), 1.0, 100.0)
+    p2, _, _ = retime(held, [0.0] * len(held), (2.0, 2.0, 2.0), 1.0, 100.0)
+    assert len(p1) == len(p2)
+    # 10 m at 2 m/s, 1 m/s^2: 2 s accelerating, 3 s cruising, 2 s braking = 7 s
+    assert abs(len(p1) / 100.0 - 7.0) < 0.05
+    assert np.linalg.norm(v1, axis=1).max() <= 2.0 + 1e-9
+    assert np.allclose(p1[-1], [10, 0, 0])
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_uav_model_tracking_error_in_5_mps_gusts(seed):
+    """A 5 kg multirotor holding a point in 5 m/s gusts: 0.3-0.5 m worst error (seeded)."""
+    u = SimulatedUav(ToppParams(), UavParams(seed=seed), [0.0, 0.0, 50.0], 0.0)
+    err, wind = [], []
+    for k in range(1, 12001):  # 120 s
+        u.step(k * 0.01)
+        err.append(np.linalg.norm(u.model.pos - [0, 0, 50]))
+        wind.append(np.linalg.norm(u.model.air))
+    print("seed %d: max error %.3f m, max wind %.2f m/s" % (seed, max(err), max(wind)))
+    assert max(wind) >= 5.0
+    assert 0.25 <= max(err) <= 0.5
+
+
+def test_config_rejects_nonsense():
+    with pytest.raises(ValueError, match="dwell_timeout_factor"):
+        Executive(config(dwell_timeout_factor=0.5), None)
+    with pytest.raises(ValueError, match="max_turbine_age_s"):
+        Executive(config(max_turbine_age_s=0.0), None)
