@@ -262,8 +262,9 @@ class TestExecutive(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    args = rospy.myargv(sys.argv)
-    for a in args[1:]:
-        if a.startswith("case:="):
-            CASE = a.split(":=", 1)[1]
+    cases = [a for a in sys.argv[1:] if a in ("replan", "pause", "abort", "gating")]
+    if len(cases) != 1:
+        sys.exit("usage: rostest_executive.py replan|pause|abort|gating (got %s)" % sys.argv)
+    CASE = cases[0]
+    sys.argv = [a for a in sys.argv if a != CASE]
     rostest.rosrun("turbine_inspection", "executive_" + CASE, TestExecutive, sys.argv)
