@@ -10,9 +10,12 @@
        simulated trigger: at every arm it runs the range finder through the real trigger
        firmware in simavr at the UAV's actual pose, renders the gimbal camera at every shutter
        pulse and tags the images. When the executive is back at the start it writes
-       OUTPUT/report.json, report.md, coverage.png, images/ and exits, which ends this launch
+       report.html, report.json, report.md, coverage.png, images/ (geotagged JPEGs) into
+       OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ and exits, which ends this launch
        (required="true"). The LiDAR simulator and the matcher keep running (fresh evidence). -->
-  <arg name="output" default="/tmp/turbine_demo" doc="output directory: report.json, report.md, coverage.png, images/, trajectory/ (created)"/>
+  <arg name="output" default="/tmp/turbine_demo" doc="campaign root: the run files into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ (report.html, report.json, report.md, coverage.png, images/, trajectory/), never over an earlier inspection"/>
+  <arg name="farm_file" default="$(dirname)/../turbine_inspection/config/farms/pometeno_brdo_example.csv" doc="farm layout CSV (turbine id, WGS 84 position, ground height, dimensions); the default is an EXAMPLE with made-up positions"/>
+  <arg name="turbine_id" default="T01" doc="the inspected turbine in farm_file: its dimensions configure the matcher, the trajectory and the executive, its position is the matcher's prior"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
   <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults"/>
   <arg name="seed" default="-1" doc="simulator noise seed; -1 keeps the scenario's"/>
@@ -35,14 +38,22 @@
     <arg name="points_topic" value="$(arg points_topic)"/>
   </include>
 
+  <!-- The turbine's dimensions from the farm file (one value per argument, read by
+       turbine_inspection's farm_turbine tool; a missing id or a bad row stops the launch). -->
+  <arg name="farm_turbine" value="$(find turbine_inspection)/scripts/farm_turbine $(arg farm_file) $(arg turbine_id)" doc="the lookup command (not to be set)"/>
   <include file="$(dirname)/matching.launch">
     <arg name="points" value="$(arg points_topic)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>
 
-  <!-- The trajectory node writes the plan's CSVs and markers; its trajectory goes to a display
-       topic, NOT to the tracker: the executive flies the plan leg by leg. -->
+  <!-- The trajectory node writes the plan's CSVs (into a staging folder unique to this launch;
+       the mission files it into the inspection folder's trajectory/ at the end) and markers; its
+       trajectory goes to a display topic, NOT to the tracker: the executive flies the plan leg
+       by leg. -->
+  <arg name="trajectory_staging" value="$(arg output_dir)/.staging/$(anon trajectory)" doc="(not to be set)"/>
   <include file="$(find trajectory_gen)/launch/trajectory.launch">
-    <arg name="output_dir" value="$(arg output_dir)/trajectory"/>
+    <arg name="output_dir" value="$(arg trajectory_staging)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
     <arg name="tracker_topic" value="/trajectory_node/planned_trajectory"/>
   </include>
 
@@ -56,7 +67,8 @@
     <arg name="tracker" value="$(arg tracker)"/>
     <arg name="odometry_topic" value="/odometry"/>
     <arg name="trigger_ns" value="/mission"/>
-    <arg name="progress_file" value="$(arg output_dir)/executive_progress.json"/>
+    <arg name="progress_file" value="$(arg output_dir)/.staging/$(anon executive)/progress.json"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>
   <param name="executive/max_stations" value="$(arg max_stations)"/>
 
@@ -65,6 +77,9 @@
   <node pkg="turbine_inspection" type="mission_node" name="mission" output="screen" required="true">
     <rosparam command="load" file="$(find turbine_inspection)/config/mission.yaml"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="trajectory_dir" value="$(arg trajectory_staging)"/>
+    <param name="farm_file" value="$(arg farm_file)"/>
+    <param name="turbine_id" value="$(arg turbine_id)"/>
     <param name="scenario" value="$(arg scenario)"/>
     <param name="max_stations" value="$(arg max_stations)"/>
     <param name="accept_timeout_s" value="$(arg accept_timeout_s)"/>

@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs pcl_conversions pcl_ros rosbag message_generation param_loader)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)
@@ -29,6 +29,7 @@ add_definitions(${PCL_DEFINITIONS})
 add_library(turbine_matching_core
   src/matching.cpp
   src/pipeline.cpp
+  src/rotor_estimator.cpp
   src/segmentation.cpp
   src/turbine_model.cpp
   src/voxel_map.cpp)
@@ -63,6 +64,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(turbine_matching_test_core test/test_core.cpp)
   target_link_libraries(turbine_matching_test_core turbine_matching_core ${PCL_LIBRARIES})
 
+  catkin_add_gtest(test_rotor_estimator test/test_rotor_estimator.cpp)
+  target_link_libraries(test_rotor_estimator turbine_matching_core ${PCL_LIBRARIES})
+
   catkin_add_gtest(test_turbine_model test/test_turbine_model.cpp)
   target_link_libraries(test_turbine_model turbine_matching_core ${PCL_LIBRARIES})
 
@@ -80,13 +84,15 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
   add_rostest(test/rostest/bad_input.test)
+  # the matcher's fault rows (docs/fault_matrix.md): LiDAR / odometry stop, bad clouds, typos
+  add_rostest(test/rostest/faults.test)
   # RVIZ with rviz/inspection.rviz under Xvfb on the paper bag: model (yellow) and match (red) overlap
   add_rostest(test/rviz/rviz_screenshot.test)
   # screenshot check core + launch/replay.launch and rviz/inspection.rviz loader checks
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

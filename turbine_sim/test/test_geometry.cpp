@@ -88,6 +88,32 @@ TEST(Geometry, BladeAngleFollowsTime) {
   EXPECT_GT(w.distanceToBlades(p, 1.25 + 0.8333333), 1.0);
 }
 
+TEST(Geometry, RotorStateConventionIsTheNegatedBladeAngle) {
+  // turbine_matching/RotorState (and the truth file's rotor_angular_velocity_rad_s,
+  // blade_azimuth_at_start_rad): azimuth about +x of the rotor from "up", right-hand rule. The
+  // simulator's blade angle grows clockwise from the front, so azimuth = -blade angle (mod 120).
+  turbine_sim::Scenario s = quietScenario();
+  s.turbine.rpm = 9;
+  s.turbine.blade_angle_at_start_deg = 20;
+  const World w(s);
+  const Eigen::Vector3d axis = w.R_turbine_rotor().col(0), up = w.R_turbine_rotor().col(2);
+  const Eigen::Vector3d left = axis.cross(up);  // +90 deg about +x from up
+  EXPECT_NEAR(left.y(), -1.0, 1e-12);
+  const double omega = -9 * 2 * M_PI / 60, az0 = -20 * kDeg;  // RotorState convention
+  for (double t : {0.0, 0.7, 2.9}) {
+    for (int k = 0; k < 3; ++k) {
+      const double az = az0 + omega * t + k * 2 * M_PI / 3;
+      const Eigen::Vector3d aim = w.hub() + 20.0 * (std::cos(az) * up + std::sin(az) * left);
+      EXPECT_EQ(w.cast(aim + 20.0 * axis, -axis, t, 0.1, 30.0).surface, Surface::kBlade)
+          << "t=" << t << " blade " << k;
+      // 60 deg away from every blade: free
+      const double off = az + M_PI / 3;
+      const Eigen::Vector3d miss = w.hub() + 20.0 * (std::cos(off) * up + std::sin(off) * left);
+      EXPECT_EQ(w.cast(miss + 20.0 * axis, -axis, t, 0.1, 30.0).surface, Surface::kNone);
+    }
+  }
+}
+
 TEST(Geometry, BladeChordTapersFromRootToTip) {
   turbine_sim::Scenario s = quietScenario();
   s.turbine.blade_pitch_deg = 0;  // chord in the disc plane: width seen along the axis = chord
@@ -195,4 +221,33 @@ TEST(Geometry, ClutterPrimitives) {
   }
   EXPECT_GT(mast, 20);
   EXPECT_GT(through, 100);
+}
+
+TEST(Geometry, NacelleYawTurnsNacelleHubAndRotorAboutTheTowerAxis) {
+  turbine_sim::Scenario sc = quietScenario();
+  sc.turbine.nacelle_yaw_start_s = 2.0;
+  sc.turbine.nacelle_yaw_rate_deg_s = 1.5;
+  sc.turbine.nacelle_yaw_total_deg = -30.0;
+  const World w(sc);
+  EXPECT_DOUBLE_EQ(w.nacelleYawRad(1.0), 0.0);
+  EXPECT_NEAR(w.nacelleYawRad(12.0), -15.0 * kDeg, 1e-12);
+  EXPECT_NEAR(w.nacelleYawRad(100.0), -30.0 * kDeg, 1e-12);  // stops at the total
+  // The hub beam of HubNacelleAndMaxRange, turned with the nacelle: the hub again at 5.5 m less.
+  for (const double t : {0.0, 12.0, 100.0}) {
+    const double a = w.nacelleYawRad(t);
+    const Eigen::Vector3d axis(std::cos(a), std::sin(a), 0);
+    turbine_sim::Hit h = w.cast(50 * axis + Eigen::Vector3d(0, 0, 45), -axis, t, 0.1, 200);
+    ASSERT_EQ(h.surface, Surface::kHub) << "t " << t;
+    EXPECT_NEAR(h.range_m, 50 - 5.5, 1e-9);
+    // From behind: the nacelle's back face.
+    h = w.cast(-30 * axis + Eigen::Vector3d(0, 0, 45), axis, t, 0.1, 200);
+    ASSERT_EQ(h.surface, Surface::kNacelle) << "t " << t;
+    EXPECT_NEAR(h.range_m, 22.5, 1e-9);
+    EXPECT_NEAR(w.distanceToSurface(Surface::kHub, 5.5 * axis + Eigen::Vector3d(0, 0, 45), t), 0,
+                1e-9);
+  }
+  // The unturned hub beam misses the turned hub (15 deg at 50 m: ~13 m off) and hits the tower.
+  const turbine_sim::Hit h =
+      w.cast(Eigen::Vector3d(50, 0, 30), Eigen::Vector3d(-1, 0, 0), 100.0, 0.1, 200);
+  EXPECT_EQ(h.surface, Surface::kTower);  // the tower is unchanged (symmetric)
 }

@@ -99,7 +99,7 @@ def markdown(r):
         L += ["**No match was accepted.**", ""]
     L += ["## Trajectory", "",
           "%d samples, %d of %d stations flown, %.1f m in %.1f s%s." % (
-              t["samples"], t["stations_flown"], t["stations_planned"], t["length_m"],
+              t["samples"], t["stations_flown"], t.get("stations_planned", t["stations_flown"]), t["length_m"],
               t["duration_s"], "; executive: %s (%s)" % (t["executive_final_state"],
                                                         t.get("executive_final_reason", ""))
               if "executive_final_state" in t else ""), "",
