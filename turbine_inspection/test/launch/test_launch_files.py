@@ -61,6 +61,7 @@ def test_package_wrappers_include_the_root_files(name, args):
 
 @pytest.mark.parametrize("path", [os.path.join(ROOT, "demo.launch"),
                                   os.path.join(ROOT, "drone.launch"),
+                                  os.path.join(ROOT, "ground.launch"),
                                   os.path.join(PKG, "demo.launch"),
                                   os.path.join(PKG, "drone.launch")])
 def test_every_arg_documented(path):
@@ -167,3 +168,24 @@ def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     with pytest.raises(Exception) as e:
         _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=NOPE"])
     assert "hub_height" in str(e.value)  # the lookup command failed for the matcher's parameter
+
+
+def test_ground_station_rviz_in_the_uav_namespace_without_raw_clouds():
+    import roslib.packages
+    import yaml
+    cfg = _load("ground.launch", ["ns:=red"])
+    names = {n.name: n for n in cfg.nodes}
+    assert set(names) == {"ground_rviz", "executive_state_echo"}
+    assert all(roslib.packages.find_node(n.package, n.type) for n in cfg.nodes)
+    rv = names["ground_rviz"]
+    assert rv.namespace == "/red/"
+    assert _resolve("odometry", rv) == "/red/mavros/global_position/local"
+    conf = [a for a in rv.args.split() if a.endswith(".rviz")][0]
+    d = yaml.safe_load(open(conf))["Visualization Manager"]["Displays"]
+    topics = [x.get("Topic") or x.get("Marker Topic") for x in d if x.get("Topic") or
+              x.get("Marker Topic")]
+    assert topics and not [t for t in topics if t.startswith("/")], topics  # relative to ns
+    for heavy in ("os_cloud_node/points", "velodyne_points", "map_builder/map_out",
+                  "clusterer/clusters_viz_out"):
+        assert not [t for t in topics if t.endswith(heavy)], heavy
+    assert "executive/leg_path" in topics and "odometry" in topics
