@@ -26,7 +26,7 @@ set_target_properties(${PROJECT_NAME}_fw_host PROPERTIES OUTPUT_NAME fw_host)
 install(TARGETS ${PROJECT_NAME}_fw_host RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 catkin_install_python(PROGRAMS nodes/mission_node nodes/executive_node nodes/uav_sim_node
-  nodes/inspection_operator
+  nodes/inspection_operator scripts/farm_turbine
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

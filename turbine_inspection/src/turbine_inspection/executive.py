@@ -142,6 +142,7 @@ class Executive:
         self.records: List[StationRecord] = []
         self.resume_to = None
         self.legs_sent = 0
+        self.join_failures = 0  # consecutive legs that could not be planned safely
         self.transitions = []
         self.loaded = False
 
@@ -162,7 +163,9 @@ class Executive:
             self.transitions.append((now, self.state.name, state.name, reason))
             out.append(Action("state", value=int(state), text="%s -> %s: %s" % (
                 self.state.name, state.name, reason)))
-        self.state, self.reason, self.t_state = state, reason, now
+        if state != self.state:  # the state's clock (hold time-out) runs from its entry
+            self.t_state = now
+        self.state, self.reason = state, reason
 
     def _persist(self):
         if self.store is not None:
@@ -230,9 +233,19 @@ class Executive:
             else:
                 leg = self.plan.station_leg(index)
         except PlanError as e:
-            self._disarm_hold(now, out, "no safe leg to station %d: %s" % (st.station_id, e),
-                              inp, State.HOLD)
+            self.join_failures += 1
+            if self.join_failures >= 3:
+                out.append(Action("hold", value=inp.odom_position))
+                self._to(State.FAILED, "no safe leg to station %d after %d tries (%s): holding, "
+                         "the pilot takes over" % (st.station_id, self.join_failures, e), now,
+                         out)
+                return
+            # stay in HOLD (its clock keeps running: after hold_timeout_s the retreat to the
+            # standoff, from where the join is tried again)
+            self._disarm_hold(now, out, "no safe leg to station %d (try %d): %s" % (
+                st.station_id, self.join_failures, e), inp, State.HOLD)
             return
+        self.join_failures = 0
         self._send(leg, now, out, inp)
         self._to(State.TRANSFER, "to station %d (index %d of %d, %s/%s, r %.1f m)" % (
             st.station_id, index, len(self.plan.stations), st.side, st.level, st.radial_m),
@@ -380,7 +393,7 @@ class Executive:
 
         if s == State.HOLD:
             why = self.why_not(inp)
-            if not why:
+            if not why and self.join_failures == 0:
                 self._resume(now, out, inp, "conditions back")
             elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
                     and inp.odom_position is not None:

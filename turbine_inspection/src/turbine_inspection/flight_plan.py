@@ -160,8 +160,8 @@ class FlightPlan:
 
     def check(self, positions, also=(), relax_first=False):
         """Raise PlanError unless the straight segments through `positions` keep safe_distance +
-        margin (and min_altitude) against this plan's turbine pose and every pose4 in `also`;
-        returns the min clearance. relax_first: the first segment starts at the UAV's measured
+        margin (and min_altitude) against this plan's turbine pose, and safe_distance against
+        every pose4 in `also`; returns the min clearance. relax_first: the first segment starts at the UAV's measured
         position (which the tracking error may have put inside the margin) and needs only
         safe_distance."""
         p = np.asarray(positions, float)
@@ -172,8 +172,12 @@ class FlightPlan:
         if relax_first:
             parts = [(self.inspection, p[:2])] + ([(self.check_params, p[1:])] if len(p) > 2
                                                   else [])
-        for T_inv in [self.T_inv] + [np.linalg.inv(pose4_to_matrix(*a)) for a in also]:
-            for params, q in parts:
+        # the pose flown around before a re-plan is a superseded estimate: against it the path
+        # must keep safe_distance (the margin is for tracking around the current one)
+        checks = [(self.T_inv, parts)] + [(np.linalg.inv(pose4_to_matrix(*a)),
+                                           [(self.inspection, p)]) for a in also]
+        for T_inv, parts_k in checks:
+            for params, q in parts_k:
                 try:
                     rep = safety.check(self.turbine, params, self.to_turbine(q, T_inv),
                                        np.arange(len(q), dtype=float))

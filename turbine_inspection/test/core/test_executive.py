@@ -268,3 +268,31 @@ def test_config_rejects_nonsense():
         Executive(config(dwell_timeout_factor=0.5), None)
     with pytest.raises(ValueError, match="max_turbine_age_s"):
         Executive(config(max_turbine_age_s=0.0), None)
+
+
+def test_no_safe_join_holds_retreats_then_fails_without_spinning():
+    """A join that cannot be planned: HOLD (not retried every tick), the retreat after
+    hold_timeout_s, two more tries, then FAILED (the pilot takes over) - never a leg through
+    the turbine."""
+    f = Flight(config(hold_timeout_s=2.0))
+    f.until(lambda: f.ex.state == State.TRANSFER and f.ex.current == 1)
+    calls = []
+
+    def refuse(*a, **k):
+        calls.append(f.now)
+        raise PlanError("no safe link (test)")
+    f.ex.make_plan = lambda p4: (lambda pl: (setattr(pl, "join_leg", refuse), pl)[1])(
+        FlightPlan(TP, IP, p4, BASE))
+    f.match_ok = False
+    f.step()
+    assert f.ex.state == State.HOLD
+    f.ex.plan.join_leg = refuse
+    f.match_ok = True
+    f.step()
+    assert f.ex.state == State.HOLD and "try 1" in f.ex.reason and len(calls) == 1
+    for _ in range(10):  # 0.5 s: no retry while holding
+        f.step()
+    assert len(calls) == 1
+    f.until(lambda: f.ex.state in (State.FAILED,), 300)
+    assert len(calls) == 3 and "pilot" in f.ex.reason
+    assert [leg.kind for _, leg in f.legs].count("retreat") >= 1
