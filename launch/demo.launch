@@ -67,6 +67,7 @@
     <arg name="tracker" value="$(arg tracker)"/>
     <arg name="odometry_topic" value="/odometry"/>
     <arg name="trigger_ns" value="/mission"/>
+    <arg name="turbine_publisher" value="/turbine_matching/turbine_matching_manager"/>
     <arg name="progress_file" value="$(arg output_dir)/.staging/$(anon executive)/progress.json"/>
     <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>

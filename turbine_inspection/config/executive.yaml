@@ -9,7 +9,7 @@ rate_hz: 20.0                 # Hz, state machine tick
 progress_file: ""             # JSON of the stations done ("" = not kept); launch files set OUTPUT/executive_progress.json
 trigger_service_timeout_s: 1.0  # s, wait for trigger/arm, trigger/disarm
 tracker_status_timeout_s: 1.0 # s, a tracker/status older than this counts as no tracker
-max_turbine_age_s: 2.0        # s, TurbineMatch evidence older than this: hold (contract 8.2)
+max_turbine_age_s: 5.0        # s, TurbineMatch evidence older than this: hold (contract 8.2; > the matcher's evaluation interval + delay, as trajectory_gen and the trigger bridge)
 max_odometry_age_s: 0.5       # s, odometry older than this: hold
 arrival_tolerance_m: 1.0      # m, position error at which a station counts as reached
 arrival_speed_mps: 0.3        # m/s, and slower than this

@@ -182,11 +182,12 @@ class StationRunner:
         self.log = log or (lambda msg: None)
         self.indexer = tagging.BladeIndexer(blades=r.blades, rpm=world.rpm)
 
-    def run(self, k, st, t_mission_start_s, on_pulses=None):
+    def run(self, k, st, t_mission_start_s, on_pulses=None, session=None):
         """Station k (flight order) with its dict from extract_stations; t_mission_start_s: the
         mission time of arrival (rotor phase). on_pulses([(seq, t_mission_s, distance_m)]) is
         called as soon as the firmware has fired, before the stills are rendered (a simulated
-        trigger releases its shots then)."""
+        trigger releases its shots then). session: the board session (boot_count) of this dwell
+        when a station may be dwelt at more than once (default: k + 1)."""
         import time
         t0 = time.monotonic()
         cfg, w = self.cfg, self.world
@@ -202,7 +203,8 @@ class StationRunner:
             return res
         res.update({"radial_m": round(geo.radial_m, 3), "distance_m": round(geo.distance_m, 3),
                     "aim_angle_deg": round(geo.aim_angle_deg, 2)})
-        wd = os.path.join(self.work_dir, "station_%02d" % k)
+        wd = os.path.join(self.work_dir, "station_%02d" % k if session is None else
+                          "station_%02d_b%03d" % (k, session))
         os.makedirs(wd, exist_ok=True)
         phase = w.rotor_angle_deg(t_mission_start_s)
         sc = os.path.join(wd, "scenario.yaml")
@@ -227,7 +229,7 @@ class StationRunner:
                     "firmware_backend": fw.backend,
                     "frames": int(len(present)), "firmware_status": fw.status,
                     "firmware_errors": fw.errors})
-        boot = k + 1  # every station is a fresh board session in simavr
+        boot = session or k + 1  # every dwell is a fresh board session in simavr
         for p in fw.pulses:
             t_stream = p.t_sim_s - cfg.uart1_start_s
             t_m = t_mission_start_s + t_stream

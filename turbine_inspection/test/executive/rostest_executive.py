@@ -83,7 +83,7 @@ class World:
             mode, pose = self.mode, self.pose
         m = TurbineMatch()
         m.header.frame_id = "world"
-        m.header.stamp = rospy.Time.now() - rospy.Duration(5.0 if mode == "stale" else 0.1)
+        m.header.stamp = rospy.Time.now() - rospy.Duration(8.0 if mode == "stale" else 0.1)
         m.x_m, m.y_m, m.z_m, m.yaw_rad = pose
         m.pose.position.x, m.pose.position.y, m.pose.position.z = pose[:3]
         m.pose.orientation.z, m.pose.orientation.w = math.sin(pose[3] / 2), math.cos(pose[3] / 2)
