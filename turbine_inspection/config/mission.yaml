@@ -1,7 +1,7 @@
 # mission_node parameters (private namespace). Units in the comments. Every key is required
 # (param_loader, docs/CONTRACTS.md 8.1): the defaults live here only. output_dir is the campaign
 # root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
-output_dir: /tmp/turbine_demo # campaign root (launch/demo.launch sets it)
+output_dir: out/demo           # campaign root (relative: to the working directory); the launch file sets it
 trajectory_dir: ""            # trajectory_gen's staging folder of this launch (filed into the run's trajectory/); the launch file sets it
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
 seed: 1                       # range-finder noise seed of station 0 (station k: seed + k)
