@@ -56,6 +56,8 @@
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
     <arg name="output_dir" value="$(arg output)/trajectory"/>
     <arg name="tracker_topic" value="trajectory_node/planned_trajectory"/>
+    <arg name="match_topic" value="turbine_matching/matcher/match_out"/>
+    <arg name="turbine_publisher" value="$(arg matcher_node)"/>
   </include>
 
   <include file="$(find turbine_inspection)/launch/executive.launch">
