@@ -309,7 +309,9 @@ class Executive:
         if s not in (State.WAIT_MATCH, State.HOLD, State.HOLD_SAFE, State.PAUSED) \
                 and not self.odom_ok(inp):
             self.resume_to = self.current
-            self._disarm_hold(now, out, self.why_not(inp) or "odometry stale", inp)
+            self._disarm_hold(now, out, "odometry stale or missing (%s s, max %.1f)" % (
+                "?" if inp.odom_age_s is None else "%.2f" % inp.odom_age_s,
+                self.cfg.max_odometry_age_s), inp)
             return out
 
         if "pause" in cmds and s in INSPECTING + (State.HOLD, State.HOLD_SAFE, State.WAIT_MATCH):
@@ -325,7 +327,8 @@ class Executive:
         if s == State.WAIT_MATCH:
             why = self.why_not(inp)
             if why:
-                if why != self.reason:
+                # a new kind of reason is a transition; its changing figures (ages) are not
+                if why.split(":")[0].split("(")[0] != self.reason.split(":")[0].split("(")[0]:
                     self._to(State.WAIT_MATCH, why, now, out)
                 return out
             if not self.loaded and self.load_progress():

@@ -36,8 +36,10 @@ class World:
 
     def __init__(self):
         self.lock = threading.Condition()
-        self.mode, self.pose = "ok", list(POSE)
-        self.mode_log = [(time.time(), "ok")]
+        # the gating case starts without an accepted match (no leg may ever have been sent)
+        first = "not_accepted" if CASE == "gating" else "ok"
+        self.mode, self.pose = first, list(POSE)
+        self.mode_log = [(time.time(), first)]
         self.states, self.trajs, self.odoms = [], [], []
         self.armed, self.arm_calls = False, []
         self.match_pub = rospy.Publisher("/turbine_matching/matcher/match_out", TurbineMatch,
