@@ -116,6 +116,7 @@ class StationRecord:
     shots: int = 0
     timed_out: bool = False
     t_armed: float = float("nan")
+    arrived: object = None  # odometry position (3,) when the dwell started
 
 
 class Executive:
@@ -141,13 +142,20 @@ class Executive:
         self.records: List[StationRecord] = []
         self.resume_to = None
         self.legs_sent = 0
+        self.join_failures = 0  # consecutive legs that could not be planned safely
         self.transitions = []
-        if store is not None:
-            saved = store.load()
-            if saved:
-                self.done = [int(v) for v in saved.get("stations_done", [])]
-                sp = saved.get("start_point")
-                self.start_point = None if sp is None else np.asarray(sp, float)
+        self.loaded = False
+
+    def load_progress(self):
+        """The stations done and the start point of an interrupted run (read when the first
+        plan is made, so that whoever starts the mission can set the file aside first)."""
+        self.loaded = True
+        saved = self.store.load() if self.store is not None else None
+        if saved:
+            self.done = [int(v) for v in saved.get("stations_done", [])]
+            sp = saved.get("start_point")
+            self.start_point = None if sp is None else np.asarray(sp, float)
+        return saved
 
     # ---- helpers --------------------------------------------------------------------------
     def _to(self, state, reason, now, out):
@@ -155,7 +163,9 @@ class Executive:
             self.transitions.append((now, self.state.name, state.name, reason))
             out.append(Action("state", value=int(state), text="%s -> %s: %s" % (
                 self.state.name, state.name, reason)))
-        self.state, self.reason, self.t_state = state, reason, now
+        if state != self.state:  # the state's clock (hold time-out) runs from its entry
+            self.t_state = now
+        self.state, self.reason = state, reason
 
     def _persist(self):
         if self.store is not None:
@@ -223,9 +233,19 @@ class Executive:
             else:
                 leg = self.plan.station_leg(index)
         except PlanError as e:
-            self._disarm_hold(now, out, "no safe leg to station %d: %s" % (st.station_id, e),
-                              inp, State.HOLD)
+            self.join_failures += 1
+            if self.join_failures >= 3:
+                out.append(Action("hold", value=inp.odom_position))
+                self._to(State.FAILED, "no safe leg to station %d after %d tries (%s): holding, "
+                         "the pilot takes over" % (st.station_id, self.join_failures, e), now,
+                         out)
+                return
+            # stay in HOLD (its clock keeps running: after hold_timeout_s the retreat to the
+            # standoff, from where the join is tried again)
+            self._disarm_hold(now, out, "no safe leg to station %d (try %d): %s" % (
+                st.station_id, self.join_failures, e), inp, State.HOLD)
             return
+        self.join_failures = 0
         self._send(leg, now, out, inp)
         self._to(State.TRANSFER, "to station %d (index %d of %d, %s/%s, r %.1f m)" % (
             st.station_id, index, len(self.plan.stations), st.side, st.level, st.radial_m),
@@ -289,7 +309,9 @@ class Executive:
         if s not in (State.WAIT_MATCH, State.HOLD, State.HOLD_SAFE, State.PAUSED) \
                 and not self.odom_ok(inp):
             self.resume_to = self.current
-            self._disarm_hold(now, out, self.why_not(inp) or "odometry stale", inp)
+            self._disarm_hold(now, out, "odometry stale or missing (%s s, max %.1f)" % (
+                "?" if inp.odom_age_s is None else "%.2f" % inp.odom_age_s,
+                self.cfg.max_odometry_age_s), inp)
             return out
 
         if "pause" in cmds and s in INSPECTING + (State.HOLD, State.HOLD_SAFE, State.WAIT_MATCH):
@@ -305,9 +327,14 @@ class Executive:
         if s == State.WAIT_MATCH:
             why = self.why_not(inp)
             if why:
-                if why != self.reason:
+                # a new kind of reason is a transition; its changing figures (ages) are not
+                if why.split(":")[0].split("(")[0] != self.reason.split(":")[0].split("(")[0]:
                     self._to(State.WAIT_MATCH, why, now, out)
                 return out
+            if not self.loaded and self.load_progress():
+                out.append(Action("log", text="progress file: stations %s done already, "
+                                  "not flown again; start point %s" % (self.done,
+                                                                       self.start_point)))
             self.plan = self.make_plan(inp.match_pose4)
             if self.start_point is None:
                 self.start_point = np.asarray(inp.odom_position, float).copy()
@@ -334,7 +361,8 @@ class Executive:
             arrived, err = self._arrived(now, inp, st.position)
             if arrived:
                 self.rec = StationRecord(self.current, st.station_id, round(err, 3),
-                                         st.dwell_s, t_armed=now)
+                                         st.dwell_s, t_armed=now,
+                                         arrived=np.asarray(inp.odom_position, float).copy())
                 out.append(Action("gimbal", value=st.gimbal_pitch))
                 out.append(Action("arm"))
                 self._to(State.DWELL, "at station %d (error %.2f m): gimbal %.1f deg, armed, "
@@ -368,7 +396,7 @@ class Executive:
 
         if s == State.HOLD:
             why = self.why_not(inp)
-            if not why:
+            if not why and self.join_failures == 0:
                 self._resume(now, out, inp, "conditions back")
             elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
                     and inp.odom_position is not None:

@@ -36,8 +36,10 @@ class World:
 
     def __init__(self):
         self.lock = threading.Condition()
-        self.mode, self.pose = "ok", list(POSE)
-        self.mode_log = [(time.time(), "ok")]
+        # the gating case starts without an accepted match (no leg may ever have been sent)
+        first = "not_accepted" if CASE == "gating" else "ok"
+        self.mode, self.pose = first, list(POSE)
+        self.mode_log = [(time.time(), first)]
         self.states, self.trajs, self.odoms = [], [], []
         self.armed, self.arm_calls = False, []
         self.match_pub = rospy.Publisher("/turbine_matching/matcher/match_out", TurbineMatch,
@@ -83,7 +85,7 @@ class World:
             mode, pose = self.mode, self.pose
         m = TurbineMatch()
         m.header.frame_id = "world"
-        m.header.stamp = rospy.Time.now() - rospy.Duration(5.0 if mode == "stale" else 0.1)
+        m.header.stamp = rospy.Time.now() - rospy.Duration(8.0 if mode == "stale" else 0.1)
         m.x_m, m.y_m, m.z_m, m.yaw_rad = pose
         m.pose.position.x, m.pose.position.y, m.pose.position.z = pose[:3]
         m.pose.orientation.z, m.pose.orientation.w = math.sin(pose[3] / 2), math.cos(pose[3] / 2)
@@ -262,8 +264,9 @@ class TestExecutive(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    args = rospy.myargv(sys.argv)
-    for a in args[1:]:
-        if a.startswith("case:="):
-            CASE = a.split(":=", 1)[1]
+    cases = [a for a in sys.argv[1:] if a in ("replan", "pause", "abort", "gating")]
+    if len(cases) != 1:
+        sys.exit("usage: rostest_executive.py replan|pause|abort|gating (got %s)" % sys.argv)
+    CASE = cases[0]
+    sys.argv = [a for a in sys.argv if a != CASE]
     rostest.rosrun("turbine_inspection", "executive_" + CASE, TestExecutive, sys.argv)

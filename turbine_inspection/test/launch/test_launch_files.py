@@ -38,12 +38,14 @@ def test_loads_and_every_node_executable_exists(name, args):
     names = {n.name for n in cfg.nodes}
     assert ("rviz" in names) == ("rviz:=true" in args)
     if name == "demo.launch":
-        assert {"turbine_sim", "map_builder", "matcher", "trajectory_node", "mission"} <= names
+        assert {"turbine_sim", "map_builder", "matcher", "trajectory_node", "mission",
+                "executive", "uav_sim"} <= names
         mission = [n for n in cfg.nodes if n.name == "mission"][0]
         assert mission.required
     else:
         assert {"map_builder", "matcher", "trajectory_node", "trigger_bridge",
-                "image_tagger"} <= names
+                "image_tagger", "executive"} <= names
+        assert "uav_sim" not in names  # the real flight has a real tracker
 
 
 @pytest.mark.parametrize("name,args", [("demo.launch", ["max_stations:=3", "output:=/tmp/x"]),
@@ -59,6 +61,7 @@ def test_package_wrappers_include_the_root_files(name, args):
 
 @pytest.mark.parametrize("path", [os.path.join(ROOT, "demo.launch"),
                                   os.path.join(ROOT, "drone.launch"),
+                                  os.path.join(ROOT, "ground.launch"),
                                   os.path.join(PKG, "demo.launch"),
                                   os.path.join(PKG, "drone.launch")])
 def test_every_arg_documented(path):
@@ -77,23 +80,75 @@ def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node():
         mb = [n for n in cfg.nodes if n.name == "map_builder"][0]
         assert ["~points_in", topic] in [list(r) for r in mb.remap_args]
         for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/",
-                   "/trigger_bridge/turbine/", "/image_tagger/turbine/"):
+                   "/trigger_bridge/turbine/", "/image_tagger/turbine/",
+                   "/executive/trajectory/turbine/"):
             assert cfg.params[ns + "hub_height"].value == 80.0, ns
             assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
 
 
 def test_ns_names_the_frames_and_odom_topic_starts_odometry_to_tf():
     cfg = _load("drone.launch", ["ns:=red", "odom_topic:=/red/odometry"])
-    assert cfg.params["/turbine_matching/map_builder/world_frame"].value == "red/map"
-    assert cfg.params["/turbine_matching/map_builder/body_frame"].value == "red/base_link"
-    assert cfg.params["/turbine_matching/matcher/turbine_frame"].value == "red/turbine"
+    assert cfg.params["/red/turbine_matching/map_builder/world_frame"].value == "red/map"
+    assert cfg.params["/red/turbine_matching/map_builder/body_frame"].value == "red/base_link"
+    assert cfg.params["/red/turbine_matching/matcher/turbine_frame"].value == "red/turbine"
     odo = [n for n in cfg.nodes if n.name == "odometry_to_tf"]
     assert odo and ["~odom_in", "/red/odometry"] in [list(r) for r in odo[0].remap_args]
-    assert cfg.params["/odometry_to_tf/world_frame"].value == "red/map"
-    assert cfg.params["/odometry_to_tf/base_frame"].value == "red/base_link"
+    assert cfg.params["/red/odometry_to_tf/world_frame"].value == "red/map"
+    assert cfg.params["/red/odometry_to_tf/base_frame"].value == "red/base_link"
     plain = _load("drone.launch", [])
     assert not [n for n in plain.nodes if n.name == "odometry_to_tf"]
     assert plain.params["/turbine_matching/map_builder/world_frame"].value == "world"
+
+
+def _resolve(name, node):
+    """A name as the running node resolves it: its namespace, ~ = the node's private namespace,
+    then the node's remaps (resolved the same way)."""
+    def res(n):
+        if n.startswith("/"):
+            return n
+        if n.startswith("~"):
+            return node.namespace + node.name + "/" + n[1:]
+        return node.namespace + n
+    remaps = {res(a): res(b) for a, b in node.remap_args}
+    r = res(name)
+    return remaps.get(r, r)
+
+
+# uav_ros_tracker's TOPP tracker (scripts/topp_tracker.py) runs in the UAV namespace with these
+# names unremapped (its launch file only remaps output/point and odometry): the truth to match
+TOPP_TRACKER_NAMES = ["tracker/input_trajectory", "tracker/input_pose", "tracker/status",
+                      "tracker/enable", "tracker/reset"]
+
+
+def test_drone_ns_red_topp_resolves_to_the_topp_trackers_names():
+    from turbine_inspection.tracker_names import TOPP
+    cfg = _load("drone.launch", ["ns:=red", "tracker:=topp"])
+    ex = [n for n in cfg.nodes if n.name == "executive"][0]
+    assert ex.namespace == "/red/"
+    assert cfg.params["/red/executive/tracker"].value == "topp"
+    got = sorted(_resolve(v, ex) for v in TOPP.values())
+    assert got == sorted("/red/" + n for n in TOPP_TRACKER_NAMES)
+    assert _resolve("odometry", ex) == "/red/mavros/global_position/local"
+    assert _resolve("~match_in", ex) == "/red/turbine_matching/matcher/match_out"
+    assert _resolve("trigger/arm", ex) == "/red/trigger_bridge/arm"
+    assert _resolve("trigger/shots_in", ex) == "/red/trigger_bridge/shots_out"
+    # the only accepted TurbineMatch publisher is the matcher's manager, as named on the master
+    mgr = [n for n in cfg.nodes if n.name == "turbine_matching_manager"][0]
+    assert cfg.params["/red/executive/turbine_publisher"].value == mgr.namespace + mgr.name
+    # nobody else feeds the tracker: the trajectory node's output goes to a display topic
+    tn = [n for n in cfg.nodes if n.name == "trajectory_node"][0]
+    assert _resolve("tracker/input_trajectory", tn) == "/red/trajectory_node/planned_trajectory"
+    # every node of the flight is in the UAV's namespace
+    assert all(n.namespace.startswith("/red/") for n in cfg.nodes), \
+        [(n.namespace, n.name) for n in cfg.nodes]
+
+
+def test_drone_pose_tracker_and_gimbal_interface():
+    cfg = _load("drone.launch", ["ns:=blue", "tracker:=pose", "gimbal_interface:=float64"])
+    assert cfg.params["/blue/executive/tracker"].value == "pose"
+    assert cfg.params["/blue/executive/gimbal/interface"].value == "float64"
+    ex = [n for n in cfg.nodes if n.name == "executive"][0]
+    assert _resolve("tracker/input_pose", ex) == "/blue/tracker/input_pose"
 
 
 def test_relative_output_is_relative_to_the_callers_directory(monkeypatch):
@@ -130,3 +185,24 @@ def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     with pytest.raises(Exception) as e:
         _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=NOPE"])
     assert "hub_height" in str(e.value)  # the lookup command failed for the matcher's parameter
+
+
+def test_ground_station_rviz_in_the_uav_namespace_without_raw_clouds():
+    import roslib.packages
+    import yaml
+    cfg = _load("ground.launch", ["ns:=red"])
+    names = {n.name: n for n in cfg.nodes}
+    assert set(names) == {"ground_rviz", "executive_state_echo"}
+    assert all(roslib.packages.find_node(n.package, n.type) for n in cfg.nodes)
+    rv = names["ground_rviz"]
+    assert rv.namespace == "/red/"
+    assert _resolve("odometry", rv) == "/red/mavros/global_position/local"
+    conf = [a for a in rv.args.split() if a.endswith(".rviz")][0]
+    d = yaml.safe_load(open(conf))["Visualization Manager"]["Displays"]
+    topics = [x.get("Topic") or x.get("Marker Topic") for x in d if x.get("Topic") or
+              x.get("Marker Topic")]
+    assert topics and not [t for t in topics if t.startswith("/")], topics  # relative to ns
+    for heavy in ("os_cloud_node/points", "velodyne_points", "map_builder/map_out",
+                  "clusterer/clusters_viz_out"):
+        assert not [t for t in topics if t.endswith(heavy)], heavy
+    assert "executive/leg_path" in topics and "odometry" in topics
