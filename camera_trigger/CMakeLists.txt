@@ -113,6 +113,6 @@ if(CATKIN_ENABLE_TESTING)
   # The same test against fake_board.py, which always runs in real time: the stamps' accuracy is
   # checked to 20 ms here even when a loaded machine slows fw_sim down.
   add_rostest(test/bridge/bridge_board.test ARGS board:=fake DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
-  # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart.
+  # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart, crash.
   add_rostest(test/bridge/faults.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
 endif()
