@@ -287,7 +287,8 @@ TEST(DeskewedOutput, TheMapBuildersPointsInWorldWithTheirTimes) {
   in.T_world_sensor_start = Eigen::Isometry3f(Eigen::Translation3f(100, 0, 0));
   in.T_world_sensor_end = Eigen::Isometry3f(Eigen::Translation3f(101, 0, 0));  // 10 m/s
   in.T_body_sensor.setIdentity();
-  in.scan_duration_s = 0.1f;
+  in.time_start_s = 0.0f;  // the point times span [0, 0.1] s from the stamp
+  in.time_end_s = 0.1f;
   map.insertScan(in, ScanFilterConfig());
   ASSERT_EQ(out.points_world.size(), 2u);
   ASSERT_EQ(out.time_s.size(), 2u);

@@ -239,20 +239,23 @@ int main(int argc, char** argv) {
   for (const auto& m : view) {
     auto msg = m.instantiate<sensor_msgs::PointCloud2>();
     if (!msg) continue;
-    bool has_time = false;
-    std::string why;
-    if (!cloudFromMsg(*msg, &pts, &times, &has_time, &why)) continue;
+    // the map builder's conversion (cloud_layout.h: point times as the driver defines them)
+    const ConvertResult conv = convertMsg(*msg, ConvertOptions(), &pts, &times);
+    if (!conv.error.empty()) continue;
+    const bool has_time = conv.hasTime();
     ScanInput in;
     try {
-      in.T_world_sensor_start =
-          tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id, msg->header.stamp))
-              .cast<float>();
-      in.T_world_sensor_end = in.T_world_sensor_start;
-      in.T_world_sensor_end =
-          tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
-                                                    msg->header.stamp + ros::Duration(0.1)))
-              .cast<float>();
-      in.scan_duration_s = has_time ? 0.1f : 0.f;
+      const auto at = [&](double dt) {
+        return tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
+                                                         msg->header.stamp + ros::Duration(dt)))
+            .cast<float>();
+      };
+      in.T_world_sensor_start = at(has_time ? conv.time_min_s : 0.0);
+      in.T_world_sensor_end = has_time ? at(conv.time_max_s) : in.T_world_sensor_start;
+      if (has_time) {
+        in.time_start_s = float(conv.time_min_s);
+        in.time_end_s = float(conv.time_max_s);
+      }
       in.T_body_sensor =
           tf2::transformToEigen(tfb.lookupTransform(base, msg->header.frame_id, ros::Time(0)))
               .cast<float>();

@@ -55,7 +55,7 @@ enum class ScanVerdict : std::uint8_t {
   kPastStamp,      ///< stamp more than max_past_s behind the clock
   kBackwards,      ///< stamp more than time_jump_back_s older than the newest scan, clock did
                    ///< not go back: one stale message, dropped (the map is kept)
-  kBadLayout,      ///< the PointCloud2 layout check failed (cloudFromMsg)
+  kBadLayout,      ///< the PointCloud2 layout check failed (validateLayout, cloud_layout.h)
   kNoValidPoints,  ///< every point NaN / inf / (0, 0, 0)
   kNoTf,           ///< no odometry TF for the scan's stamp
   kCount
@@ -114,7 +114,7 @@ struct PipelineResult {
   pcl::PointCloud<pcl::PointXYZ> ground_free;    ///< world frame
   pcl::PointCloud<pcl::PointXYZ> ground_points;  ///< world frame, the removed ground
   std::vector<std::vector<int>> clusters;        ///< indices into ground_free
-  double ms_extract = 0, ms_ground = 0, ms_cluster = 0, ms_match = 0;
+  double ms_extract = 0, ms_ground = 0, ms_cluster = 0, ms_match = 0;  ///< thread CPU time [ms]
 };
 
 class Pipeline {

@@ -17,10 +17,12 @@
 #include <pcl/io/pcd_io.h>
 #include <boost/make_shared.hpp>
 #include <chrono>
+#include <ctime>
 #include <deque>
 #include <memory>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
+#include <set>
 
 #include "cloud_conversion.h"
 #include "deskewed_cloud.h"
@@ -33,8 +35,14 @@ using CloudXYZ = pcl::PointCloud<pcl::PointXYZ>;
 using CloudXYZL = pcl::PointCloud<pcl::PointXYZL>;
 
 namespace {
-double cpuMs(std::chrono::steady_clock::time_point a) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
+/// CPU time of the calling thread [ms] (not wall time: the machine may be loaded).
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+double cpuMs(double t0_ms) {
+  return threadCpuMs() - t0_ms;
 }
 
 diagnostic_msgs::KeyValue kv(const std::string& k, const std::string& v) {
@@ -79,6 +87,9 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     p.get("max_future_s", &guard_cfg_.max_future_s);
     p.get("max_past_s", &guard_cfg_.max_past_s);
     p.get("diagnostics_period_s", &diagnostics_period_s_);
+    p.get("lidar_driver", &lidar_driver_);
+    p.get("point_time_margin_s", &convert_.time_margin_s);
+    p.get("deskew", &deskew_);
     p.get("recent_window_s", &recent_window_s_);
     p.get("recent_leaf_m", &recent_leaf_m_);
     loadFilter(p, &filter_);
@@ -87,8 +98,15 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     p.check(validate(map_cfg_));
     p.check(validate(guard_cfg_));
     p.check(!world_frame_.empty(), "world_frame must not be empty");
-    p.check(scan_duration_s_ >= 0.0 && scan_duration_s_ < 1.0,
-            "scan_duration_s must be in [0, 1) s");
+    p.check(scan_duration_s_ > 0.0 && scan_duration_s_ < 1.0,
+            "scan_duration_s must be in (0, 1) s (deskew: false switches de-skew off)");
+    p.check(parseLidarDriver(lidar_driver_, &convert_.driver),
+            "lidar_driver must be auto, velodyne, ouster_example1, ouster_example2, ouster_ros or "
+            "livox_ros_driver2 (got '" +
+                lidar_driver_ + "')");
+    p.check(convert_.time_margin_s >= 0.0 && convert_.time_margin_s < 1.0,
+            "point_time_margin_s must be in [0, 1) s");
+    convert_.scan_period_s = scan_duration_s_;
     p.check(publish_period_s_ > 0.0, "publish_period_s must be > 0 s");
     p.check(tf_timeout_s_ >= 0.0 && tf_timeout_s_ < 5.0, "tf_timeout_s must be in [0, 5) s");
     p.check(diagnostics_period_s_ > 0.0 && diagnostics_period_s_ <= 60.0,
@@ -137,7 +155,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   }
 
   void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     std::lock_guard<std::mutex> lock(mutex_);
     // Validation before any state changes (README "Input validation"): the clock, the stamp, the
     // layout, the points, the TF; only then the map.
@@ -157,10 +175,14 @@ class MapBuilderNodelet : public nodelet::Nodelet {
       d << std::fixed << "stamp " << stamp << ", clock " << ros::Time::now().toSec();
       return refuse(v, d.str(), true);
     }
-    bool has_time = false;
-    std::string why;
-    if (!cloudFromMsg(*msg, &points_, &times_, &has_time, &why))
-      return refuse(ScanVerdict::kBadLayout, why);
+    // Full layout validation before anything is read; point times as lidar_driver defines them.
+    const ConvertResult conv = convertMsg(*msg, convert_, &points_, &times_);
+    if (!conv.error.empty()) return refuse(ScanVerdict::kBadLayout, conv.error);
+    if (!conv.profile_note.empty() && profile_notes_.insert(conv.profile_note).second)
+      NODELET_ERROR("point times on %s: %s", sub_.getTopic().c_str(), conv.profile_note.c_str());
+    time_unit_ = conv.hasTime() ? conv.time_field + " (" + toString(conv.unit) + ")" : "none";
+    time_out_of_scan_ += conv.time_out_of_scan;
+    const bool has_time = conv.hasTime() && deskew_;
     if (countValidPoints(points_) == 0)
       return refuse(ScanVerdict::kNoValidPoints,
                     std::to_string(points_.size()) + " points, none valid");
@@ -168,19 +190,27 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     ScanInput in;
     if (!lookup(world_frame_, frame, msg->header.stamp, tf_timeout_s_, &in.T_world_sensor_start))
       return refuse(ScanVerdict::kNoTf, world_frame_ + " <- " + frame + ": " + last_tf_error_);
+    // De-skew over the span of this scan's point times (either sign around the stamp).
     in.T_world_sensor_end = in.T_world_sensor_start;
-    in.scan_duration_s = 0.f;
-    if (scan_duration_s_ > 0 && has_time &&
-        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(scan_duration_s_),
-               tf_timeout_s_, &in.T_world_sensor_end))
-      in.scan_duration_s = float(scan_duration_s_);
+    if (has_time && conv.time_max_s > conv.time_min_s &&
+        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(conv.time_min_s),
+               tf_timeout_s_, &in.T_world_sensor_start) &&
+        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(conv.time_max_s),
+               tf_timeout_s_, &in.T_world_sensor_end)) {
+      in.time_start_s = float(conv.time_min_s);
+      in.time_end_s = float(conv.time_max_s);
+    } else if (has_time) {
+      ++scans_not_deskewed_;  // the pose at the stamp for every point
+      lookup(world_frame_, frame, msg->header.stamp, 0.0, &in.T_world_sensor_start);
+      in.T_world_sensor_end = in.T_world_sensor_start;
+    }
     if (!body_frame_.empty() && !lookup(body_frame_, frame, ros::Time(0), 0.0, &in.T_body_sensor)) {
       NODELET_WARN_THROTTLE(10.0, "no TF %s <- %s: self filter box applied in the sensor frame",
                             body_frame_.c_str(), frame.c_str());
       in.T_body_sensor.setIdentity();
     }
     in.points = &points_;
-    in.point_time_s = has_time ? &times_ : nullptr;
+    in.point_time_s = conv.hasTime() ? &times_ : nullptr;  // NaN (out-of-scan) times dropped
     CloudXYZ world;
     in.world_points_out = &world;
     const ScanStats st = map_->insertScan(in, filter_);
@@ -226,9 +256,16 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     const std::size_t refused = guard_.refused();
     const bool new_refusals = refused > refused_reported_;
     refused_reported_ = refused;
-    s.level = new_refusals ? diagnostic_msgs::DiagnosticStatus::WARN
-                           : diagnostic_msgs::DiagnosticStatus::OK;
-    s.message = new_refusals ? "scans refused: " + last_refusal_detail_ : "mapping";
+    const bool new_bad_times = time_out_of_scan_ > time_out_of_scan_reported_;
+    time_out_of_scan_reported_ = time_out_of_scan_;
+    s.level = new_refusals || new_bad_times || !profile_notes_.empty()
+                  ? diagnostic_msgs::DiagnosticStatus::WARN
+                  : diagnostic_msgs::DiagnosticStatus::OK;
+    s.message = new_refusals    ? "scans refused: " + last_refusal_detail_
+                : new_bad_times ? "point times outside the scan window (dropped, counted)"
+                : !profile_notes_.empty()
+                    ? "point times not as lidar_driver says: " + *profile_notes_.begin()
+                    : "mapping";
     s.values = {kv("scans", scans_),
                 kv("scans_refused", refused),
                 kv("time_jumps", guard_.jumps()),
@@ -236,8 +273,12 @@ class MapBuilderNodelet : public nodelet::Nodelet {
                 kv("newest_scan_stamp", guard_.newest() > 0 ? guard_.newest() : 0.0),
                 kv("voxels", map_->size()),
                 kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
-                kv("last_scan_ms", last_ms_),
-                kv("mean_scan_ms", scans_ ? ms_sum_ / double(scans_) : 0.0)};
+                kv("last_scan_cpu_ms", last_ms_),
+                kv("mean_scan_cpu_ms", scans_ ? ms_sum_ / double(scans_) : 0.0),
+                kv("lidar_driver", lidar_driver_),
+                kv("point_time_field", time_unit_),
+                kv("point_times_out_of_scan", time_out_of_scan_),
+                kv("scans_not_deskewed", scans_not_deskewed_)};
     for (std::size_t i = 1; i < std::size_t(ScanVerdict::kCount); ++i)
       s.values.push_back(
           kv(std::string("refused_") + key(ScanVerdict(i)), guard_.count(ScanVerdict(i))));
@@ -246,6 +287,11 @@ class MapBuilderNodelet : public nodelet::Nodelet {
   }
 
   std::string world_frame_, body_frame_, last_tf_error_, last_refusal_detail_;
+  std::string lidar_driver_, time_unit_ = "none";
+  ConvertOptions convert_;
+  bool deskew_ = true;
+  std::set<std::string> profile_notes_;  // each inconsistency is logged once
+  std::size_t time_out_of_scan_ = 0, time_out_of_scan_reported_ = 0, scans_not_deskewed_ = 0;
   double scan_duration_s_ = 0, publish_period_s_ = 0, tf_timeout_s_ = 0, diagnostics_period_s_ = 1,
          recent_window_s_ = 3, recent_leaf_m_ = 0.5;
   RecentPoints recent_;
@@ -383,9 +429,9 @@ class MatcherNodelet : public nodelet::Nodelet {
         p.check("model_pcd '" + model_pcd_ + "' could not be read or is empty");
     }
     if (!p.finish()) return;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     matcher_ = std::make_unique<TurbineMatcher>(cfg_, model);
-    NODELET_INFO("model %s: %zu points in %.0f ms",
+    NODELET_INFO("model %s: %zu points in %.0f ms CPU",
                  model_pcd_.empty() ? "built from parameters" : model_pcd_.c_str(),
                  matcher_->model()->size(), cpuMs(t0));
     match_pub_ = pnh.advertise<turbine_matching::TurbineMatch>("match_out", 5, true);
@@ -433,7 +479,7 @@ class MatcherNodelet : public nodelet::Nodelet {
   }
 
   void callback(const boost::shared_ptr<const CloudXYZL>& in) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     ros::Time stamp;
     pcl_conversions::fromPCL(in->header.stamp, stamp);
     std::lock_guard<std::mutex> lock(mutex_);
@@ -468,7 +514,7 @@ class MatcherNodelet : public nodelet::Nodelet {
     ++evaluations_;
     const double ms = cpuMs(t0);
     if (ev.state != before) logTransition(before, ev);
-    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s: %s (%.0f ms)",
+    NODELET_INFO_THROTTLE(5.0, "evaluation %zu: %d clusters, %d candidates, %s: %s (%.0f ms CPU)",
                           evaluations_, ev.clusters_total, ev.candidates_evaluated,
                           toString(ev.state), ev.status.c_str(), ms);
 
@@ -611,7 +657,7 @@ class MatcherNodelet : public nodelet::Nodelet {
                 kv("candidates", last_msg_.candidates_evaluated),
                 kv("clusters", last_msg_.clusters_total),
                 kv("evaluations", evaluations_),
-                kv("evaluation_ms", last_eval_ms_),
+                kv("evaluation_cpu_ms", last_eval_ms_),
                 kv("scans_used", last_msg_.scans_used)};
     arr.status.push_back(s);
     diag_pub_.publish(arr);
