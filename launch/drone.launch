@@ -43,7 +43,7 @@
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz (on the drone; the ground station uses launch/ground.launch)"/>
   <arg name="matcher_node" value="$(eval ('/' + arg('ns') if arg('ns') else '') + '/turbine_matching/turbine_matching_manager')" doc="the matcher's node name on the master (the nodelet manager): the only accepted TurbineMatch publisher (not to be set)"/>
 
-  <group ns="$(arg ns)">
+  <group ns="$(eval arg('ns') if arg('ns') else '/')">
   <node if="$(eval arg('odom_topic') != '')" pkg="turbine_matching" type="odometry_to_tf" name="odometry_to_tf" output="screen">
     <rosparam command="load" file="$(find turbine_matching)/config/odometry_to_tf.yaml"/>
     <remap from="~odom_in" to="$(arg odom_topic)"/>
