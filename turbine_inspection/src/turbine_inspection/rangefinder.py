@@ -148,6 +148,10 @@ def firmware_command(backend, fw_sim, elf, fw_host):
            "" if host_ok else " missing"))
 
 
+# The trigger bridge's default ping period (camera_trigger/config/trigger_bridge.yaml ping_period_s).
+PING_PERIOD_S = 1.0
+
+
 def run_firmware(fw_sim, elf, stream_bin, window_cm, duration_s, workdir, uart1_start_s=0.5,
                  rate_hz=250.0, fw_host=None, backend="auto"):
     """The firmware on that stream (the real ELF in simavr, or its library built for the host);
@@ -155,10 +159,16 @@ def run_firmware(fw_sim, elf, stream_bin, window_cm, duration_s, workdir, uart1_
     name, prefix = firmware_command(backend, fw_sim, elf, fw_host)
     cmds = os.path.join(workdir, "uart0_in.txt")
     with open(cmds, "w") as f:
-        # as the bridge does at a station: the window for the expected blade distance, then ARM
-        f.write("%.3f WIN %d %d\n%.3f ARM\n%.3f STATUS\n"
-                % (uart1_start_s - 0.3, window_cm[0], window_cm[1], uart1_start_s - 0.2,
-                   uart1_start_s + duration_s))
+        # as the bridge does at a station: the window for the expected blade distance, then ARM,
+        # then a PING every PING_PERIOD_S (the bridge's clock-mapping round trip, which is also the
+        # keep-alive of the firmware's host-silence watchdog: without it the board disarms itself)
+        f.write("%.3f WIN %d %d\n%.3f ARM\n"
+                % (uart1_start_s - 0.3, window_cm[0], window_cm[1], uart1_start_s - 0.2))
+        t = uart1_start_s - 0.2 + PING_PERIOD_S
+        while t < uart1_start_s + duration_s:
+            f.write("%.3f PING\n" % t)
+            t += PING_PERIOD_S
+        f.write("%.3f STATUS\n" % (uart1_start_s + duration_s))
     out0, pin8 = os.path.join(workdir, "uart0_out.txt"), os.path.join(workdir, "pin8.csv")
     cmd = prefix + ["--uart1-in", stream_bin, "--uart1-rate-hz", "%.1f" % rate_hz,
                     "--uart1-start-s", "%.3f" % uart1_start_s, "--uart0-in", cmds,
