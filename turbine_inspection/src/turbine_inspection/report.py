@@ -43,7 +43,8 @@ def check(report, max_horizontal_m=0.5, max_yaw_deg=2.0, dwell_tolerance=0.1,
           stations_expected=None):
     """Problems of a finished mission (empty list = success): match accuracy, clearance flown,
     every expected station reached with a shot and its dwell held within dwell_tolerance (a
-    fraction of the planned dwell), the executive back at the start (DONE)."""
+    fraction of the planned dwell), no ERR line from the trigger board during a dwell (e.g. the
+    host-silence watchdog disarming it), the executive back at the start (DONE)."""
     p = []
     m = report.get("match", {})
     if not m.get("accepted"):
@@ -63,6 +64,8 @@ def check(report, max_horizontal_m=0.5, max_yaw_deg=2.0, dwell_tolerance=0.1,
     for s in report.get("stations", []):
         if s["shots"] < 1:
             p.append("station %d (%s/%s) without a shot" % (s["id"], s["side"], s["level"]))
+        for err in s.get("firmware_errors") or []:
+            p.append("station %d: the trigger board said '%s'" % (s["id"], err))
         if "dwell_planned_s" in s and not abs(s["dwell_held_s"] - s["dwell_planned_s"]) <= \
                 dwell_tolerance * s["dwell_planned_s"]:
             p.append("station %d held %.2f s of a %.2f s dwell (more than %.0f %% off)" % (

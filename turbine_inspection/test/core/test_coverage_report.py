@@ -117,6 +117,16 @@ def test_report_check_catches_problems(kw, needle):
     assert len(probs) == 1 and needle in probs[0], probs
 
 
+def test_a_firmware_error_during_a_dwell_is_a_problem():
+    # the regression that passed as MISSION OK: the watchdog disarmed the board mid-dwell
+    r = _report()
+    r["stations"][1]["firmware_errors"] = ["ERR host silent, disarmed"]
+    probs = report.check(r)
+    assert len(probs) == 1 and "ERR host silent, disarmed" in probs[0], probs
+    r["stations"][1]["firmware_errors"] = []
+    assert report.check(r) == []
+
+
 def test_no_match_is_a_problem():
     m = report.match_section(None, [0, 0, 0, 0], None, None)
     assert m["accepted"] is False and m["horizontal_error_m"] is None
