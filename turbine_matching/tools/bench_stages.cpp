@@ -32,6 +32,7 @@
 #include "../src/ros/cloud_conversion.h"
 #include "baselines.h"
 #include "turbine_matching/config_keys.h"
+#include "yaml_source.h"
 
 using namespace turbine_matching;
 using bench::threadCpuMs;
@@ -39,31 +40,7 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 namespace {
 
-struct YamlSource {  // the same keys as the ROS loader, from one section of matching.yaml
-  YAML::Node section;
-  std::ostringstream errors;
-  YAML::Node find(const std::string& key) const {
-    YAML::Node n = YAML::Clone(section);
-    std::stringstream ss(key);
-    std::string part;
-    while (std::getline(ss, part, '/')) {
-      if (!n.IsMap() || !n[part]) return YAML::Node();
-      n = n[part];
-    }
-    return n;
-  }
-  template <typename T>
-  void get(const std::string& key, T* v) {
-    const YAML::Node n = find(key);
-    if (n) *v = n.as<T>();
-  }
-  void get(const std::string& key, Eigen::Vector3f* v) {
-    const YAML::Node n = find(key);
-    if (n && n.IsSequence() && n.size() == 3)
-      *v = Eigen::Vector3f(n[0].as<float>(), n[1].as<float>(), n[2].as<float>());
-  }
-  void check(const std::string& m) { errors << m; }
-};
+using tools::YamlSource;
 
 struct Dist {
   double p50 = 0, p95 = 0, max = 0;
@@ -154,13 +131,19 @@ int main(int argc, char** argv) {
   }
   PipelineConfig cfg;
   const YAML::Node root = YAML::LoadFile(config);
-  YamlSource mb{root["map_builder"], {}}, gf{root["ground_filter"], {}}, cl{root["clusterer"], {}},
-      ma{root["matcher"], {}};
+  YamlSource mb{root["map_builder"], "map_builder", false},
+      gf{root["ground_filter"], "ground_filter", false}, cl{root["clusterer"], "clusterer", false},
+      ma{root["matcher"], "matcher", false};
   loadFilter(mb, &cfg.filter);
   loadMap(mb, &cfg.map);
   loadGround(gf, &cfg.ground);
   loadClustering(cl, &cfg.clustering);
   loadMatcher(ma, &cfg.matcher);
+  const std::string errs = mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str();
+  if (!errs.empty()) {
+    std::cerr << "bench_stages: bad config " << config << ": " << errs << "\n";
+    return 2;
+  }
   std::string topic, world = "world", base = "base_link";
   {
     const std::string truth = bag_path.substr(0, bag_path.size() - 4) + ".truth.yaml";

@@ -31,6 +31,7 @@
 #include "param_loader/strict_cli.h"
 #include "turbine_matching/config_keys.h"
 #include "turbine_matching/tower_fit.h"
+#include "yaml_source.h"
 
 using namespace turbine_matching;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -39,41 +40,7 @@ namespace {
 
 using bench::threadCpuMs;
 
-/// Parameter source over one section of config/matching.yaml (same keys as the ROS loader).
-struct YamlSource {
-  YAML::Node section;
-  std::ostringstream errors;
-  YAML::Node find(const std::string& key) const {
-    YAML::Node n = YAML::Clone(section);
-    std::stringstream ss(key);
-    std::string part;
-    while (std::getline(ss, part, '/')) {
-      if (!n.IsMap() || !n[part]) return YAML::Node();
-      n = n[part];
-    }
-    return n;
-  }
-  template <typename T>
-  void get(const std::string& key, T* v) {
-    const YAML::Node n = find(key);
-    if (!n) return;
-    try {
-      *v = n.as<T>();
-    } catch (const YAML::Exception& e) {
-      errors << key << ": " << e.what() << "; ";
-    }
-  }
-  void get(const std::string& key, Eigen::Vector3f* v) {
-    const YAML::Node n = find(key);
-    if (!n) return;
-    if (!n.IsSequence() || n.size() != 3) {
-      errors << key << " must be a list of 3 numbers; ";
-      return;
-    }
-    *v = Eigen::Vector3f(n[0].as<float>(), n[1].as<float>(), n[2].as<float>());
-  }
-  void check(const std::string& m) { errors << m; }
-};
+using tools::YamlSource;
 
 struct Truth {
   bool have = false;
@@ -208,8 +175,9 @@ int main(int argc, char** argv) {
   try {
     if (!a.config.empty()) {
       const YAML::Node root = YAML::LoadFile(a.config);
-      YamlSource mb{root["map_builder"], {}}, gf{root["ground_filter"], {}},
-          cl{root["clusterer"], {}}, ma{root["matcher"], {}};
+      YamlSource mb{root["map_builder"], "map_builder", false},
+          gf{root["ground_filter"], "ground_filter", false},
+          cl{root["clusterer"], "clusterer", false}, ma{root["matcher"], "matcher", false};
       loadFilter(mb, &cfg.filter);
       loadMap(mb, &cfg.map);
       loadGround(gf, &cfg.ground);

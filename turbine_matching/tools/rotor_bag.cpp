@@ -25,6 +25,7 @@
 #include "../src/ros/cloud_conversion.h"
 #include "turbine_matching/config_keys.h"
 #include "turbine_matching/rotor_estimator.h"
+#include "yaml_source.h"
 
 using namespace turbine_matching;
 
@@ -32,45 +33,7 @@ namespace {
 
 /// One section of config/matching.yaml; `strict`: a missing key is an error (the rotor section has
 /// no defaults in code), otherwise the struct's value stays.
-struct YamlSource {
-  YAML::Node section;
-  bool strict = false;
-  std::string name;
-  std::ostringstream errors;
-  YAML::Node find(const std::string& key) const {
-    YAML::Node n = YAML::Clone(section);
-    std::stringstream ss(key);
-    std::string part;
-    while (std::getline(ss, part, '/')) {
-      if (!n.IsMap() || !n[part]) return YAML::Node();
-      n = n[part];
-    }
-    return n;
-  }
-  template <typename T>
-  void get(const std::string& key, T* v) {
-    const YAML::Node n = find(key);
-    if (!n) {
-      if (strict) errors << name << "/" << key << " missing; ";
-      return;
-    }
-    try {
-      *v = n.as<T>();
-    } catch (const YAML::Exception& e) {
-      errors << name << "/" << key << ": " << e.what() << "; ";
-    }
-  }
-  void get(const std::string& key, Eigen::Vector3f* v) {
-    const YAML::Node n = find(key);
-    if (!n) return;
-    if (!n.IsSequence() || n.size() != 3) {
-      errors << key << " must be a list of 3 numbers; ";
-      return;
-    }
-    *v = Eigen::Vector3f(n[0].as<float>(), n[1].as<float>(), n[2].as<float>());
-  }
-  void check(const std::string& m) { errors << m; }
-};
+using tools::YamlSource;
 
 Pose4D poseOf(const YAML::Node& n) {
   return Pose4D{n[0].as<double>(), n[1].as<double>(), n[2].as<double>(), n[3].as<double>()};
@@ -146,10 +109,10 @@ int main(int argc, char** argv) {
   YAML::Node truth;
   try {
     const YAML::Node root = YAML::LoadFile(config_path);
-    YamlSource mb{root["map_builder"], false, "map_builder", {}},
-        gf{root["ground_filter"], false, "ground_filter", {}},
-        cl{root["clusterer"], false, "clusterer", {}}, ma{root["matcher"], false, "matcher", {}},
-        ro{root["rotor"], true, "rotor", {}};
+    YamlSource mb{root["map_builder"], "map_builder", false},
+        gf{root["ground_filter"], "ground_filter", false},
+        cl{root["clusterer"], "clusterer", false}, ma{root["matcher"], "matcher", false},
+        ro{root["rotor"], "rotor", true};
     loadFilter(mb, &cfg.filter);
     loadMap(mb, &cfg.map);
     loadGround(gf, &cfg.ground);
