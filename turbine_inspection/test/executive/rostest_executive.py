@@ -183,11 +183,15 @@ class TestExecutive(unittest.TestCase):
             if s.name in ("TRANSFER", "DWELL"):
                 self.assertGreaterEqual(s.station_index, 2, "flew back to station %d after "
                                         "the re-plan" % s.station_index)
-        # the leg sent after the move ends at station index 2 of the NEW plan
+        # a leg sent after the move ends at station index 2 of the NEW plan (not necessarily the
+        # first one after t_move: a leg of the old plan may leave before the executive has seen
+        # the moved match, which is the race that made this check flaky)
         new_plan = FlightPlan(w.turbine, w.insp, moved)
-        end = traj_end(w.trajs[n_before][1])
-        self.assertLess(np.linalg.norm(end - new_plan.stations[2].position), 1e-3)
-        self.assertGreater(np.linalg.norm(end - w.plan.stations[2].position), 0.3)
+        new2, old2 = new_plan.stations[2].position, w.plan.stations[2].position
+        self.assertGreater(np.linalg.norm(new2 - old2), 0.3)
+        ends = [traj_end(t[1]) for t in w.trajs[n_before:]]
+        self.assertTrue(any(np.linalg.norm(e - new2) < 1e-3 for e in ends),
+                        "no leg to the new plan's station 2: ends %s" % ends)
         w.wait(lambda: w.last_state().stations_done >= 3, "station 2 done after the re-plan")
         self.assertFalse(any(s.station_index in (0, 1) and s.name == "DWELL" for t, s in
                              w.states if t >= t_move))
