@@ -60,8 +60,23 @@ def _cases(root: ET.Element) -> List[ET.Element]:
     return list(root.iter("testcase"))
 
 
+MESSAGE_CHARS = 1500  # of each failure's message, printed under its FAILED line (CI shows only the tail)
+
+
 def _label(xml: Path, case: ET.Element) -> str:
     return f"{xml.parent.name}/{xml.name}: {case.get('classname', '')}.{case.get('name', '')}"
+
+
+def _message(case: ET.Element) -> str:
+    """The failure's own words (message attribute and text), indented, cut to MESSAGE_CHARS."""
+    parts = []
+    for tag in ("failure", "error"):
+        for el in case.findall(tag):
+            parts += [el.get("message") or "", el.text or ""]
+    text = " | ".join(" ".join(p.split()) for p in parts if p and p.strip())
+    if len(text) > MESSAGE_CHARS:
+        text = "..." + text[-MESSAGE_CHARS:]
+    return f"\n    {text}" if text else ""
 
 
 def _count_file(xml: Path, root: ET.Element, summary: Summary) -> None:
@@ -72,7 +87,7 @@ def _count_file(xml: Path, root: ET.Element, summary: Summary) -> None:
     for case in cases:
         outcome = _outcome(case)
         if outcome == "failed":
-            summary.fail(_label(xml, case))
+            summary.fail(_label(xml, case) + _message(case))
         elif outcome == "skipped":
             summary.skipped += 1
         else:
@@ -112,7 +127,7 @@ def summarize(results_dir: Path) -> Summary:
             inner[inner_file] = xml
             outcome = _outcome(case)
             if outcome == "failed":
-                summary.fail(_label(xml, case) + " (the test node did not run to completion)")
+                summary.fail(_label(xml, case) + " (the test node did not run to completion)" + _message(case))
                 ignored_inner.add(inner_file)
             elif outcome == "skipped":
                 summary.skipped += 1

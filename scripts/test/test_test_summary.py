@@ -198,3 +198,23 @@ def test_real_rostest_with_planted_assertion(tmp_path, outcome):
         assert (s.passed, s.failed, s.ok) == (1, 1, False)
         assert any("test_planted" in f for f in s.failures)
         assert test_summary.main(["x", str(results)]) == 1
+
+
+def test_failure_message_is_printed_under_its_line(tmp_path, capsys):
+    """CI shows only the tail of the run: each FAILED line carries the assertion's own words."""
+    pkg = tmp_path / "pkg"
+    wrapper(pkg, "a", "a")
+    inner(pkg, "a", ["pass", "fail"])
+    gtest(pkg, "g", ["fail"])
+    assert test_summary.main(["x", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert "FAILED: pkg/rosunit-a.xml: t.T.test_1\n    1 != 2" in out
+    assert "FAILED: pkg/gtest-g.xml: G.Case0\n    x" in out
+    long = "y" * (3 * test_summary.MESSAGE_CHARS)
+    write(pkg / "pytest-long.xml", f"""
+        <?xml version="1.0" encoding="utf-8"?>
+        <testsuites><testsuite name="p"><testcase classname="p" name="t">
+        <failure message="m">{long}</failure></testcase></testsuite></testsuites>""")
+    test_summary.main(["x", str(tmp_path)])
+    line = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("    ...")]
+    assert line and len(line[0]) <= test_summary.MESSAGE_CHARS + 8
