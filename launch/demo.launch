@@ -18,7 +18,10 @@
   <arg name="turbine_id" default="T01" doc="the inspected turbine in farm_file: its dimensions configure the matcher, the trajectory and the executive, its position is the matcher's prior"/>
   <arg name="simulated_turbine_id" default="T01" doc="the farm row the simulator's turbine stands at (georeferences the simulated world); turbine_id:=T02 with this T01 shows the refusal of a turbine far from its farm position"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
-  <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults"/>
+  <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults; nacelle_yaw:=true replaces it by yaw_demo"/>
+  <arg name="nacelle_yaw" default="false" doc="the yawing-nacelle variant (issue 12.5): scenario yaw_demo (paper_os1_64's turbine), the nacelle yaws 20 deg at 1 deg/s from the moment half of the stations are done (the mission asks the simulator); the executive re-plans, the report's nacelle_yaw section gives the re-plans, the clearance against the moving rotor and the coverage"/>
+  <arg name="nacelle_yaw_at_fraction" default="0.5" doc="with nacelle_yaw: the fraction of the target stations done when the yaw starts (0.5 = halfway)"/>
+  <arg name="sim_scenario" value="$(eval 'yaw_demo' if arg('nacelle_yaw') else arg('scenario'))" doc="the scenario actually simulated (not to be set)"/>
   <arg name="seed" default="-1" doc="simulator noise seed; -1 keeps the scenario's"/>
   <arg name="points_topic" default="/os_cloud_node/points" doc="LiDAR topic: /os_cloud_node/points for os1-* scenarios, /velodyne_points for vlp16"/>
   <arg name="max_stations" default="0" doc="0 = fly every station; N = only the first N, then return (short test runs)"/>
@@ -34,9 +37,10 @@
 
   <!-- Phase 1: the live simulator (wall time), the matching pipeline, the trajectory node. -->
   <include file="$(find turbine_sim)/launch/sim.launch">
-    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="scenario" value="$(arg sim_scenario)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="points_topic" value="$(arg points_topic)"/>
+    <arg name="nacelle_yaw_on_request" value="$(arg nacelle_yaw)"/>
   </include>
 
   <!-- The turbine's dimensions from the farm file (one value per argument, read by
@@ -83,8 +87,9 @@
     <param name="farm_file" value="$(arg farm_file)"/>
     <param name="turbine_id" value="$(arg turbine_id)"/>
     <param name="simulated_turbine_id" value="$(arg simulated_turbine_id)"/>
-    <param name="scenario" value="$(arg scenario)"/>
+    <param name="scenario" value="$(arg sim_scenario)"/>
     <param name="max_stations" value="$(arg max_stations)"/>
+    <param name="nacelle_yaw_at_fraction" value="$(eval arg('nacelle_yaw_at_fraction') if arg('nacelle_yaw') else 0.0)"/>
     <param name="accept_timeout_s" value="$(arg accept_timeout_s)"/>
     <param name="firmware_dir" value="$(arg firmware_dir)"/>
     <param name="firmware_build_dir" value="$(arg firmware_build_dir)"/>
@@ -95,6 +100,8 @@
     <remap from="~executive_state_in" to="/executive/state"/>
     <remap from="~station_report_in" to="/executive/station_report"/>
     <remap from="~gimbal_in" to="/gimbal/pitch_command"/>
+    <remap from="~true_turbine_pose_in" to="/turbine_sim/true_turbine_pose_out"/>
+    <remap from="~replans_in" to="/executive/replans"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

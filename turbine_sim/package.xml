@@ -18,6 +18,7 @@
   <depend>roslib</depend>
   <depend>rosbag</depend>
   <depend>sensor_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>tf2_eigen</depend>

@@ -37,4 +37,6 @@ camera:
   make: turbine_inspection    # EXIF Make of the rendered stills
   model: simulated gimbal camera  # EXIF Model
   sensor_width_mm: 13.2       # mm, sensor width (1" type): with hfov_deg gives the EXIF focal length
+nacelle_yaw_at_fraction: 0.0  # 0 = a still turbine; f in (0, 1]: call sim_node's ~start_nacelle_yaw once this fraction of the target stations is done (demo nacelle_yaw:=true: 0.5, halfway)
+sim_node: /turbine_sim        # the live simulator (its ~start_nacelle_yaw service)
 firmware_backend: auto        # auto (simavr ELF if available, else host build) | simavr | host

@@ -10,10 +10,14 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/SetBool.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <atomic>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -35,6 +39,7 @@ struct NodeConfig {
   int seed = -1;                          ///< -1: the scenario's seed
   bool publish_clock = false;   ///< publish /clock (stamps then start at the scenario start_time)
   bool use_pose_topic = false;  ///< the UAV pose comes from ~uav_pose_in instead of the flight
+  bool nacelle_yaw_on_request = false;  ///< the scenario's nacelle yaw starts at ~start_nacelle_yaw
   std::string world_frame = "world", base_frame = "base_link";
 };
 
@@ -51,6 +56,14 @@ class SimNode {
     if (cfg_.use_pose_topic) {
       pose_sub_ = pnh.subscribe("uav_pose_in", 10, &SimNode::onPose, this);
     }
+    // ~start_nacelle_yaw (std_srvs/Trigger): the scenario's nacelle yaw motion (rate, total)
+    // starts now; ~set_lidar_enabled (std_srvs/SetBool): false = the LiDAR is cut (no cloud is
+    // published; /tf odometry, the true poses and the scan clock go on), true = back.
+    if (cfg_.nacelle_yaw_on_request) {
+      sim_.startNacelleYawAt(std::numeric_limits<double>::infinity());  // not before the request
+    }
+    yaw_srv_ = pnh.advertiseService("start_nacelle_yaw", &SimNode::onStartYaw, this);
+    lidar_srv_ = pnh.advertiseService("set_lidar_enabled", &SimNode::onSetLidar, this);
     wall_start_ = ros::WallTime::now();
     base_time_ = cfg_.publish_clock ? sc.start_time : wall_start_.toSec();
     driver_ = turbine_sim::lidarDriver(sc.lidar);
@@ -81,6 +94,40 @@ class SimNode {
 
  private:
   ros::Time stamp(double t) const { return ros::Time(base_time_ + t); }
+
+  bool onStartYaw(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    const auto& t = sim_.scenario().turbine;
+    const double now = (ros::WallTime::now() - wall_start_).toSec();
+    char buf[256];
+    if (t.nacelle_yaw_total_deg == 0) {
+      res.success = false;
+      res.message = "scenario " + sim_.scenario().name + " has turbine.nacelle_yaw_total_deg 0";
+    } else if (sim_.world().nacelleYawStart() <= now) {
+      res.success = false;
+      std::snprintf(buf, sizeof(buf), "the nacelle yaw started already at %.2f s",
+                    sim_.world().nacelleYawStart());
+      res.message = buf;
+    } else {
+      sim_.startNacelleYawAt(now);
+      res.success = true;
+      std::snprintf(buf, sizeof(buf),
+                    "nacelle yaw started at %.2f s (stamp %.3f): %.1f deg at %.2f deg/s", now,
+                    stamp(now).toSec(), t.nacelle_yaw_total_deg, t.nacelle_yaw_rate_deg_s);
+      res.message = buf;
+    }
+    ROS_INFO_NAMED(kLog, "~start_nacelle_yaw: %s", res.message.c_str());
+    return true;
+  }
+
+  bool onSetLidar(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+    const bool was = lidar_enabled_.exchange(req.data);
+    res.success = true;
+    res.message = std::string("LiDAR ") + (req.data ? "on" : "CUT (no cloud published)") +
+                  (was == req.data ? " (unchanged)" : "");
+    ROS_WARN_NAMED(kLog, "~set_lidar_enabled: %s at %.2f s", res.message.c_str(),
+                   (ros::WallTime::now() - wall_start_).toSec());
+    return true;
+  }
 
   void onPose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
     if (msg->header.frame_id != cfg_.world_frame) {
@@ -147,7 +194,7 @@ class SimNode {
           t0, [this](double tc) { return trueBase(tc); }, next_scan_, &scan_);
       turbine_sim::packCloud(sim_.lidar(), driver_, scan_, base_time_, &cloud_);  // driver's stamp
       cloud_.header.seq = static_cast<uint32_t>(next_scan_);
-      points_pub_.publish(cloud_);
+      if (lidar_enabled_.load()) points_pub_.publish(cloud_);
       ++next_scan_;
       if ((next_scan_ + 1) * period <= t - 1.0) {
         ROS_WARN_THROTTLE_NAMED(5, kLog,
@@ -163,6 +210,8 @@ class SimNode {
   std::string driver_;  // the driver profile the clouds follow (lidar.driver)
   ros::Publisher points_pub_, true_pose_pub_, turbine_pose_pub_, clock_pub_;
   ros::Subscriber pose_sub_;
+  ros::ServiceServer yaw_srv_, lidar_srv_;
+  std::atomic<bool> lidar_enabled_{true};
   ros::WallTimer timer_, scan_timer_;
   ros::CallbackQueue scan_queue_;
   std::unique_ptr<ros::AsyncSpinner> scan_spinner_;
@@ -192,6 +241,7 @@ int main(int argc, char** argv) {
     p.get("seed", &cfg.seed, param_loader::Range::atLeast(-1));
     p.get("publish_clock", &cfg.publish_clock);
     p.get("use_pose_topic", &cfg.use_pose_topic);
+    p.get("nacelle_yaw_on_request", &cfg.nacelle_yaw_on_request);
     p.get("world_frame", &cfg.world_frame, /*allow_empty=*/false);
     p.get("base_frame", &cfg.base_frame, /*allow_empty=*/false);
     p.check(cfg.world_frame != cfg.base_frame ? "" : "world_frame and base_frame must differ");
@@ -218,10 +268,14 @@ int main(int argc, char** argv) {
   }
   ROS_INFO_NAMED(kLog,
                  "scenario %s (seed %llu): sensor %s, hub %.1f m, rotor %.1f m, %.1f rpm; "
-                 "publish_clock %d, use_pose_topic %d, frames %s -> %s",
+                 "publish_clock %d, use_pose_topic %d, nacelle yaw %s, frames %s -> %s",
                  sc.name.c_str(), static_cast<unsigned long long>(sc.seed), sc.lidar.model.c_str(),
                  sc.turbine.hub_height, sc.turbine.rotor_radius, sc.turbine.rpm, cfg.publish_clock,
-                 cfg.use_pose_topic, cfg.world_frame.c_str(), cfg.base_frame.c_str());
+                 cfg.use_pose_topic,
+                 sc.turbine.nacelle_yaw_total_deg == 0 ? "none"
+                 : cfg.nacelle_yaw_on_request          ? "on ~start_nacelle_yaw"
+                                                       : "at the scenario's start_s",
+                 cfg.world_frame.c_str(), cfg.base_frame.c_str());
   ROS_DEBUG_NAMED(kLog, "scenario parameters:\n%s", turbine_sim::scenarioToYaml(sc).c_str());
   SimNode node(nh, pnh, cfg, sc);
   ros::spin();

@@ -143,7 +143,8 @@ double intersectCylinder(const Cylinder& c, const Eigen::Vector3d& o, const Eige
   return -1;
 }
 
-World::World(const Scenario& scenario) : sc_(scenario) {
+World::World(const Scenario& scenario)
+    : sc_(scenario), nacelle_yaw_start_s_(scenario.turbine.nacelle_yaw_start_s) {
   const TurbineParams& t = sc_.turbine;
   tower_top_z_ = t.hub_height - t.nacelle_height / 2;
   r_foot_ = t.tower_diameter_foot / 2;
@@ -506,9 +507,10 @@ bool World::castClutter(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
 
 double World::nacelleYawRad(double t_s) const {
   const TurbineParams& t = sc_.turbine;
-  if (t.nacelle_yaw_total_deg == 0 || t_s <= t.nacelle_yaw_start_s) return 0.0;
-  const double turned = std::min(t.nacelle_yaw_rate_deg_s * (t_s - t.nacelle_yaw_start_s),
-                                 std::fabs(t.nacelle_yaw_total_deg));
+  const double start = nacelle_yaw_start_s_.load();
+  if (t.nacelle_yaw_total_deg == 0 || t_s <= start) return 0.0;
+  const double turned =
+      std::min(t.nacelle_yaw_rate_deg_s * (t_s - start), std::fabs(t.nacelle_yaw_total_deg));
   return std::copysign(turned, t.nacelle_yaw_total_deg) * M_PI / 180.0;
 }
 

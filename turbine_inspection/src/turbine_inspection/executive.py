@@ -100,7 +100,7 @@ class Inputs:
 
 @dataclass
 class Action:
-    kind: str  # send_leg | hold | gimbal | arm | disarm | state | station_done | log
+    kind: str  # send_leg | hold | gimbal | arm | disarm | state | station_done | log | replan
     leg: object = None
     value: object = None
     text: str = ""
@@ -145,6 +145,7 @@ class Executive:
         self.join_failures = 0  # consecutive legs that could not be planned safely
         self.transitions = []
         self.loaded = False
+        self.replans = []  # one dict per re-plan (replan_record): when, why, from where, join
 
     def load_progress(self):
         """The stations done and the start point of an interrupted run (read when the first
@@ -234,6 +235,10 @@ class Executive:
                 leg = self.plan.station_leg(index)
         except PlanError as e:
             self.join_failures += 1
+            if join_from is not None and self.replans and self.replans[-1].get("join") is None:
+                self.replans[-1].setdefault("join_failures", []).append(
+                    {"t": round(now, 3), "station_id": st.station_id, "why": str(e)})
+                out.append(Action("replan", value=self.replans[-1]))
             if self.join_failures >= 3:
                 out.append(Action("hold", value=inp.odom_position))
                 self._to(State.FAILED, "no safe leg to station %d after %d tries (%s): holding, "
@@ -246,6 +251,14 @@ class Executive:
                 st.station_id, self.join_failures, e), inp, State.HOLD)
             return
         self.join_failures = 0
+        if join_from is not None and self.replans and self.replans[-1].get("join") is None:
+            self.replans[-1]["join"] = {
+                "t": round(now, 3), "station_id": st.station_id, "index": index,
+                "leg_length_m": round(leg.length_m(), 2),
+                "leg_min_clearance_m": round(float(leg.min_clearance_m), 3),
+                "checked_against": "new pose (safe_distance + margin) and the pose flown "
+                                   "before (safe_distance)"}
+            out.append(Action("replan", value=self.replans[-1]))
         self._send(leg, now, out, inp)
         self._to(State.TRANSFER, "to station %d (index %d of %d, %s/%s, r %.1f m)" % (
             st.station_id, index, len(self.plan.stations), st.side, st.level, st.radial_m),
@@ -457,10 +470,18 @@ class Executive:
         if self.moved(inp.match_pose4):
             self.prev_pose4 = self.plan.pose4
             self.plan = self.make_plan(inp.match_pose4)
+            k = self.next_undone()
+            self.replans.append(replan_record(
+                now, "turbine match moved while holding (%s)" % why, self.state,
+                None, self.prev_pose4, self.plan.pose4, inp.odom_position, list(self.done),
+                None if k is None else self.plan.stations[k].station_id))
+            out.append(Action("replan", value=self.replans[-1]))
         out.append(Action("log", text=why + ": continuing from the UAV's position"))
         self._continue(now, out, inp, join=True)
 
     def _replan(self, now, out, inp, why):
+        was, cur = self.state, self.current
+        cur_id = self.plan.stations[cur].station_id if cur >= 0 else None
         if self.state == State.DWELL:
             out.append(Action("disarm"))
             self.rec = None
@@ -468,7 +489,31 @@ class Executive:
         self.plan = self.make_plan(inp.match_pose4)
         self._persist()
         k = self.next_undone()
+        self.replans.append(replan_record(
+            now, why, was, cur_id, self.prev_pose4, self.plan.pose4, inp.odom_position,
+            list(self.done), None if k is None else self.plan.stations[k].station_id))
+        out.append(Action("replan", value=self.replans[-1]))
         out.append(Action("log", text="re-plan (%s): %d of %d stations done, continuing at "
                           "station %s" % (why, len(self.done), len(self.plan.stations),
                                           "-" if k is None else self.plan.stations[k].station_id)))
         self._continue(now, out, inp, join=True)
+
+
+def replan_record(now, why, state, station_id, pose_from, pose_to, uav, done, join_id):
+    """What the report says about one re-plan: when (node clock, s), why, what the executive was
+    doing (state, station: a DWELL is interrupted and its station dwelt at again), the turbine
+    pose before / after ([x, y, z, yaw rad] world) and the yaw change, where the UAV was, the
+    stations already done (not flown again) and the station the join leg goes to (``join`` is
+    filled in when the leg is planned; ``join_failures`` lists the tries that found no safe leg)."""
+    dyaw = math.degrees(math.remainder(pose_to[3] - pose_from[3], 2 * math.pi))
+    return {"t": round(now, 3), "why": why, "state": state.name,
+            "from_station_id": station_id,
+            "interrupted_dwell": state == State.DWELL,
+            "pose_from": [round(float(v), 4) for v in pose_from],
+            "pose_to": [round(float(v), 4) for v in pose_to],
+            "yaw_change_deg": round(dyaw, 3),
+            "translation_m": round(math.dist(pose_from[:3], pose_to[:3]), 3),
+            "uav": None if uav is None else [round(float(v), 3) for v in uav],
+            "stations_done": list(done),
+            "skipped_already_done": list(done),
+            "join_station_id": join_id, "join": None}

@@ -133,6 +133,9 @@ def markdown(r):
               c["cells_covered"], c["cells"], c["coverage_fraction"],
               c["face_coverage_fraction"]), "",
           "![coverage](coverage.png)", ""]
+    if r.get("nacelle_yaw"):  # the yawing-nacelle variant (report_yaw)
+        from . import report_yaw
+        L += report_yaw.markdown(r["nacelle_yaw"], r["nacelle_yaw"].get("t0_stamp", 0.0))
     L += ["## Timing", ""] + ["- %s: %s" % kv for kv in r["timing"].items()] + [""]
     if r["notes"]:
         L += ["## Notes", ""] + ["- " + n for n in r["notes"]] + [""]

@@ -324,6 +324,10 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                                                  g["radial_m"][1], _e(g["blades_missing"]),
                                                  _e(g["action"])))
     H.append("</table>")
+    if report.get("nacelle_yaw"):  # the yawing-nacelle variant (report_yaw)
+        from . import report_yaw
+        H.append(report_yaw.html(report["nacelle_yaw"], report["nacelle_yaw"].get("t0_stamp",
+                                                                                  0.0)))
     # ---- path
     H.append("<h2 id='path'>Flown path over the turbine</h2>")
     H.append("<p><img src='%s' alt='flown path' style='max-width:1000px'></p>" % path_png

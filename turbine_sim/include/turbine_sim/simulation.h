@@ -28,6 +28,8 @@ class Simulation {
   const Eigen::Isometry3d& T_world_turbine() const { return flight_.T_world_turbine(); }
   /// The turbine frame in world at `t_s`: turned by the nacelle yaw (+x = the rotor axis front).
   Eigen::Isometry3d T_world_turbine_at(double t_s) const;
+  /// The scenario's nacelle yaw motion starts at `t_s` instead (live node, on request).
+  void startNacelleYawAt(double t_s) { world_.setNacelleYawStart(t_s); }
   const Eigen::Isometry3d& T_base_sensor() const { return T_base_sensor_; }
   Eigen::Isometry3d T_world_base_true(double t_s) const { return flight_.T_world_base(t_s); }
   /// Odometry pose interpolated at t (what tf2 would return from the 50 Hz /tf stream).

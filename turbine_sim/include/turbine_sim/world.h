@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -80,6 +81,11 @@ class World {
   /// nacelle_yaw_start_s). Nacelle, hub and blades are cast in the frame turned by it; the tower,
   /// the ground and the clutter are not.
   double nacelleYawRad(double t_s) const;
+  /// Moves the start of the scenario's nacelle yaw motion to `t_s` (the live node's
+  /// ~start_nacelle_yaw: "now"); rate and total stay the scenario's. Thread-safe against the
+  /// casts (an atomic).
+  void setNacelleYawStart(double t_s) { nacelle_yaw_start_s_.store(t_s); }
+  double nacelleYawStart() const { return nacelle_yaw_start_s_.load(); }
   /// A point / direction of the turbine frame in the nacelle frame at `t_s` (rotation about z).
   Eigen::Vector3d toNacelle(const Eigen::Vector3d& v, double t_s) const;
   /// Tower radius at height z [m].
@@ -111,6 +117,7 @@ class World {
   double chordAt(double r) const;
 
   Scenario sc_;
+  std::atomic<double> nacelle_yaw_start_s_{0.0};  ///< s, turbine.nacelle_yaw_start_s unless moved
   double tower_top_z_ = 0, tower_bottom_z_ = 0;
   double r_foot_ = 0, taper_ = 0;  ///< radius(z) = r_foot_ + taper_ * z
   Eigen::Vector3d nacelle_min_, nacelle_max_;
