@@ -153,6 +153,27 @@ def replan(turbine, inspection, T_world_turbine_new, T_world_turbine_old, p_worl
                   dict(checker.last_min), len(others) + 1)
 
 
+def check_transfer(turbine, inspection, pts_new, T_world_turbine_new, T_world_turbine_others=()):
+    """The transfer rules of ``replan()`` for a given polyline (public, for callers that build
+    their own join, e.g. the mission executive).
+
+    pts_new: (N, 3) world points; checked (densified to ``sample_step``) against the pose
+    ``T_world_turbine_new``: within the limits except a monotone escape at the start; against
+    each 4x4 in ``T_world_turbine_others`` (superseded poses): the same except also a monotone
+    entry at the end, and never across that pose's rotor disc.
+
+    Returns (ok, why, {pose name: min clearance m}).
+    """
+    T_new = np.asarray(T_world_turbine_new, dtype=float)
+    Ti = np.linalg.inv(T_new)
+    q = np.asarray(pts_new, dtype=float) @ Ti[:3, :3].T + Ti[:3, 3]
+    others = [("old" if k == 0 else f"old {k}", np.linalg.inv(np.asarray(T, float)) @ T_new)
+              for k, T in enumerate(T_world_turbine_others)]
+    checker = _TransferChecker(turbine, inspection, others)
+    ok, why, _ = checker.check([q])
+    return ok, why, dict(checker.last_min)
+
+
 # ---- poses between old and new ----------------------------------------------------------------
 def _poses_between(T_old, T_new, step_deg, step_m):
     """Transforms mapping new-turbine-frame points into the frames of the poses from old to new

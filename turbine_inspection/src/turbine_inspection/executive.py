@@ -62,12 +62,16 @@ class ExecutiveConfig:
     replan_yaw_deg: float  # deg, or turned this much
     tracker_needs_idle: bool  # arrival also needs the tracker idle (TOPP: ACCEPT)
     max_stations: int = 0  # 0 = every station; N = only the first N of the flight order
+    # s: once the matcher has held a re-planned pose this long (no further move beyond the
+    # thresholds), the pose flown before is refuted and no longer checked against
+    superseded_pose_s: float = 10.0
 
     def problems(self):
         out = []
         for k in ("max_turbine_age_s", "max_odometry_age_s", "arrival_tolerance_m",
                   "arrival_speed_mps", "dwell_timeout_factor", "transfer_timeout_factor",
-                  "hold_timeout_s", "standoff_m", "replan_translation_m", "replan_yaw_deg"):
+                  "hold_timeout_s", "standoff_m", "replan_translation_m", "replan_yaw_deg",
+                  "superseded_pose_s"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 out.append("%s must be > 0, got %r" % (k, v))
@@ -132,6 +136,8 @@ class Executive:
         self.t_state = None
         self.plan: Optional[FlightPlan] = None
         self.prev_pose4 = None  # the pose flown around before the last re-plan
+        self.t_replan = None  # when the current plan replaced prev_pose4's
+        self.retried_confirmed = False  # a failed join retried once the new pose was confirmed
         self.done: List[int] = []  # station ids done
         self.start_point = None
         self.current = -1  # station index being flown to / dwelt at
@@ -229,7 +235,7 @@ class Executive:
         st = self.plan.stations[index]
         try:
             if join_from is not None:
-                also = [self.prev_pose4] if self.prev_pose4 is not None else []
+                also = self._also(now)
                 leg = self.plan.join_leg(join_from, index, also)
             else:
                 leg = self.plan.station_leg(index)
@@ -264,6 +270,14 @@ class Executive:
             st.station_id, index, len(self.plan.stations), st.side, st.level, st.radial_m),
             now, out)
 
+    def _also(self, now):
+        """The poses a path is also checked against: the one flown before the last re-plan,
+        until the matcher has confirmed the new one for superseded_pose_s."""
+        if self.prev_pose4 is None or (self.t_replan is not None and
+                                       now - self.t_replan >= self.cfg.superseded_pose_s):
+            return []
+        return [self.prev_pose4]
+
     def _disarm_hold(self, now, out, reason, inp, state=State.HOLD):
         if self.state == State.DWELL:
             out.append(Action("disarm"))
@@ -282,7 +296,7 @@ class Executive:
             self._to(State.ABORTED if kind == "abort" else State.FAILED,
                      "%s before any plan: holding where it is" % kind, now, out)
             return
-        also = [self.prev_pose4] if self.prev_pose4 is not None else []
+        also = self._also(now)
         try:
             leg = self.plan.path_to(inp.odom_position, self.start_point, kind, also)
         except PlanError as e:
@@ -409,8 +423,15 @@ class Executive:
 
         if s == State.HOLD:
             why = self.why_not(inp)
-            if not why and self.join_failures == 0:
-                self._resume(now, out, inp, "conditions back")
+            confirmed = (self.join_failures > 0 and not self.retried_confirmed
+                         and self.prev_pose4 is not None and self.t_replan is not None
+                         and now - self.t_replan >= self.cfg.superseded_pose_s)
+            if not why and (self.join_failures == 0 or confirmed):
+                if confirmed:
+                    self.retried_confirmed = True
+                self._resume(now, out, inp, "conditions back" if not confirmed else
+                             "the re-planned pose confirmed for %.0f s (the pose before is "
+                             "refuted)" % (now - self.t_replan))
             elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
                     and inp.odom_position is not None:
                 try:
@@ -470,6 +491,7 @@ class Executive:
         if self.moved(inp.match_pose4):
             self.prev_pose4 = self.plan.pose4
             self.plan = self.make_plan(inp.match_pose4)
+            self.t_replan, self.retried_confirmed = now, False
             k = self.next_undone()
             self.replans.append(replan_record(
                 now, "turbine match moved while holding (%s)" % why, self.state,
@@ -487,6 +509,7 @@ class Executive:
             self.rec = None
         self.prev_pose4 = self.plan.pose4
         self.plan = self.make_plan(inp.match_pose4)
+        self.t_replan, self.retried_confirmed = now, False
         self._persist()
         k = self.next_undone()
         self.replans.append(replan_record(

@@ -219,36 +219,80 @@ class FlightPlan:
         times = trapezoid_times(pts, self.inspection.v_max, self.inspection.a_max)
         return Leg(kind, pts, np.unwrap(yaws), times, target_index)
 
+    def join_ok(self, pts, also=()):
+        """(ok, why, min clearance m) of a join polyline (world; starts at the UAV).
+
+        Against this pose: safe_distance + margin (and min_altitude) everywhere, except that the
+        first segment needs only safe_distance (the tracking error may have put the UAV inside
+        the margin) or, when the UAV already stands closer than that (a nacelle yawing towards
+        it), the clearance may be below the limit only while it increases (a monotone escape).
+        Against each pose in `also` (flown around before a re-plan: a superseded estimate) the
+        rules of trajectory_gen.replan: safe_distance, except a monotone escape at the start and
+        a monotone entry at the end (after a yaw the join point may lie inside the old
+        keep-out), and never across that pose's rotor disc."""
+        from trajectory_gen.replan import check_transfer
+        p = np.asarray(pts, float)
+        try:
+            mc = self.check(p, (), relax_first=True)
+        except PlanError as e:
+            ok, why, m = check_transfer(self.turbine, self.check_params, p, self.T)
+            if not ok:
+                return False, "this pose: %s (%s)" % (why, e), float("nan")
+            mc = m["new"] + self.inspection.margin
+        for a in also:
+            ok, why, m = check_transfer(self.turbine, self.inspection, p, self.T,
+                                        [pose4_to_matrix(*a)])
+            if not ok:
+                return False, "the pose before: %s" % why, float("nan")
+            mc = min(mc, m.get("old", mc))
+        return True, "", float(mc)
+
     def join_leg(self, uav_pos, index, also=()):
         """From the UAV's position to station `index`: a straight link to the closest sample of
         the planned route into that station (or, failing that, of any earlier part of the route)
         whose link is safe, then the route itself. Checked as a whole against this pose and the
-        poses in `also` (the pose flown around before a re-plan)."""
+        poses in `also` (the pose flown around before a re-plan) by `join_ok`."""
         uav = np.asarray(uav_pos, float)
         r0, r1 = self.route_rows(index)
         tr = self.traj
-        for lo, hi in ((r0, r1), (0, r1)):
-            rows = np.arange(lo, hi + 1)
-            order = rows[np.argsort(np.linalg.norm(tr.pos[rows] - uav, axis=1))]
-            for r in order[::max(1, len(order) // 200)]:
-                if not self.segment_safe(uav, tr.pos[r], also, relax=True):
-                    continue
-                route = tr.pos[r:r1 + 1]
-                pts = np.vstack([uav, route])
-                try:
-                    mc = self.check(pts, also, relax_first=True)
-                except PlanError:
-                    continue
-                link = self._timed("join", pts[:2], final_yaw=float(tr.yaw[r]))
-                # route part keeps the plan's timing after the link
-                t_route = tr.t[r:r1 + 1] - tr.t[r] + link.times[-1]
-                leg = Leg("join", np.vstack([link.positions[:-1], route]),
-                          np.concatenate([link.yaws[:-1], tr.yaw[r:r1 + 1]]),
-                          np.concatenate([link.times[:-1], t_route]), index)
-                leg.min_clearance_m = mc
-                return leg
-        raise PlanError("no safe link from (%.1f, %.1f, %.1f) to the route of station %d"
-                        % (uav[0], uav[1], uav[2], self.stations[index].station_id))
+        last = ""
+        starts = [uav[None, :]]
+        # a UAV inside this pose's safe_distance + margin (a nacelle yawing towards it) may
+        # first have to move out: the clearance-gradient walk (monotone) as the second option
+        if self.clearance(uav) < self.inspection.safe_distance + self.inspection.margin:
+            try:
+                starts.append(self.retreat_leg(uav, self.inspection.safe_distance
+                                               + self.inspection.margin + 0.5).positions)
+            except PlanError as e:
+                last = str(e)
+        for esc in starts:
+            p0 = esc[-1]
+            for lo, hi in ((r0, r1), (0, r1)):
+                rows = np.arange(lo, hi + 1)
+                order = rows[np.argsort(np.linalg.norm(tr.pos[rows] - p0, axis=1))]
+                for r in order[::max(1, len(order) // 200)]:
+                    ok, why, _ = self.join_ok(np.vstack([esc, tr.pos[r]]), also)
+                    if not ok:
+                        last = why
+                        continue
+                    route = tr.pos[r:r1 + 1]
+                    pts = np.vstack([esc, route])
+                    ok, why, mc = self.join_ok(pts, also)
+                    if not ok:
+                        last = why
+                        continue
+                    link = self._timed("join", np.vstack([esc, tr.pos[r]]),
+                                       final_yaw=float(tr.yaw[r]))
+                    # route part keeps the plan's timing after the link
+                    t_route = tr.t[r:r1 + 1] - tr.t[r] + link.times[-1]
+                    leg = Leg("join", np.vstack([link.positions[:-1], route]),
+                              np.concatenate([link.yaws[:-1], tr.yaw[r:r1 + 1]]),
+                              np.concatenate([link.times[:-1], t_route]), index)
+                    leg.min_clearance_m = mc
+                    return leg
+        raise PlanError("no safe link from (%.1f, %.1f, %.1f) to the route of station %d "
+                        "(last: %s)" % (uav[0], uav[1], uav[2], self.stations[index].station_id,
+                                        last or "-"))
 
     def path_to(self, uav_pos, goal, kind, also=(), via_step_m=5.0):
         """A checked path to `goal` (the start point): straight if safe, else back along the

@@ -180,9 +180,22 @@ def test_join_refuses_a_path_through_the_rotor():
     plan = FlightPlan(TP, IP, POSE, BASE)
     T = plan.T
     inside = T[:3, :3] @ np.array([TP.rotor_overhang + 3.0, 10.0, TP.hub_height]) + T[:3, 3]
-    # 3 m in front of the disc: no link keeps the safe distance
+    # 3 m in front of the disc (a nacelle yawed towards the UAV): no straight link keeps the
+    # safe distance; the join first moves out along the clearance gradient, its clearance only
+    # increasing until safe_distance + margin, never below it afterwards
+    leg = plan.join_leg(inside, 0)
+    assert np.linalg.norm(leg.positions[0] - inside) < 1e-9
+    from trajectory_gen.safety import densify
+    pts, _ = densify(leg.positions, np.zeros(len(leg.positions)), IP.sample_step)
+    c = np.array([plan.clearance(p) for p in pts])
+    need = IP.safe_distance + IP.margin - 1e-6
+    first_ok = int(np.argmax(c >= need))
+    assert c[0] < 5.0 and first_ok > 0, c[:3]
+    assert np.all(np.diff(c[:first_ok + 1]) >= -1e-6), "the escape comes closer again"
+    assert c[first_ok:].min() >= need, c[first_ok:].min()
+    # 50 m below the ground nothing is within the limits (min_altitude): refused
     with pytest.raises(PlanError):
-        plan.join_leg(inside, 0)
+        plan.join_leg(T[:3, :3] @ np.array([TP.rotor_overhang + 3.0, 10.0, -50.0]) + T[:3, 3], 0)
     # a back station from the front: the straight line crosses the disc, the join must not
     back = [s.index for s in plan.stations if s.side == "back"][0]
     front_pt = plan.stations[0].position
