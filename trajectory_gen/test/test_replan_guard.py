@@ -98,19 +98,25 @@ def test_replan_after_yaw_from_every_station(plan, dyaw_deg):
 
 @pytest.mark.parametrize("dyaw_deg", [45.0, -45.0])
 def test_replan_after_45_deg(plan, dyaw_deg):
-    """45 deg: most positions re-plan; where no route passes both checks, ReplanError says why."""
+    """45 deg: every position re-plans except, at +45, station 0 -> 1: station 1 at the new pose
+    lies 0.24 m behind the OLD rotor plane, 26 m from its hub (on the old blade disc), so every
+    route from the UAV in front of the old disc crosses it; ReplanError says so. (Before the
+    escape was verified per step, 4 of 13 (+45) and 2 of 13 (-45) positions failed.)"""
     T_new = pose4_to_matrix(10.0, -5.0, 0.0, 0.3 + math.radians(dyaw_deg))
-    ok = 0
+    failed = {}
     for k in range(len(plan.stations) - 1):
         p_uav = T_OLD[:3, :3] @ plan.stations[k].position + T_OLD[:3, 3]
         try:
             r = replan(TURBINE, INSP, T_new, T_OLD, p_uav, range(k + 1))
         except ReplanError as e:
             assert f"to station {k + 1}" in str(e) and "no safe transfer" in str(e)
+            failed[k] = str(e)
             continue
         check_replan(r, plan, k, T_new, p_uav)
-        ok += 1
-    assert ok >= 9, f"only {ok} of {len(plan.stations) - 1} positions re-planned"
+    expect = [0] if dyaw_deg > 0 else []
+    assert sorted(failed) == expect, f"failed at {sorted(failed)} (expected {expect}): {failed}"
+    for why in failed.values():  # the direct line and every orbit: through the old disc
+        assert why.count("old pose: crosses the rotor disc") >= 5, why
 
 
 def test_replan_between_stations_and_from_afar(plan):

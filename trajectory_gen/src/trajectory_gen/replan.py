@@ -205,25 +205,77 @@ def _poses_between(T_old, T_new, step_deg, step_m):
 def _escape(checker, p0, step=0.25, max_len=100.0):
     """Path of steepest ascent from p0 of the planning margin (clearance - safe_distance - margin)
     of the poses whose keep-out p0 is in, until it is >= 0 for all of them: [p0] if p0 is clear
-    of every pose, None if the ascent stalls. (Ascending only the poses p0 is in keeps each of
-    their clearances increasing; the others are checked, not ascended.)"""
+    of every pose, None if the ascent stalls.
+
+    Every step is verified on its points at ``sample_step`` (what the transfer check sees):
+    the ascended margin increases, no pose below its limit comes closer, and no pose within its
+    limits leaves them; a step that would is first projected off the gradients of the poses it
+    hurts, then shortened (down to step / 16). Without this, a 0.25 m step along the numerical
+    gradient of a min over parts (rotor slab, hub, ...) overshot the ridges between them (up to
+    7 mm closer per step) and the step ignored the other poses (an escape from the new rotor
+    into the old one's safe distance): 5 of the 6 failures at 45 deg (trajectory_gen README)."""
     inside = [k for k, v in enumerate(checker.planning_margins(p0[None, :])) if v[0] < 0.0]
     if not inside:
         return p0[None, :]
+    tol = 1e-9
 
     def f(pts):
         m = checker.planning_margins(pts)
         return np.min([m[k] for k in inside], axis=0)
 
-    path, p, h = [p0], p0.copy(), 0.05
-    for _ in range(int(max_len / step)):
+    def limits(pts):  # per pose: clearance - limit (the check's v), (n_poses, n_pts)
+        return np.stack(checker.planning_margins(pts)) + checker.i.margin
+
+    def grad(fun, p, h=0.05):
         probes = np.vstack([p + h * e for e in np.eye(3)] + [p - h * e for e in np.eye(3)])
-        v = f(probes)
-        grad = (v[:3] - v[3:]) / (2 * h)
-        n = np.linalg.norm(grad)
+        v = fun(probes)
+        return (v[:3] - v[3:]) / (2 * h)
+
+    def step_ok(p, q):
+        n = max(2, int(math.ceil(np.linalg.norm(q - p) / checker.i.sample_step)) + 1)
+        pts = p + np.linspace(0.0, 1.0, n)[:, None] * (q - p)
+        fv, lv = f(pts), limits(pts)
+        if np.any(np.diff(fv) < -tol):
+            return False, []
+        bad = []
+        for j, row in enumerate(lv):
+            if (row[0] < 0 and np.any(np.diff(row) < -tol)) or (row[0] >= 0 and row.min() < 0):
+                bad.append(j)
+        return not bad, bad
+
+    path, p = [p0], p0.copy()
+    travelled = 0.0
+    while travelled < max_len:
+        g = grad(f, p)
+        n = np.linalg.norm(g)
         if not n > 1e-9:
             return None
-        p = p + step * grad / n
+        d = g / n
+        q, found = None, False
+        for h in (step, step / 2, step / 4, step / 8, step / 16):
+            cand_d = d.copy()
+            for _ in range(3):  # project off the gradients of the poses the step hurts
+                q = p + h * cand_d
+                ok, bad = step_ok(p, q)
+                if ok:
+                    found = True
+                    break
+                if not bad:
+                    break
+                for j in bad:
+                    gj = grad(lambda pts, j=j: limits(pts)[j], p)
+                    if gj @ gj > 1e-12 and cand_d @ gj < 0:
+                        cand_d = cand_d - (cand_d @ gj) / (gj @ gj) * gj
+                m = np.linalg.norm(cand_d)
+                if m < 1e-9 or cand_d @ g <= 0:
+                    break
+                cand_d /= m
+            if found:
+                break
+        if not found:
+            return None
+        travelled += float(np.linalg.norm(q - p))
+        p = q
         path.append(p)
         if f(p[None, :])[0] >= 0.0:
             return _line_through(np.array(path))
