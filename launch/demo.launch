@@ -10,8 +10,8 @@
        simulated trigger: at every arm it runs the range finder through the real trigger
        firmware in simavr at the UAV's actual pose, renders the gimbal camera at every shutter
        pulse and tags the images. When the executive is back at the start it writes
-       report.html, report.json, report.md, coverage.png, images/ (geotagged JPEGs) into
-       OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ and exits, which ends this launch
+       report.html, report.json, report.md, coverage.png, images/ (geotagged JPEGs) and
+       matching.bag (record_bag) into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ and exits, which ends this launch
        (required="true"). The LiDAR simulator and the matcher keep running (fresh evidence). -->
   <arg name="output" default="/tmp/turbine_demo" doc="campaign root: the run files into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ (report.html, report.json, report.md, coverage.png, images/, trajectory/), never over an earlier inspection"/>
   <arg name="farm_file" default="$(dirname)/../turbine_inspection/config/farms/pometeno_brdo_example.csv" doc="farm layout CSV (turbine id, WGS 84 position, ground height, dimensions); the default is an EXAMPLE with made-up positions"/>
@@ -20,6 +20,7 @@
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
   <arg name="scenario" default="paper_os1_64" doc="turbine_sim scenario (name or YAML path); its turbine must match the matching/trajectory defaults; nacelle_yaw:=true replaces it by yaw_demo"/>
   <arg name="nacelle_yaw" default="false" doc="the yawing-nacelle variant (issue 12.5): scenario yaw_demo (paper_os1_64's turbine), the nacelle yaws 20 deg at 1 deg/s from the moment half of the stations are done (the mission asks the simulator); the executive re-plans, the report's nacelle_yaw section gives the re-plans, the clearance against the moving rotor and the coverage"/>
+  <arg name="replan" default="true" doc="false: the executive never re-plans (its replan thresholds 1e6 m / 360 deg, no settled re-plan): only to see the yaw test fail"/>
   <arg name="nacelle_yaw_at_fraction" default="0.5" doc="with nacelle_yaw: the fraction of the target stations done when the yaw starts (0.5 = halfway)"/>
   <arg name="sim_scenario" value="$(eval 'yaw_demo' if arg('nacelle_yaw') else arg('scenario'))" doc="the scenario actually simulated (not to be set)"/>
   <arg name="seed" default="-1" doc="simulator noise seed; -1 keeps the scenario's"/>
@@ -27,6 +28,7 @@
   <arg name="max_stations" default="0" doc="0 = fly every station; N = only the first N, then return (short test runs)"/>
   <arg name="tracker" default="topp" doc="executive's tracker adapter: topp (tracker/input_trajectory at 100 Hz) or pose (tracker/input_pose via points); the simulated UAV speaks both"/>
   <arg name="gust_amplitude_mps" default="5.0" doc="m/s, peak wind gust of the simulated UAV (0 = calm)"/>
+  <arg name="record_bag" default="true" doc="record the matching topics (/tf, /tf_static, TurbineMatch, RotorState, /diagnostics, odometry, executive state and re-plans, the simulator's true poses; not the LiDAR clouds: ~6-7 MB/s) into the inspection folder's matching.bag (turbine_inspection config/mission.yaml bag_topics)"/>
   <arg name="accept_timeout_s" default="300.0" doc="s of wall time to wait for an accepted match before the mission gives up (and still writes a report)"/>
   <arg name="firmware_dir" default="$(dirname)/../firmware" doc="firmware/ folder: build/camera_trigger.elf and build/fw_sim (built with make if missing)"/>
   <arg name="firmware_build_dir" default="$(arg firmware_dir)/build" doc="where camera_trigger.elf and fw_sim are (or are built to)"/>
@@ -77,6 +79,12 @@
     <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>
   <param name="executive/max_stations" value="$(arg max_stations)"/>
+  <group unless="$(arg replan)">
+    <param name="executive/replan_yaw_deg" value="360.0"/>
+    <param name="executive/replan_translation_m" value="1000000.0"/>
+    <param name="executive/settled_yaw_deg" value="0.0"/>
+    <param name="executive/settled_translation_m" value="0.0"/>
+  </group>
 
   <!-- The mission: lock-on bookkeeping, hand-over, the simulated trigger and camera, report.
        Ends the launch. -->
@@ -91,6 +99,7 @@
     <param name="max_stations" value="$(arg max_stations)"/>
     <param name="nacelle_yaw_at_fraction" value="$(eval arg('nacelle_yaw_at_fraction') if arg('nacelle_yaw') else 0.0)"/>
     <param name="accept_timeout_s" value="$(arg accept_timeout_s)"/>
+    <param name="record_bag" value="$(arg record_bag)"/>
     <param name="firmware_dir" value="$(arg firmware_dir)"/>
     <param name="firmware_build_dir" value="$(arg firmware_build_dir)"/>
     <param name="firmware_backend" value="$(arg firmware_backend)"/>

@@ -62,6 +62,9 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/executive/executive_${case}.test
       DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
   endforeach()
+  # The LiDAR cut in the live simulator: TF world -> turbine gone within max_scan_gap_s + 1 s,
+  # trajectory_gen's node holding (issue 12 Done-when).
+  add_rostest(test/faults/lidar_cut.test)
   catkin_run_tests_target("pytest" "turbine_inspection_launch" "pytest-turbine_inspection_launch.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/launch --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-turbine_inspection_launch.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/launch)

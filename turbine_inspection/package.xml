@@ -30,6 +30,7 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>rosbag</exec_depend>
   <exec_depend>turbine_sim</exec_depend>
   <exec_depend>turbine_matching</exec_depend>
   <exec_depend>trajectory_gen</exec_depend>
@@ -44,5 +45,6 @@
 
   <test_depend>roslaunch</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

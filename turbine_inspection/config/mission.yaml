@@ -39,4 +39,6 @@ camera:
   sensor_width_mm: 13.2       # mm, sensor width (1" type): with hfov_deg gives the EXIF focal length
 nacelle_yaw_at_fraction: 0.0  # 0 = a still turbine; f in (0, 1]: call sim_node's ~start_nacelle_yaw once this fraction of the target stations is done (demo nacelle_yaw:=true: 0.5, halfway)
 sim_node: /turbine_sim        # the live simulator (its ~start_nacelle_yaw service)
+record_bag: true              # record the matching topics into the inspection folder's matching.bag (rosbag record; no LiDAR clouds: ~6-7 MB/s)
+bag_topics: [/tf, /tf_static, /turbine_matching/matcher/match_out, /turbine_matching/rotor_state, /diagnostics, /odometry, /executive/state, /executive/replans, /sim/base_link_pose_true, /turbine_sim/true_turbine_pose_out]  # what matching.bag holds
 firmware_backend: auto        # auto (simavr ELF if available, else host build) | simavr | host

@@ -65,6 +65,12 @@ class ExecutiveConfig:
     # s: once the matcher has held a re-planned pose this long (no further move beyond the
     # thresholds), the pose flown before is refuted and no longer checked against
     superseded_pose_s: float = 10.0
+    # a match that has stayed within settled_yaw_deg / settled_translation_m of itself for
+    # superseded_pose_s but differs from the plan's pose by more than that: re-plan once to it
+    # (the residual a moving turbine leaves below replan_yaw_deg: 2 deg at a 30 m lever is more
+    # than the plan's margin); 0 = off
+    settled_yaw_deg: float = 0.0
+    settled_translation_m: float = 0.0
 
     def problems(self):
         out = []
@@ -75,6 +81,10 @@ class ExecutiveConfig:
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 out.append("%s must be > 0, got %r" % (k, v))
+        for k in ("settled_yaw_deg", "settled_translation_m"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                out.append("%s must be >= 0, got %r" % (k, v))
         if not self.settle_s >= 0:
             out.append("settle_s must be >= 0, got %r" % self.settle_s)
         if not self.max_stations >= 0:
@@ -138,6 +148,7 @@ class Executive:
         self.prev_pose4 = None  # the pose flown around before the last re-plan
         self.t_replan = None  # when the current plan replaced prev_pose4's
         self.retried_confirmed = False  # a failed join retried once the new pose was confirmed
+        self.anchor_pose4, self.t_anchor = None, None  # the match held within the settled band
         self.done: List[int] = []  # station ids done
         self.start_point = None
         self.current = -1  # station index being flown to / dwelt at
@@ -216,6 +227,24 @@ class Executive:
         dt = math.dist(a[:3], b[:3])
         dyaw = abs(math.remainder(a[3] - b[3], 2 * math.pi))
         return dt > self.cfg.replan_translation_m or math.degrees(dyaw) > self.cfg.replan_yaw_deg
+
+    @staticmethod
+    def _differs(a, b, m, deg):
+        return (math.dist(a[:3], b[:3]) > m or
+                math.degrees(abs(math.remainder(a[3] - b[3], 2 * math.pi))) > deg)
+
+    def settled_off_plan(self, now, pose4):
+        """True once when the match has settled (settled band, superseded_pose_s) away from
+        the plan's pose by more than the settled band (see ExecutiveConfig)."""
+        c = self.cfg
+        if c.settled_yaw_deg <= 0 and c.settled_translation_m <= 0:
+            return False
+        m, deg = c.settled_translation_m or float("inf"), c.settled_yaw_deg or float("inf")
+        if self.anchor_pose4 is None or self._differs(self.anchor_pose4, pose4, m, deg):
+            self.anchor_pose4, self.t_anchor = list(pose4), now
+            return False
+        return (now - self.t_anchor >= c.superseded_pose_s
+                and self._differs(self.plan.pose4, self.anchor_pose4, m, deg))
 
     def _send(self, leg, now, out, inp):
         """The single place a leg leaves: inspection legs only with a good match."""
@@ -381,6 +410,12 @@ class Executive:
             if self.moved(inp.match_pose4):
                 self._replan(now, out, inp, "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]"
                              % (*inp.match_pose4[:3], math.degrees(inp.match_pose4[3])))
+                return out
+            if self.settled_off_plan(now, inp.match_pose4):
+                self._replan(now, out, inp, "turbine match settled at [%.2f, %.2f, %.2f, %.1f deg]"
+                             " for %.0f s, off the plan's pose" % (
+                                 *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]),
+                                 now - self.t_anchor))
                 return out
 
         if s == State.TRANSFER:

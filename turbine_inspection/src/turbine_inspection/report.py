@@ -136,6 +136,14 @@ def markdown(r):
     if r.get("nacelle_yaw"):  # the yawing-nacelle variant (report_yaw)
         from . import report_yaw
         L += report_yaw.markdown(r["nacelle_yaw"], r["nacelle_yaw"].get("t0_stamp", 0.0))
+    if r.get("bag"):
+        b = r["bag"]
+        L += ["## Matching bag", "",
+              ("`%s` (%.1f MB, %.0f s): %s. Not recorded: %s." % (
+                  b["file"], b["size_mb"], b["duration_s"], ", ".join(
+                      "%s (%s, %d)" % (t, v["type"], v["messages"])
+                      for t, v in b["topics"].items()), b["not_recorded"]))
+              if b["recorded"] else "**not recorded**: %s" % b["error"], ""]
     L += ["## Timing", ""] + ["- %s: %s" % kv for kv in r["timing"].items()] + [""]
     if r["notes"]:
         L += ["## Notes", ""] + ["- " + n for n in r["notes"]] + [""]

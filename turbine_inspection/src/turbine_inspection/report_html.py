@@ -332,6 +332,15 @@ def build(folder: str, report: Dict[str, Any]) -> str:
     H.append("<h2 id='path'>Flown path over the turbine</h2>")
     H.append("<p><img src='%s' alt='flown path' style='max-width:1000px'></p>" % path_png
              if path_png else "<p>No trajectory file.</p>")
+    if report.get("bag"):  # the bag of the matching topics (issue 18.4)
+        b = report["bag"]
+        H.append("<h2 id='bag'>Matching bag</h2>")
+        H.append("<p><a href='%s'>%s</a> (%s MB, %s s): %s. Not recorded: %s.</p>" % (
+            _e(b["file"]), _e(b["file"]), _num(b.get("size_mb"), "%.1f"),
+            _num(b.get("duration_s"), "%.0f"), _e(", ".join(
+                "%s (%s, %d)" % (t, v["type"], v["messages"])
+                for t, v in (b.get("topics") or {}).items())), _e(b["not_recorded"]))
+                 if b["recorded"] else "<p class='bad'>Not recorded: %s</p>" % _e(b["error"]))
     # ---- figures
     H.append("<h2 id='figures'>Figures of report.json</h2><table>")
     for sec in ("match", "trajectory", "coverage", "timing"):

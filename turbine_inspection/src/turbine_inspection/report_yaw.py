@@ -191,7 +191,8 @@ def replan_rows(y, t0=0.0):
                                             " (dwell interrupted: shot again)"
                                             if r.get("interrupted_dwell") else ""),
             "yaw": "%+.2f" % r["yaw_change_deg"],
-            "join": "station %s, %.1f m leg, min clearance %.2f m" % (
+            "join": "station %s, %.1f m leg, min clearance %.2f m (new pose; the pose before "
+                    "within its allowed escape / entry)" % (
                 j.get("station_id"), j.get("leg_length_m", float("nan")),
                 j.get("leg_min_clearance_m", float("nan"))) if j else
             "no leg (%s)" % "; ".join(f["why"] for f in r.get("join_failures", [])),
