@@ -14,8 +14,10 @@
      LOST or too old).
 Measured times are printed as `LIDAR CUT: ...`.
 
-With the matcher's gap handling off (lidar_cut.test max_scan_gap_s:=1000000) the matcher keeps
-the track (STALE is still accepted) and the first assertion fails.
+With the matcher's gap handling off (lidar_cut.test max_scan_gap_s:=60, the most it accepts)
+the matcher keeps the track (no evaluation without scans, nothing says LOST) and the LOST
+assertion fails (measured: the last TurbineMatch stays TRACKING; the trajectory node still holds,
+on its own evidence-age guard, 5 s later).
 """
 import threading
 import time
@@ -114,12 +116,14 @@ class LidarCut(unittest.TestCase):
             late = [(w, s) for w, s in tf_after if w > deadline]
             holds = [(w, n) for w, n in self.trajs[n_traj:] if n == 1]
             guard = [(w, m) for w, m in self.guard if w > t_cut]
-        last_tf = max([w for w, _ in tf_after], default=None)
+        with self.lock:
+            last_tf = max([w for w, _, c in self.tf_turbine if c == MANAGER], default=None)
         print("LIDAR CUT: last cloud stamp %.3f, LOST after %.2f s, last world -> turbine "
-              "received %s s after the last cloud, %d after the deadline (gap %.1f + 1 s); "
+              "received %s s after the last cloud (%d after the cut, %d after the deadline: gap "
+              "%.1f + 1 s); "
               "trajectory node holds: %d" % (
-                  last, t_lost - last, "%.2f" % (last_tf - last) if last_tf else "never",
-                  len(late), gap, len(holds)))
+                  last, t_lost - last, "%+.2f" % (last_tf - last) if last_tf else "never",
+                  len(tf_after), len(late), gap, len(holds)))
         self.assertLessEqual(t_lost, deadline + 0.5,
                              "LOST %.2f s after the last cloud (> max_scan_gap_s %.1f + 1 s)"
                              % (t_lost - last, gap))
