@@ -139,9 +139,17 @@ def markdown(r):
     return "\n".join(L)
 
 
-def write(out_dir, r):
+def write(out_dir, r, markdown_text=None):
+    """Writes out_dir/report.json and report.md (markdown_text, else markdown(r)) through the
+    stack's one never-overwrite writer (camera_trigger.store.write_new, docs/CONTRACTS.md 8.4):
+    each file is complete in memory first, written to a temporary name in the same folder,
+    fsynced and linked to its name; an existing report is never replaced (FileExistsError) and a
+    failure (a full disk, a value JSON cannot hold) leaves no half-written report behind."""
     import os
-    with open(os.path.join(out_dir, "report.json"), "w") as f:
-        json.dump(r, f, indent=2)
-    with open(os.path.join(out_dir, "report.md"), "w") as f:
-        f.write(markdown(r))
+
+    from camera_trigger import store
+
+    text_json = json.dumps(r, indent=2)
+    text_md = markdown(r) if markdown_text is None else markdown_text
+    store.write_new(os.path.join(out_dir, "report.json"), text_json.encode("utf-8"))
+    store.write_new(os.path.join(out_dir, "report.md"), text_md.encode("utf-8"))

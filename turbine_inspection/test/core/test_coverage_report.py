@@ -141,3 +141,36 @@ def test_markdown_and_files(tmp_path):
               "Shots: 7"):
         assert s in md, s
     assert json.loads((tmp_path / "report.json").read_text())["shots_total"] == 7
+
+
+def test_report_files_are_written_atomically_and_never_replaced(tmp_path, monkeypatch):
+    """report.json / report.md go through camera_trigger.store.write_new (temporary name, fsync,
+    no-replace link; docs/CONTRACTS.md 8.4): complete or absent, never half-written, never over
+    an earlier report."""
+    from camera_trigger import store
+
+    # a value JSON cannot hold deep inside: nothing may be left behind (json.dump straight into
+    # the file used to leave a truncated report.json)
+    bad = _report()
+    bad["stations"][-1]["extra"] = object()
+    with pytest.raises(TypeError):
+        report.write(str(tmp_path), bad)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+    # every file through the one writer, each fsynced before it gets its name
+    written, synced = [], []
+    real_write_new, real_fsync = store.write_new, os.fsync
+    monkeypatch.setattr(store, "write_new", lambda p, d=b"", fill=None: (
+        written.append(os.path.basename(p)), real_write_new(p, d, fill))[1])
+    monkeypatch.setattr(os, "fsync", lambda fd: (synced.append(fd), real_fsync(fd))[1])
+    r = _report()
+    report.write(str(tmp_path), r)
+    assert written == ["report.json", "report.md"], written
+    assert len(synced) >= 2, synced
+    first = (tmp_path / "report.json").read_text()
+    assert json.loads(first)["shots_total"] == 7
+    # a second report into the same folder is refused, the first one kept
+    r["shots_total"] = 99
+    with pytest.raises(FileExistsError):
+        report.write(str(tmp_path), r)
+    assert (tmp_path / "report.json").read_text() == first
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json", "report.md"]
