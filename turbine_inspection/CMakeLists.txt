@@ -58,7 +58,7 @@ if(CATKIN_ENABLE_TESTING)
   # The executive running against the TOPP tracker emulator, the test as matcher and trigger:
   # re-plan mid-inspection, pause/resume, abort, no leg without an accepted fresh match.
   find_package(rostest REQUIRED)
-  foreach(case replan pause abort gating)
+  foreach(case replan pause abort gating timejump)
     add_rostest(test/executive/executive_${case}.test
       DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
   endforeach()

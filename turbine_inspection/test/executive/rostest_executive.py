@@ -2,8 +2,10 @@
 """rostest of the running executive_node flying the TOPP tracker emulator (uav_sim_node, gusts
 on). The test is the matcher (TurbineMatch at 10 Hz: accepted / not accepted / stale evidence,
 its pose) and the trigger bridge (trigger_bridge/arm, /disarm, a shot every 0.3 s while armed).
-One case per .test file (argument): replan, pause, abort, gating. Waits are on states, never on
-durations (the machine is loaded); the time limits are generous."""
+One case per .test file (argument): replan, pause, abort, gating, timejump (use_sim_time: the test
+drives /clock and sends it back mid-dwell). Waits are on states, never on durations (the machine
+is loaded); the time limits are generous. The test's own periodic publishers run on wall-clock
+threads, so a time jump cannot stop them."""
 import math
 import sys
 import threading
@@ -15,6 +17,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger, TriggerResponse
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -29,6 +32,48 @@ POSE = [10.0, -5.0, 0.0, 0.5]
 EX = "/executive"
 WAIT_S = 240.0
 CASE = "replan"
+CASES = ("replan", "pause", "abort", "gating", "timejump")
+CLOCK_START_S = 1000.0  # timejump: /clock starts here ...
+JUMP_BACK_S = 500.0  # ... and goes back this far mid-dwell (a bag loop)
+
+
+def every(period_s, fn):
+    """fn() every period_s of wall time on a daemon thread (rospy.Timer would follow /clock)."""
+    def loop():
+        while not rospy.is_shutdown():
+            try:
+                fn(None)
+            except rospy.ROSException:  # publishing during shutdown
+                return
+            time.sleep(period_s)
+    threading.Thread(target=loop, daemon=True).start()
+
+
+class SimClock:
+    """timejump case: /clock advancing 10 ms per 10 ms of wall time; jump_back() sends it back."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.t = CLOCK_START_S
+        self.pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        threading.Thread(target=self.run, daemon=True).start()
+
+    def run(self):
+        while not rospy.is_shutdown():
+            with self.lock:
+                self.t += 0.01
+                t = self.t
+            try:
+                self.pub.publish(Clock(clock=rospy.Time.from_sec(t)))
+            except rospy.ROSException:  # publishing during shutdown
+                return
+            time.sleep(0.01)
+
+    def jump_back(self, s):
+        with self.lock:
+            before = self.t
+            self.t -= s
+            return before, self.t
 
 
 class World:
@@ -51,8 +96,8 @@ class World:
         rospy.Subscriber(EX + "/state", ExecutiveState, self.on_state)
         rospy.Subscriber("/tracker/input_trajectory", MultiDOFJointTrajectory, self.on_traj)
         rospy.Subscriber("/odometry", Odometry, self.on_odom)
-        rospy.Timer(rospy.Duration(0.1), self.publish_match)
-        rospy.Timer(rospy.Duration(0.3), self.publish_shot)
+        every(0.1, self.publish_match)
+        every(0.3, self.publish_shot)
         turbine = turbine_from_dict(rospy.get_param(EX + "/trajectory/turbine"))
         insp = inspection_from_dict(rospy.get_param(EX + "/trajectory/inspection"))
         self.turbine, self.insp = turbine, insp
@@ -119,7 +164,8 @@ class World:
         p, v = m.pose.pose.position, m.twist.twist.linear
         with self.lock:
             self.odoms.append((time.time(), np.array([p.x, p.y, p.z]),
-                               math.sqrt(v.x ** 2 + v.y ** 2 + v.z ** 2)))
+                               math.sqrt(v.x ** 2 + v.y ** 2 + v.z ** 2),
+                               m.header.stamp.to_sec()))
             self.lock.notify_all()
 
     def wait(self, pred, what, timeout=WAIT_S):
@@ -161,6 +207,10 @@ class TestExecutive(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_executive")
+        cls.clock = SimClock() if CASE == "timejump" else None
+        if cls.clock is not None:
+            while rospy.Time.now().to_sec() < CLOCK_START_S and not rospy.is_shutdown():
+                time.sleep(0.05)  # the test's own ROS time has started
         cls.w = World()
 
     def test_case(self):
@@ -266,11 +316,54 @@ class TestExecutive(unittest.TestCase):
             if on:
                 self.assertEqual(mode, "ok")
 
+    def case_timejump(self):
+        """ROS time goes back 500 s mid-dwell (a bag loop): the executive and the UAV emulator
+        keep working (rospy's plain Timer thread dies with ROSTimeMovedBackwardsException), and
+        on a clock continuous across the jump (a dwell, a settle, the tracker emulator's popping
+        carry on: without it they wait until ROS time is back where it was, 500 s later)."""
+        w = self.w
+        w.wait(lambda: w.in_state("DWELL", 1), "DWELL at station index 1")
+        done_before = w.last_state().stations_done
+        t_before, t_after = self.clock.jump_back(JUMP_BACK_S)
+
+        def after(stamp_s):  # stamped on the new timeline: [t_after, CLOCK_START_S)
+            return t_after - 0.5 <= stamp_s < CLOCK_START_S
+
+        def odom_after():
+            return [o for o in w.odoms if after(o[3])]
+
+        def states_after():
+            return [s for _t, s in w.states if after(s.header.stamp.to_sec())]
+
+        w.wait(lambda: odom_after(), "odometry stamped after the jump (uav_sim's timer alive)")
+        first_odom = odom_after()[0][3] - t_after
+        w.wait(lambda: states_after(), "an executive state stamped after the jump")
+        w.wait(lambda: any(s.stations_done > done_before for s in states_after()),
+               "the station of the jump done after it")
+        done_1 = next(s for s in states_after() if s.stations_done > done_before)
+        done_1_s = done_1.header.stamp.to_sec() - t_after
+        # a whole leg flown and a whole station done on the new timeline
+        w.wait(lambda: any(s.stations_done > done_before + 1 for s in states_after()),
+               "the next station done after the jump")
+        moved = np.linalg.norm(odom_after()[-1][1] - odom_after()[0][1])
+        print("timejump: jump back %.0f s at ROS %.1f s: first odometry %.2f s, the dwell's "
+              "station done %.2f s (ROS time) after the jump; flown %.1f m since" % (
+                  JUMP_BACK_S, t_before, first_odom, done_1_s, moved))
+        self.assertLess(first_odom, 20.0, "the first odometry after the jump came %.1f s (ROS) "
+                        "after it: the UAV emulator waited for its old clock" % first_odom)
+        self.assertLess(done_1_s, 100.0, "the dwell of the jump ended %.1f s (ROS) after it: "
+                        "the executive waited for its old clock" % done_1_s)
+        self.assertGreater(moved, 1.0, "the UAV moved %.2f m after the jump" % moved)
+        self.assertFalse([s for s in states_after() if s.name in ("FAILED", "HOLD")],
+                         "FAILED/HOLD after the jump: %s" % [
+                             (s.name, s.reason) for s in states_after()
+                             if s.name in ("FAILED", "HOLD")])
+
 
 if __name__ == "__main__":
-    cases = [a for a in sys.argv[1:] if a in ("replan", "pause", "abort", "gating")]
+    cases = [a for a in sys.argv[1:] if a in CASES]
     if len(cases) != 1:
-        sys.exit("usage: rostest_executive.py replan|pause|abort|gating (got %s)" % sys.argv)
+        sys.exit("usage: rostest_executive.py %s (got %s)" % ("|".join(CASES), sys.argv))
     CASE = cases[0]
     sys.argv = [a for a in sys.argv if a != CASE]
     rostest.rosrun("turbine_inspection", "executive_" + CASE, TestExecutive, sys.argv)
