@@ -25,6 +25,7 @@ catkin_add_gtest(firmware_trigger_test
   ${FIRMWARE_DIR}/test/host/test_predictive.cpp
   ${FIRMWARE_DIR}/test/host/test_commands.cpp
   ${FIRMWARE_DIR}/test/host/test_watchdog.cpp
+  ${FIRMWARE_DIR}/test/host/test_seed.cpp
   ${FIRMWARE_DIR}/test/host/test_main.cpp
   ${FW_LIB_SOURCES})
 if(TARGET firmware_trigger_test)

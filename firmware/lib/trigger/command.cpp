@@ -31,6 +31,8 @@ constexpr Spec kSpecs[] = {
     {"STATUS", CommandType::kStatus, 0, 0, 0},
     {"PING", CommandType::kPing, 0, 0, 0},
     {"STRENGTH", CommandType::kStrength, 1, 0, config::kStrengthMaxLimit},
+    // SEED <t_us> <period_us> (the range is the period's; SEED OFF is handled apart)
+    {"SEED", CommandType::kSeed, 2, config::kPeriodMinUs, config::kPeriodMaxUs},
 };
 
 char upper(char c) {
@@ -45,13 +47,15 @@ bool equalsKeyword(const Token& t, const char* name) {
   return name[i] == '\0';
 }
 
-// Decimal digits only, at most 9 of them (no overflow), no sign.
+// Decimal digits only, at most 10 of them, no sign; false above 4294967295 (no overflow).
 bool parseU32(const Token& t, uint32_t* v) {
-  if (t.len == 0 || t.len > 9) return false;
+  if (t.len == 0 || t.len > 10) return false;
   uint32_t x = 0;
   for (uint8_t i = 0; i < t.len; ++i) {
     if (t.p[i] < '0' || t.p[i] > '9') return false;
-    x = x * 10 + static_cast<uint32_t>(t.p[i] - '0');
+    const uint32_t d = static_cast<uint32_t>(t.p[i] - '0');
+    if (x > 429496729UL || (x == 429496729UL && d > 5)) return false;
+    x = x * 10 + d;
   }
   *v = x;
   return true;
@@ -90,10 +94,19 @@ const char* parseCommand(const char* line, Command* out) {
     }
   }
   if (spec == nullptr) return "unknown command";
-  if (n - 1 != spec->args) return "wrong number of arguments";
   Command cmd;
   cmd.type = spec->type;
-  if (spec->type == CommandType::kMode) {
+  if (spec->type == CommandType::kSeed && n == 2 && equalsKeyword(tok[1], "OFF")) {
+    cmd.off = true;
+    *out = cmd;
+    return nullptr;
+  }
+  if (n - 1 != spec->args) return "wrong number of arguments";
+  if (spec->type == CommandType::kSeed) {
+    // t_us: any board time (wraps); period_us: a blade-pass period the estimator would accept.
+    if (!parseU32(tok[1], &cmd.a) || !parseU32(tok[2], &cmd.b)) return "bad number";
+    if (cmd.b < spec->lo || cmd.b > spec->hi) return "out of range";
+  } else if (spec->type == CommandType::kMode) {
     if (tok[1].len != 1 || (upper(tok[1].p[0]) != 'R' && upper(tok[1].p[0]) != 'P')) {
       return "mode must be R or P";
     }

@@ -41,6 +41,20 @@ constexpr uint8_t kPeriodTolPct = 10;        // X: stable if (max - min) <= X % 
 constexpr uint32_t kPeriodMinUs = 200000UL;  // blade-pass periods outside [min, max] reset the
 constexpr uint32_t kPeriodMaxUs = 10000000UL;  // history (a missed or spurious pass)
 
+// --- seeded prediction (SEED <t_us> <period_us>, docs/CONTRACTS.md section 6) ---
+// A seed lives this long after it arrived unless a new SEED replaces it. The host re-sends it at
+// its rotor-state rate (>= 2 Hz, every <= 500 ms): 3x margin, and a host that stops trusting the
+// estimate (or dies) leaves no stale seed firing for more than this.
+constexpr uint32_t kSeedTtlMs = 1500;
+// A confirmed passage whose centre ((entry + exit) / 2) lies more than this % of the period from
+// the nearest seeded blade-centre crossing drops the seed ("SEED dropped <offset_us>"). 10 % of
+// a blade-pass period is 12 deg of rotor azimuth (the rotor estimate promises <= 5 deg); the same
+// window decides at a passage's entry whether the seeded shot stands for it (no reactive shot).
+constexpr uint8_t kSeedTolerancePct = 10;
+// SEED's t_us may lie up to one period in the past (transport latency) and up to this many
+// periods ahead of the board's micros() (a host's clock mapping a little ahead of the board).
+constexpr uint8_t kSeedMaxAheadPeriods = 2;
+
 // --- accepted ranges of the host commands (inclusive) ---
 constexpr uint16_t kWinMinLimitCm = 1;
 constexpr uint16_t kWinMaxLimitCm = 65534;  // 0 and 0xFFFF mean "no return"

@@ -32,11 +32,19 @@ class Detector {
   bool isHit(const Frame& frame) const;
   bool present() const { return state_ == State::kPresent; }
   uint32_t entryUs() const { return entry_us_; }  // first in-window frame of the last passage
-  uint16_t distCm() const { return dist_cm_; }    // distance of the confirming frame
+  // The last in-window frame of the passage that has just ended: valid after an update() that
+  // set passageEnded() (the passage ends when the detector re-arms, M clear frames after it, or
+  // when a new passage starts).
+  uint32_t exitUs() const { return exit_us_; }
+  uint32_t endedEntryUs() const { return ended_entry_us_; }
+  // True right after the update() that ended a confirmed passage (cleared by the next update()).
+  bool passageEnded() const { return ended_; }
+  uint16_t distCm() const { return dist_cm_; }  // distance of the confirming frame
   const DetectorConfig& config() const { return cfg_; }
 
  private:
   enum class State : uint8_t { kSearching, kPresent };
+  void endPassage();
 
   DetectorConfig cfg_{};
   State state_ = State::kSearching;
@@ -44,6 +52,10 @@ class Detector {
   uint8_t clears_ = 0;
   uint32_t entry_us_ = 0;
   uint32_t confirm_us_ = 0;
+  uint32_t last_hit_us_ = 0;  // the last in-window frame while present
+  uint32_t exit_us_ = 0;
+  uint32_t ended_entry_us_ = 0;
+  bool ended_ = false;
   uint16_t dist_cm_ = 0;
 };
 

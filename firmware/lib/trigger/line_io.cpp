@@ -68,3 +68,14 @@ TextBuilder& TextBuilder::u32(uint32_t v) {
 }
 
 }  // namespace trigger
+
+namespace trigger {
+
+TextBuilder& TextBuilder::i32(int32_t v) {
+  if (v >= 0) return u32(static_cast<uint32_t>(v));
+  chr('-');
+  // -(INT32_MIN) does not fit an int32: negate in unsigned arithmetic.
+  return u32(0u - static_cast<uint32_t>(v));
+}
+
+}  // namespace trigger

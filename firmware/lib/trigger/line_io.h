@@ -51,6 +51,7 @@ class TextBuilder {
   TextBuilder& str(const char* s);
   TextBuilder& chr(char c);
   TextBuilder& u32(uint32_t v);
+  TextBuilder& i32(int32_t v);  // '-' and the magnitude when negative
   const char* c_str() const { return buf_; }
   size_t length() const { return len_; }
 

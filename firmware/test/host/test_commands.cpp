@@ -19,7 +19,7 @@ TEST(Commands, StatusAtBootShowsTheBoardDefaults) {
   FakeBoard b;
   EXPECT_EQ(b.command("STATUS"),
             "STATUS armed=1 win_cm=300-2500 n=2 m=3 hold_ms=150 pulse_ms=30 mode=R lag_ms=50 "
-            "period_us=0 shots=0 frames=0 bad=0 str_min=100 dropped=0\nOK STATUS\n");
+            "period_us=0 shots=0 frames=0 bad=0 str_min=100 dropped=0 seed=0\nOK STATUS\n");
 }
 
 TEST(Commands, EverySettingIsAcceptedAndShownInStatus) {
@@ -35,7 +35,7 @@ TEST(Commands, EverySettingIsAcceptedAndShownInStatus) {
   EXPECT_EQ(b.command("STRENGTH 150"), "OK STRENGTH 150\n");
   EXPECT_EQ(b.command("STATUS"),
             "STATUS armed=0 win_cm=500-1800 n=3 m=5 hold_ms=200 pulse_ms=20 mode=P lag_ms=80 "
-            "period_us=0 shots=0 frames=0 bad=0 str_min=150 dropped=0\nOK STATUS\n");
+            "period_us=0 shots=0 frames=0 bad=0 str_min=150 dropped=0 seed=0\nOK STATUS\n");
   EXPECT_EQ(b.command("ARM"), "OK ARM\n");
 }
 
@@ -112,7 +112,7 @@ TEST(Commands, BinaryGarbageGetsAnErrorNeverAHang) {
   for (const std::string& l : b.lines) {
     const bool known = l.rfind("ERR ", 0) == 0 || l.rfind("OK ", 0) == 0 ||
                        l.rfind("STATUS ", 0) == 0 || l.rfind("PONG ", 0) == 0 ||
-                       l.rfind("HELLO ", 0) == 0;
+                       l.rfind("HELLO ", 0) == 0 || l.rfind("SEED dropped ", 0) == 0;
     EXPECT_TRUE(known) << l << " seed=" << seed;
   }
 }
