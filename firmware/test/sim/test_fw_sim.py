@@ -491,3 +491,199 @@ def test_pty_bridge_and_reset(build_dir, tmp_path):
         rc = proc.wait(timeout=10)
     assert rc == 0, proc.stderr.read()
     assert not link.exists() and not link.is_symlink(), "the pty link was not removed"
+
+
+# --- seeded prediction (SEED <t_us> <period_us>, docs/CONTRACTS.md section 6) -------------------
+# The simulator's rotor (turbine_sim's make_rangefinder_stream) seen by the range finder on the
+# real ELF; the host's seed comes from the rotor's kinematics (what the bridge computes from the
+# rotor state), the truth of each passage from the stream's CSV (on-axis blade_present runs).
+SEED_RPM = 15.0
+SEED_RADIAL_M = 20.0
+SEED_AIM_DEG = 90.0  # make_rangefinder_stream's default clock angle (3 o'clock from the front)
+SEED_LAG_MS = 80
+# The pulse leads the centre of each blade passage by the lag within this: the passage's centre
+# trails the blade's pitch axis (the kinematic centre line the seed describes) by 0.2 chord
+# (turbine_sim's blades: leading edge 0.3 chord ahead of the axis): 1.7 m * 0.2 * cos(15 deg) at
+# 31.4 m/s = 10.5 ms here; plus the 4 ms frame grid, the UAV's vertical hover sway (0.1 m: 3 ms)
+# and the micros() offset (< 1 ms, asserted).
+SEED_LEAD_TOL_US = 20000
+
+
+def seed_tolerance_pct():
+    text = (FIRMWARE_DIR / "lib" / "trigger" / "config.h").read_text()
+    return int(re.search(r"kSeedTolerancePct\s*=\s*(\d+)", text).group(1))
+
+
+def seed_ttl_s():
+    text = (FIRMWARE_DIR / "lib" / "trigger" / "config.h").read_text()
+    return int(re.search(r"kSeedTtlMs\s*=\s*(\d+)", text).group(1)) * 1e-3
+
+
+def rotor_stream(tmp_path, duration_s, rosrun):
+    """make_rangefinder_stream's frames and the true passage centres (stream seconds)."""
+    out, csv = tmp_path / "rotor.bin", tmp_path / "rotor.csv"
+    subprocess.run([rosrun, "turbine_sim", "make_rangefinder_stream", "--distance-m", "12",
+                    "--radial-m", str(SEED_RADIAL_M), "--rpm", str(SEED_RPM), "--duration-s",
+                    str(duration_s), "--rate-hz", str(int(RATE_HZ)), "--out", str(out), "--csv",
+                    str(csv), "--seed", "3", "--aim-angle-deg", str(SEED_AIM_DEG)],
+                   check=True, capture_output=True, text=True)
+    rows = [r.split(",") for r in csv.read_text().splitlines()[1:]]
+    t = [float(r[0]) for r in rows]
+    present = [r[3] == "1" for r in rows]
+    centres, i = [], 0
+    while i < len(present):
+        if not present[i]:
+            i += 1
+            continue
+        j = i
+        while j < len(present) and present[j]:
+            j += 1
+        centres.append(0.5 * (t[i] + t[j - 1]))
+        i = j
+    return out.read_bytes(), centres
+
+
+def kinematic_crossings(duration_s, blade_angle_at_start_deg=0.0):
+    """Stream seconds at which a blade's centre line crosses the aim point: blade k at
+    blade_angle_at_start + 120 k + 6 * rpm * t deg, clockwise from the front (CONTRACTS 4), the
+    aim point at SEED_AIM_DEG on the same clock (paper_os1_64: blade 0 up at the start)."""
+    w_deg_s = 6.0 * SEED_RPM
+    first = ((SEED_AIM_DEG - blade_angle_at_start_deg) % 120.0) / w_deg_s
+    period = 120.0 / w_deg_s
+    out, t = [], first
+    while t < duration_s:
+        out.append(t)
+        t += period
+    return out, period
+
+
+def seed_commands(seed_times_s, crossing0_s, period_s, error_s=0.0):
+    """A host's SEED lines at the given sim times: each names the first seeded crossing at or
+    after the send, in board time (micros() = simulated time, checked by the caller)."""
+    cmds = []
+    for t in seed_times_s:
+        c0 = START_S + crossing0_s + error_s
+        k = max(0, int((t - c0) // period_s) + 1) if t > c0 else 0
+        c = c0 + k * period_s
+        cmds.append((t, f"SEED {int(round(c * 1e6))} {int(round(period_s * 1e6))}"))
+    return cmds
+
+
+def micros_offset_us(res):
+    """micros() minus simulated time, from each EVT line and its pin-8 rising edge."""
+    offs = [e[1] - p[0] for e, p in zip(res.events(), res.pulses())]
+    assert offs and max(offs) - min(offs) <= 20, offs
+    return sum(offs) / len(offs)
+
+
+def seeded_run(build_dir, tmp_path, data, cmds, end_s):
+    cmds = with_keepalive([(0.1, "MODE P"), (0.11, f"LAG {SEED_LAG_MS}")] + cmds, end_s)
+    res = run_sim(build_dir, tmp_path, data, cmds, duration_s=end_s)
+    assert res.rc == 0, res.stderr
+    return res
+
+
+def test_seed_fires_at_the_first_pass_leading_the_blade_by_the_lag(build_dir, tmp_path):
+    rosrun = rangefinder_stream_tool()
+    if rosrun is None:
+        pytest.skip("rosrun turbine_sim make_rangefinder_stream is not available")
+    duration_s = 6.0
+    data, centres = rotor_stream(tmp_path, duration_s, rosrun)
+    crossings, period_s = kinematic_crossings(duration_s)
+    assert len(centres) == len(crossings) >= 4, (centres, crossings)
+    # The seed's kinematics agree with the simulator's blades (the chord offset: see the tol).
+    for c, k in zip(centres, crossings):
+        assert 0 <= c - k <= 0.016, (centres, crossings)
+    end_s = START_S + duration_s
+    # The host re-sends at 2 Hz from 0.2 s (before the stream starts) to the end.
+    sends = [0.2 + 0.5 * i for i in range(int((end_s - 0.2) / 0.5) + 1)]
+    res = seeded_run(build_dir, tmp_path, data,
+                     seed_commands(sends, crossings[0], period_s), end_s)
+    assert res.texts().count("OK SEED") == len(sends), res.texts()
+    assert not any(t.startswith("SEED dropped") for t in res.texts()), res.texts()
+    evts, pulses = res.events(), res.pulses()
+    offset = micros_offset_us(res)
+    assert abs(offset) < 1000, offset
+    # One predictive shot per passage from the first on (no warm-up passes, no reactive shot).
+    assert [e[3] for e in evts] == ["P"] * len(centres), evts
+    leads = [(START_S + c) * 1e6 - rise for (rise, _), c in zip(pulses, centres)]
+    print(f"seeded: {len(pulses)} shots, lead over the passage centre (lag {SEED_LAG_MS} ms): "
+          + ", ".join(f"{x / 1000:.1f}" for x in leads) + f" ms; micros offset {offset:.0f} us")
+    for lead in leads:
+        assert abs(lead - SEED_LAG_MS * 1000) <= SEED_LEAD_TOL_US, (leads, SEED_LEAD_TOL_US)
+    # Each shot ends before the blade's centre (the camera exposes at centre - lag + lag).
+    assert all(abs(w - 30000) <= PULSE_TOL_US for _, w in pulses)
+
+
+def test_wrong_seed_is_dropped_and_the_board_falls_back(build_dir, tmp_path):
+    rosrun = rangefinder_stream_tool()
+    if rosrun is None:
+        pytest.skip("rosrun turbine_sim make_rangefinder_stream is not available")
+    duration_s = 10.0
+    data, centres = rotor_stream(tmp_path, duration_s, rosrun)
+    crossings, period_s = kinematic_crossings(duration_s)
+    error_s = -0.3 * period_s  # the host's phase is 0.3 periods early
+    assert 0.3 * 100 > seed_tolerance_pct()
+    end_s = START_S + duration_s
+    # One seed, before the first passage (a host stops re-sending once the board drops it).
+    res = seeded_run(build_dir, tmp_path, data,
+                     seed_commands([0.3], crossings[0], period_s, error_s), end_s)
+    texts = res.texts()
+    drops = [t for t in texts if t.startswith("SEED dropped ")]
+    assert len(drops) == 1, texts
+    offset_us = int(drops[0].split()[2])
+    assert abs(offset_us - 0.3 * period_s * 1e6) <= 20000, (drops, period_s)
+    t_drop = [t for t, x in res.lines if x.startswith("SEED dropped ")][0]
+    first_centre_us = (START_S + centres[0]) * 1e6
+    assert first_centre_us < t_drop < first_centre_us + 300000, (t_drop, first_centre_us)
+    evts, pulses = res.events(), res.pulses()
+    modes = "".join(e[3] for e in evts)
+    # One seeded shot at the wrong crossing before the first passage, then every passage fires
+    # reactively until the board's own estimator has K = 4 periods (passages 0-4), then learned P.
+    k_hist = int(re.search(r"kPeriodHistory\s*=\s*(\d+)",
+                           (FIRMWARE_DIR / "lib/trigger/config.h").read_text()).group(1))
+    n = len(centres)
+    assert modes.startswith("P" + "R" * (k_hist + 1)), (modes, n)
+    assert modes[1 + k_hist + 1:].count("R") == 0, modes
+    wrong_c = (START_S + crossings[0] + error_s) * 1e6
+    assert abs((wrong_c - SEED_LAG_MS * 1000) - pulses[0][0]) <= 1000, (pulses[0], wrong_c)
+    print(f"wrong seed (0.3 period early): dropped {(t_drop - first_centre_us) / 1000:.0f} ms "
+          f"after the first passage's centre, offset {offset_us} us; shots {modes}")
+
+
+def test_expired_seed_stops_firing(build_dir, tmp_path):
+    """Seeded once, never re-sent: seeded shots for kSeedTtlMs, then only the board's own
+    (reactive) shots at the passages. And with no blade in the beam: nothing after it."""
+    rosrun = rangefinder_stream_tool()
+    if rosrun is None:
+        pytest.skip("rosrun turbine_sim make_rangefinder_stream is not available")
+    duration_s = 6.0
+    data, centres = rotor_stream(tmp_path, duration_s, rosrun)
+    crossings, period_s = kinematic_crossings(duration_s)
+    end_s = START_S + duration_s
+    t_seed = START_S + 0.2
+    ttl_s = seed_ttl_s()
+    res = seeded_run(build_dir, tmp_path, data,
+                     seed_commands([t_seed], crossings[0], period_s), end_s)
+    evts, pulses = res.events(), res.pulses()
+    t_ok = [t for t, x in res.lines if x == "OK SEED"][0] * 1e-6
+    before = [c for c in crossings if START_S + c - SEED_LAG_MS * 1e-3 < t_ok + ttl_s]
+    after = [c for c in centres if START_S + c - SEED_LAG_MS * 1e-3 >= t_ok + ttl_s]
+    assert before and len(after) >= 2, (before, after)
+    modes = "".join(e[3] for e in evts)
+    assert modes == "P" * len(before) + "R" * len(after), (modes, before, after)
+    for (rise, _), c in zip(pulses[len(before):], after):  # reactive: after the entry
+        assert 0 < rise - (START_S + c) * 1e6 + 40000 < 40000, (rise, c)
+    # The sky: no blade in the beam at all. Seeded shots while the seed lives, then none.
+    sky = rs.Stream(RATE_HZ)
+    sky.clear(int(duration_s * RATE_HZ))
+    res2 = seeded_run(build_dir, tmp_path, sky.data(),
+                      seed_commands([t_seed], crossings[0], period_s) + [(end_s - 0.05, "STATUS")],
+                      end_s)
+    rises = [r for r, _ in res2.pulses()]
+    assert len(rises) == len(before), (rises, before)
+    assert all(r < (t_ok + ttl_s) * 1e6 for r in rises)
+    status = [x for x in res2.texts() if x.startswith("STATUS ")]
+    assert status and status[0].endswith(" seed=0"), status
+    print(f"expired seed: {len(before)} seeded shots within {ttl_s:.1f} s, then {len(after)} "
+          f"reactive; sky: {len(rises)} shots, none after the expiry")
