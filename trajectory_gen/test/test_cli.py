@@ -11,7 +11,9 @@ SCRIPT = os.path.join(HERE, "..", "scripts", "generate_trajectory")
 
 
 def run(args):
-    env = dict(os.environ, PYTHONPATH=os.path.join(HERE, "..", "src"))
+    # This package's sources first, then the workspace (turbine_description, param_loader).
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [os.path.join(HERE, "..", "src")] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
     return subprocess.run([sys.executable, SCRIPT] + args, capture_output=True, text=True, env=env)
 
 

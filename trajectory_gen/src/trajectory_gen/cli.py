@@ -7,7 +7,7 @@ import sys
 from dataclasses import fields
 
 from .csv_io import write_csv
-from .params import InfeasibleParameters, InspectionParams, TurbineParams
+from .params import TURBINE_KEYS, InfeasibleParameters, InspectionParams, TurbineParams
 from .safety import SafetyViolation
 from .trajectory import generate, pose4_to_matrix, transformed
 
@@ -77,10 +77,11 @@ def build_parser():
         description="Generate the wind-turbine inspection trajectory (turbine frame unless "
         "--turbine-pose is given), check its safety and write it as CSV.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    for group, cls in (("turbine (docs/CONTRACTS.md)", TurbineParams),
-                       ("inspection", InspectionParams)):
+    turbine_fields = [f for f in fields(TurbineParams) if f.name in TURBINE_KEYS]
+    for group, flds in (("turbine (docs/CONTRACTS.md)", turbine_fields),
+                        ("inspection", fields(InspectionParams))):
         g = ap.add_argument_group(group)
-        for f in fields(cls):
+        for f in flds:
             g.add_argument("--" + f.name.replace("_", "-"), dest=f.name, default=f.default,
                            type=strict_int if f.type in (int, "int") else finite_float,
                            help=HELP[f.name])
@@ -116,7 +117,7 @@ def main(argv=None):
         if why:
             print(f"generate_trajectory: cannot write {flag} {path!r}: {why}", file=sys.stderr)
             return 2
-    turbine = TurbineParams(**{f.name: getattr(args, f.name) for f in fields(TurbineParams)})
+    turbine = TurbineParams(**{k: getattr(args, k) for k in TURBINE_KEYS})
     insp = InspectionParams(**{f.name: getattr(args, f.name) for f in fields(InspectionParams)})
     try:
         traj = generate(turbine, insp)

@@ -3,9 +3,9 @@
 All functions take points as an (N, 3) array in the turbine frame (docs/CONTRACTS.md section 1) and
 return signed distances in metres (negative inside the solid).
 """
-import math
 
 import numpy as np
+import turbine_description as td
 
 
 class TurbineGeometry:
@@ -13,19 +13,14 @@ class TurbineGeometry:
 
     def __init__(self, turbine):
         self.p = turbine
-        tilt = math.radians(turbine.rotor_tilt_deg)
-        self.hub_centre = np.array([turbine.rotor_overhang, 0.0, turbine.hub_height])
         # Rotor axis out of the front face, tilted up; disc basis: lateral (y) and in-plane "up".
-        self.axis = np.array([math.cos(tilt), 0.0, math.sin(tilt)])
-        self.lateral = np.array([0.0, 1.0, 0.0])
-        self.disc_up = np.array([-math.sin(tilt), 0.0, math.cos(tilt)])
+        self.hub_centre = td.hub_centre(turbine)
+        self.axis = td.rotor_axis(turbine)
+        self.lateral = td.disc_side(turbine)
+        self.disc_up = td.disc_up(turbine)
         self.half_width = turbine.rotor_width / 2.0
-        self.tower_top_z = turbine.hub_height - turbine.nacelle_height / 2.0
-        x_front = turbine.rotor_overhang - 1.5
-        self.nacelle_min = np.array([x_front - turbine.nacelle_length, -turbine.nacelle_width / 2,
-                                     self.tower_top_z])
-        self.nacelle_max = np.array([x_front, turbine.nacelle_width / 2,
-                                     turbine.hub_height + turbine.nacelle_height / 2])
+        self.tower_top_z = td.tower_top_z(turbine)
+        self.nacelle_min, self.nacelle_max = td.nacelle_box(turbine)
 
     # ---- signed distances -------------------------------------------------------------------
     def rotor_distance(self, pts):

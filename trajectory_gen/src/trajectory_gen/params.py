@@ -7,6 +7,8 @@ times in seconds.
 import math
 from dataclasses import dataclass, fields, asdict
 
+from turbine_description import TurbineDimensions, problems as turbine_problems
+
 
 class InfeasibleParameters(ValueError):
     """Raised when parameters are nonsense or make a safe inspection impossible.
@@ -19,54 +21,15 @@ class InfeasibleParameters(ValueError):
         super().__init__("infeasible trajectory parameters:\n  - " + "\n  - ".join(self.problems))
 
 
-@dataclass
-class TurbineParams:
-    """The turbine model (docs/CONTRACTS.md section 2)."""
+# The turbine is the stack's one definition (package turbine_description, docs/CONTRACTS.md
+# section 2): its ranges, rules and messages are those of every package. The name stays for callers.
+TurbineParams = TurbineDimensions
 
-    hub_height: float = 45.0  # m, ground to hub centre
-    rotor_radius: float = 30.0  # m, hub centre to blade tip
-    rotor_width: float = 2.0  # m, thickness of the swept disc along the rotor axis
-    rotor_overhang: float = 4.0  # m, tower axis to hub centre / disc plane
-    rotor_tilt_deg: float = 5.0  # deg, upward tilt of the rotor axis
-    tower_diameter_foot: float = 4.0  # m
-    tower_diameter_top: float = 2.5  # m, at hub_height - nacelle_height/2
-    nacelle_length: float = 10.0  # m, along x
-    nacelle_width: float = 3.5  # m, along y
-    nacelle_height: float = 3.5  # m, along z, centred on hub_height
-    hub_diameter: float = 3.0  # m, spinner sphere
-
-    def problems(self):
-        out = []
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                out.append(f"{f.name} must be a finite number, got {v!r}")
-            elif f.name != "rotor_tilt_deg" and v <= 0.0:
-                out.append(f"{f.name} must be > 0 m, got {v}")
-        if out:
-            return out
-        if not -30.0 <= self.rotor_tilt_deg <= 30.0:
-            out.append(f"rotor_tilt_deg must be in [-30, 30] deg, got {self.rotor_tilt_deg}")
-        if not self.rotor_radius + 2.0 < self.hub_height:
-            out.append(
-                f"rotor_radius + 2 m ({self.rotor_radius + 2.0}) must be < hub_height "
-                f"({self.hub_height}): the blade tips must clear the ground")
-        if not self.rotor_overhang > self.tower_diameter_top / 2 + self.rotor_width / 2:
-            out.append(
-                f"rotor_overhang ({self.rotor_overhang}) must be > tower_diameter_top/2 + "
-                f"rotor_width/2 ({self.tower_diameter_top / 2 + self.rotor_width / 2}): "
-                "the disc must not cut the tower")
-        if self.tower_diameter_top > self.tower_diameter_foot:
-            out.append(
-                f"tower_diameter_top ({self.tower_diameter_top}) must be <= "
-                f"tower_diameter_foot ({self.tower_diameter_foot})")
-        if self.hub_diameter / 2 >= self.rotor_radius:
-            out.append(f"hub_diameter/2 ({self.hub_diameter / 2}) must be < rotor_radius "
-                       f"({self.rotor_radius})")
-        if self.nacelle_height / 2 >= self.hub_height:
-            out.append(f"nacelle_height/2 ({self.nacelle_height / 2}) must be < hub_height "
-                       f"({self.hub_height})")
-        return out
+# The dimensions the planner and the safety check use: the CLI's turbine flags and the node's
+# `turbine/` parameters (the others keep the contract defaults).
+TURBINE_KEYS = ("hub_height", "rotor_radius", "rotor_width", "rotor_overhang", "rotor_tilt_deg",
+                "tower_diameter_foot", "tower_diameter_top", "nacelle_length", "nacelle_width",
+                "nacelle_height", "hub_diameter")
 
 
 @dataclass
@@ -140,7 +103,7 @@ class InspectionParams:
 
 def validate(turbine, inspection):
     """Raise InfeasibleParameters listing every problem; geometric feasibility included."""
-    problems = turbine.problems() + inspection.problems()
+    problems = turbine_problems(turbine) + inspection.problems()
     w, sd = turbine.rotor_width, inspection.safe_distance
     if all(isinstance(v, (int, float)) and math.isfinite(v) for v in (w, sd)) and sd < w / 2:
         problems.append(
