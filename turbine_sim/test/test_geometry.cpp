@@ -1,6 +1,8 @@
 // Analytic geometry: beams with known answers against the tower, hub, nacelle, blades, ground.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "test_helpers.h"
@@ -221,6 +223,24 @@ TEST(Geometry, ClutterPrimitives) {
   }
   EXPECT_GT(mast, 20);
   EXPECT_GT(through, 100);
+}
+
+TEST(Geometry, NacelleYawStartCanBeMovedAtRunTime) {
+  // sim_node ~nacelle_yaw_on_request: the start is "never" until ~start_nacelle_yaw says now;
+  // rate and total stay the scenario's
+  turbine_sim::Scenario s = quietScenario();
+  s.turbine.nacelle_yaw_start_s = 10.0;
+  s.turbine.nacelle_yaw_rate_deg_s = 1.0;
+  s.turbine.nacelle_yaw_total_deg = 20.0;
+  World w(s);
+  EXPECT_NEAR(w.nacelleYawRad(15.0), 5.0 * kDeg, 1e-12);
+  w.setNacelleYawStart(std::numeric_limits<double>::infinity());
+  EXPECT_DOUBLE_EQ(w.nacelleYawRad(1e6), 0.0);
+  w.setNacelleYawStart(64.0);
+  EXPECT_DOUBLE_EQ(w.nacelleYawStart(), 64.0);
+  EXPECT_DOUBLE_EQ(w.nacelleYawRad(64.0), 0.0);
+  EXPECT_NEAR(w.nacelleYawRad(70.0), 6.0 * kDeg, 1e-12);
+  EXPECT_NEAR(w.nacelleYawRad(200.0), 20.0 * kDeg, 1e-12);  // stops at the total
 }
 
 TEST(Geometry, NacelleYawTurnsNacelleHubAndRotorAboutTheTowerAxis) {
