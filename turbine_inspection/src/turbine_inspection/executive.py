@@ -280,10 +280,30 @@ class Executive:
                          "the pilot takes over" % (st.station_id, self.join_failures, e), now,
                          out)
                 return
+            why = "no safe leg to station %d (try %d): %s" % (st.station_id, self.join_failures,
+                                                               e)
+            # a turbine that moved (a yawing nacelle) may be coming closer: a UAV already inside
+            # its safe_distance + margin does not hold there, it retreats to the standoff at once
+            if join_from is not None and inp.odom_position is not None and \
+                    self.plan.clearance(inp.odom_position) < \
+                    self.plan.inspection.safe_distance + self.plan.inspection.margin:
+                try:
+                    leg = self.plan.retreat_leg(inp.odom_position, self.cfg.standoff_m)
+                except PlanError as e2:
+                    why += "; retreat impossible (%s)" % e2
+                else:
+                    if self.state == State.DWELL:
+                        out.append(Action("disarm"))
+                        self.rec = None
+                    self._send(leg, now, out, inp)
+                    self._to(State.RETREAT, why + "; inside the moved turbine's keep-out "
+                             "(clearance %.1f m): retreating %.1f m to the standoff %.1f m now" % (
+                                 self.plan.clearance(inp.odom_position), leg.length_m(),
+                                 self.cfg.standoff_m), now, out)
+                    return
             # stay in HOLD (its clock keeps running: after hold_timeout_s the retreat to the
             # standoff, from where the join is tried again)
-            self._disarm_hold(now, out, "no safe leg to station %d (try %d): %s" % (
-                st.station_id, self.join_failures, e), inp, State.HOLD)
+            self._disarm_hold(now, out, why, inp, State.HOLD)
             return
         self.join_failures = 0
         if join_from is not None and self.replans and self.replans[-1].get("join") is None:

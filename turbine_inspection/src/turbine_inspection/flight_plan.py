@@ -273,13 +273,13 @@ class FlightPlan:
                 for r in order[::max(1, len(order) // 200)]:
                     ok, why, _ = self.join_ok(np.vstack([esc, tr.pos[r]]), also)
                     if not ok:
-                        last = why
+                        last = last or why  # the closest candidate's reason
                         continue
                     route = tr.pos[r:r1 + 1]
                     pts = np.vstack([esc, route])
                     ok, why, mc = self.join_ok(pts, also)
                     if not ok:
-                        last = why
+                        last = last or why  # the closest candidate's reason
                         continue
                     link = self._timed("join", np.vstack([esc, tr.pos[r]]),
                                        final_yaw=float(tr.yaw[r]))
