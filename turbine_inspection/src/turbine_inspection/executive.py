@@ -259,7 +259,7 @@ class Executive:
                               len(leg.positions), leg.length_m(), leg.times[-1],
                               leg.min_clearance_m)))
 
-    def _fly_to_station(self, index, now, out, inp, join_from=None):
+    def _fly_to_station(self, index, now, out, inp, join_from=None, after_move=False):
         self.current = index
         st = self.plan.stations[index]
         try:
@@ -282,11 +282,9 @@ class Executive:
                 return
             why = "no safe leg to station %d (try %d): %s" % (st.station_id, self.join_failures,
                                                                e)
-            # a turbine that moved (a yawing nacelle) may be coming closer: a UAV already inside
-            # its safe_distance + margin does not hold there, it retreats to the standoff at once
-            if join_from is not None and inp.odom_position is not None and \
-                    self.plan.clearance(inp.odom_position) < \
-                    self.plan.inspection.safe_distance + self.plan.inspection.margin:
+            # a turbine that has just moved (a yawing nacelle) may keep coming closer: after a
+            # re-plan the UAV does not hold next to it, it retreats to the standoff at once
+            if after_move and inp.odom_position is not None:
                 try:
                     leg = self.plan.retreat_leg(inp.odom_position, self.cfg.standoff_m)
                 except PlanError as e2:
@@ -296,8 +294,8 @@ class Executive:
                         out.append(Action("disarm"))
                         self.rec = None
                     self._send(leg, now, out, inp)
-                    self._to(State.RETREAT, why + "; inside the moved turbine's keep-out "
-                             "(clearance %.1f m): retreating %.1f m to the standoff %.1f m now" % (
+                    self._to(State.RETREAT, why + "; the turbine moved (clearance now %.1f m): "
+                             "retreating %.1f m to the standoff %.1f m at once" % (
                                  self.plan.clearance(inp.odom_position), leg.length_m(),
                                  self.cfg.standoff_m), now, out)
                     return
@@ -522,7 +520,7 @@ class Executive:
             return out
         return out
 
-    def _continue(self, now, out, inp, join):
+    def _continue(self, now, out, inp, join, after_move=False):
         k = self.next_undone()
         if k is None:
             self._start_return("return", now, out, inp)
@@ -531,7 +529,8 @@ class Executive:
         # wherever the UAV is (first leg, re-plan, restart, resume)
         prev_done = k > 0 and self.plan.stations[k - 1].station_id in self.done
         if join or not prev_done:
-            self._fly_to_station(k, now, out, inp, join_from=inp.odom_position)
+            self._fly_to_station(k, now, out, inp, join_from=inp.odom_position,
+                                 after_move=after_move)
         else:
             self._fly_to_station(k, now, out, inp)
 
@@ -543,7 +542,8 @@ class Executive:
         if self.plan is None:
             self._to(State.WAIT_MATCH, why, now, out)
             return
-        if self.moved(inp.match_pose4):
+        moved = self.moved(inp.match_pose4)
+        if moved:
             self.prev_pose4 = self.plan.pose4
             self.plan = self.make_plan(inp.match_pose4)
             self.t_replan, self.retried_confirmed = now, False
@@ -554,7 +554,7 @@ class Executive:
                 None if k is None else self.plan.stations[k].station_id))
             out.append(Action("replan", value=self.replans[-1]))
         out.append(Action("log", text=why + ": continuing from the UAV's position"))
-        self._continue(now, out, inp, join=True)
+        self._continue(now, out, inp, join=True, after_move=moved)
 
     def _replan(self, now, out, inp, why):
         was, cur = self.state, self.current
@@ -574,7 +574,7 @@ class Executive:
         out.append(Action("log", text="re-plan (%s): %d of %d stations done, continuing at "
                           "station %s" % (why, len(self.done), len(self.plan.stations),
                                           "-" if k is None else self.plan.stations[k].station_id)))
-        self._continue(now, out, inp, join=True)
+        self._continue(now, out, inp, join=True, after_move=True)
 
 
 def replan_record(now, why, state, station_id, pose_from, pose_to, uav, done, join_id):
