@@ -109,10 +109,12 @@ def test_wrong_turbine_refused(tmp_path):
     report (report.json + report.html) is filed under T02."""
     root = tmp_path / "demo"
     res = _roslaunch(tmp_path, ["output:=%s" % root, "turbine_id:=T02", "max_stations:=1",
-                                "time_scale:=0"], 480)
+                                "time_scale:=0", "record_bag:=false"], 480)
     runs = glob.glob(str(root / "pometeno_brdo" / "T02" / "2*"))
     assert len(runs) == 1, res.stdout[-3000:]
     r = json.loads(open(os.path.join(runs[0], "report.json")).read())
     assert not r["success"] and "another turbine?" in r["problems"][0], r["problems"]
     assert r["stations"] == [] and not glob.glob(os.path.join(runs[0], "images", "*.jpg"))
     assert os.path.isfile(os.path.join(runs[0], "report.html"))
+    # record_bag:=false (issue 18.4's switch): no matching.bag, report.json bag null
+    assert r["bag"] is None and not glob.glob(os.path.join(runs[0], "*.bag*")), r.get("bag")

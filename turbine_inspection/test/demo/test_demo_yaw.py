@@ -10,7 +10,7 @@ the executive re-plans from where the UAV is. Checked on report.json:
 * coverage: every target station not named as "not re-planned" was shot, and the nominal coverage
   reached >= the still demo's minus those stations;
 * the bag of the matching topics (issue 18.4) is in the inspection folder, closed, with /tf,
-  TurbineMatch and RotorState messages.
+  TurbineMatch and RotorState messages (`record_bag:=false`: test_demo.py's wrong-turbine case).
 
 Seen to fail with re-planning switched off: TI_YAW_REPLAN=false runs the same launch with
 `replan:=false` (the executive flies the plan made before the yaw): no re-plan, and station 3
@@ -99,14 +99,3 @@ def test_yawing_nacelle_demo(tmp_path):
     assert "/os_cloud_node/points" not in b["topics"]
     assert "## Matching bag" in md and "matching.bag" in md
 
-
-def test_no_bag_when_switched_off(tmp_path):
-    """record_bag:=false: no matching.bag, report.json says bag null (a mission refused early:
-    T02 is far from the simulated turbine, as test_demo's wrong-turbine case)."""
-    root = tmp_path / "demo"
-    res = _roslaunch(tmp_path, ["output:=%s" % root, "turbine_id:=T02", "max_stations:=1",
-                                "record_bag:=false"], 480)
-    runs = glob.glob(str(root / "pometeno_brdo" / "T02" / "2*"))
-    assert len(runs) == 1, res.stdout[-3000:]
-    r = json.loads(open(os.path.join(runs[0], "report.json")).read())
-    assert r["bag"] is None and not glob.glob(os.path.join(runs[0], "*.bag*")), r.get("bag")
