@@ -251,10 +251,46 @@ class FlightPlan:
         """From the UAV's position to station `index`: a straight link to the closest sample of
         the planned route into that station (or, failing that, of any earlier part of the route)
         whose link is safe, then the route itself. Checked as a whole against this pose and the
-        poses in `also` (the pose flown around before a re-plan) by `join_ok`."""
+        poses in `also` (the pose flown around before a re-plan) by `join_ok`.
+
+        The candidates are screened with the margins of the route samples computed once per call
+        (the route's samples are ~2 cm apart, denser than sample_step) and the chosen one is
+        checked again in full by `join_ok`: a 71 m route (over the top of the rotor) took 17 s
+        of candidate checks, during which the executive did not tick."""
+        from trajectory_gen.replan import _crosses_disc, _margin_to_limits, _monotone_ends
+        from trajectory_gen.safety import densify
         uav = np.asarray(uav_pos, float)
         r0, r1 = self.route_rows(index)
         tr = self.traj
+        g, strict, plain = self.geometry, self.check_params, self.inspection
+        route = tr.pos[:r1 + 1]
+        v_new = _margin_to_limits(g, strict, self.to_turbine(route))[0]
+        olds = []
+        for a in also:
+            Ti = np.linalg.inv(pose4_to_matrix(*a))
+            q = self.to_turbine(route, Ti)
+            olds.append((Ti, q, _margin_to_limits(g, plain, q)[0]))
+
+        def screen(esc, r):
+            link = np.vstack([esc, route[r]])
+            link, _ = densify(link, np.zeros(len(link)), plain.sample_step)
+            vl = _margin_to_limits(g, strict, self.to_turbine(link))[0]
+            v = np.concatenate([vl, v_new[r + 1:]])
+            if not _monotone_ends(v, allow_entry=False)[0]:
+                # relax_first: the first segment needs only safe_distance
+                vr = _margin_to_limits(g, plain, self.to_turbine(link[-len(link):]))[0]
+                first = len(esc) == 1 and vr.min() >= -1e-6 and vl[-1] >= -1e-6
+                if not (first and v_new[r + 1:].min(initial=0.0) >= -1e-6):
+                    return False
+            for Ti, q, vo in olds:
+                ql = self.to_turbine(link, Ti)
+                w = np.concatenate([_margin_to_limits(g, plain, ql)[0], vo[r + 1:]])
+                if not _monotone_ends(w, allow_entry=True)[0]:
+                    return False
+                if _crosses_disc(g, self.turbine, plain, np.vstack([ql, q[r + 1:]])):
+                    return False
+            return True
+
         last = ""
         starts = [uav[None, :]]
         # a UAV inside this pose's safe_distance + margin (a nacelle yawing towards it) may
@@ -271,28 +307,28 @@ class FlightPlan:
                 rows = np.arange(lo, hi + 1)
                 order = rows[np.argsort(np.linalg.norm(tr.pos[rows] - p0, axis=1))]
                 for r in order[::max(1, len(order) // 200)]:
-                    ok, why, _ = self.join_ok(np.vstack([esc, tr.pos[r]]), also)
-                    if not ok:
-                        last = last or why  # the closest candidate's reason
+                    if not screen(esc, r):
                         continue
-                    route = tr.pos[r:r1 + 1]
-                    pts = np.vstack([esc, route])
-                    ok, why, mc = self.join_ok(pts, also)
+                    pts = np.vstack([esc, tr.pos[r:r1 + 1]])
+                    ok, why, mc = self.join_ok(pts, also)  # the chosen one, in full
                     if not ok:
-                        last = last or why  # the closest candidate's reason
+                        last = last or why
                         continue
                     link = self._timed("join", np.vstack([esc, tr.pos[r]]),
                                        final_yaw=float(tr.yaw[r]))
                     # route part keeps the plan's timing after the link
                     t_route = tr.t[r:r1 + 1] - tr.t[r] + link.times[-1]
-                    leg = Leg("join", np.vstack([link.positions[:-1], route]),
+                    leg = Leg("join", np.vstack([link.positions[:-1], tr.pos[r:r1 + 1]]),
                               np.concatenate([link.yaws[:-1], tr.yaw[r:r1 + 1]]),
                               np.concatenate([link.times[:-1], t_route]), index)
                     leg.min_clearance_m = mc
                     return leg
+        if not last:  # the closest candidate's reason, from the full check
+            order = np.argsort(np.linalg.norm(tr.pos[r0:r1 + 1] - uav, axis=1))
+            last = self.join_ok(np.vstack([uav, tr.pos[r0 + int(order[0]):r1 + 1]]), also)[1]
         raise PlanError("no safe link from (%.1f, %.1f, %.1f) to the route of station %d "
-                        "(last: %s)" % (uav[0], uav[1], uav[2], self.stations[index].station_id,
-                                        last or "-"))
+                        "(closest: %s)" % (uav[0], uav[1], uav[2],
+                                           self.stations[index].station_id, last or "-"))
 
     def path_to(self, uav_pos, goal, kind, also=(), via_step_m=5.0):
         """A checked path to `goal` (the start point): straight if safe, else back along the
