@@ -24,6 +24,7 @@ replan_yaw_deg: 2.0           # deg, or turned this much
 superseded_pose_s: 10.0       # s, a re-planned pose the matcher has held this long (no further move) refutes the pose flown before: joins are no longer checked against it
 settled_yaw_deg: 0.5           # deg, a match held within this (and settled_translation_m) of itself for superseded_pose_s but this far off the plan's pose: re-plan once (the residual a moving turbine leaves below replan_yaw_deg); 0 = off
 settled_translation_m: 0.2     # m
+motion_retreat: true           # a match moving beyond replan_* while inspecting (a yawing nacelle): retreat to standoff_m against its newest pose and wait there until it has held still for superseded_pose_s; false = re-plan and join at once, following the motion
 max_stations: 0               # 0 = every station; N = only the first N, then return (short runs)
 topp:
   sampling_frequency: 100.0   # Hz, the tracker's sampling_frequency (points per second it pops)

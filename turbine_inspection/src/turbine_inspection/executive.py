@@ -71,6 +71,11 @@ class ExecutiveConfig:
     # than the plan's margin); 0 = off
     settled_yaw_deg: float = 0.0
     settled_translation_m: float = 0.0
+    # a match that moves beyond the replan thresholds while inspecting (a nacelle yawing with
+    # the wind) is a MOVING turbine: retreat to standoff_m against its newest pose and wait there
+    # until it has held still (replan thresholds) for superseded_pose_s, then continue. False:
+    # re-plan and join at once, following the motion
+    motion_retreat: bool = False
 
     def problems(self):
         out = []
@@ -89,6 +94,8 @@ class ExecutiveConfig:
             out.append("settle_s must be >= 0, got %r" % self.settle_s)
         if not self.max_stations >= 0:
             out.append("max_stations must be >= 0, got %r" % self.max_stations)
+        if not isinstance(self.motion_retreat, bool):
+            out.append("motion_retreat must be a bool, got %r" % self.motion_retreat)
         if not self.min_shots >= 0:
             out.append("min_shots must be >= 0, got %r" % self.min_shots)
         if self.dwell_timeout_factor < 1.0:
@@ -149,6 +156,8 @@ class Executive:
         self.t_replan = None  # when the current plan replaced prev_pose4's
         self.retried_confirmed = False  # a failed join retried once the new pose was confirmed
         self.anchor_pose4, self.t_anchor = None, None  # the match held within the settled band
+        self.motion_wait = False  # retreated from a moving turbine: wait until it is still
+        self.still_pose4, self.t_still = None, None  # the match held within the replan band
         self.done: List[int] = []  # station ids done
         self.start_point = None
         self.current = -1  # station index being flown to / dwelt at
@@ -426,8 +435,11 @@ class Executive:
                 self._disarm_hold(now, out, self.why_not(inp), inp)
                 return out
             if self.moved(inp.match_pose4):
-                self._replan(now, out, inp, "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]"
-                             % (*inp.match_pose4[:3], math.degrees(inp.match_pose4[3])))
+                why = "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]" % (
+                    *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]))
+                if self.cfg.motion_retreat and self._motion_retreat(now, out, inp, why):
+                    return out
+                self._replan(now, out, inp, why)
                 return out
             if self.settled_off_plan(now, inp.match_pose4):
                 self._replan(now, out, inp, "turbine match settled at [%.2f, %.2f, %.2f, %.1f deg]"
@@ -499,6 +511,12 @@ class Executive:
             return out
 
         if s == State.RETREAT:
+            if self.motion_wait and self.match_ok(inp) and self.moved(inp.match_pose4):
+                # still moving: retreat again against the newest pose from where the UAV is
+                if self._motion_retreat(now, out, inp, "turbine still moving: [%.2f, %.2f, "
+                                        "%.2f, %.1f deg]" % (*inp.match_pose4[:3], math.degrees(
+                                            inp.match_pose4[3]))):
+                    return out
             arrived, _ = self._arrived(now, inp, self.leg.end)
             if arrived:
                 self.leg = None
@@ -507,6 +525,22 @@ class Executive:
             return out
 
         if s == State.HOLD_SAFE:
+            if self.motion_wait:
+                if not self.match_ok(inp):
+                    return out
+                if self.still_pose4 is None or self._differs(
+                        self.still_pose4, inp.match_pose4, self.cfg.replan_translation_m,
+                        self.cfg.replan_yaw_deg):
+                    self.still_pose4, self.t_still = list(inp.match_pose4), now
+                    return out
+                if now - self.t_still < self.cfg.superseded_pose_s:
+                    return out
+                # held still: the poses before are refuted; continue around the newest one
+                self.motion_wait = False
+                self.prev_pose4 = None
+                self._resume(now, out, inp, "the turbine held still for %.0f s at the standoff"
+                             % (now - self.t_still))
+                return out
             if not self.why_not(inp):
                 self._resume(now, out, inp, "conditions back after the retreat")
             return out
@@ -519,6 +553,46 @@ class Executive:
                          "at the start point (error %.2f m): landing hand-over" % err, now, out)
             return out
         return out
+
+    def _motion_retreat(self, now, out, inp, why):
+        """The turbine moved while the UAV inspects: re-plan to its newest pose (recorded as a
+        re-plan) and retreat to standoff_m against it; False if no retreat leg exists (the
+        caller re-plans and joins as without motion_retreat)."""
+        if inp.odom_position is None:
+            return False
+        cand = self.make_plan(inp.match_pose4)
+        try:
+            leg = cand.retreat_leg(inp.odom_position, self.cfg.standoff_m)
+        except PlanError as e:
+            out.append(Action("log", text="%s: no retreat (%s): joining instead" % (why, e)))
+            return False
+        was, cur = self.state, self.current
+        cur_id = self.plan.stations[cur].station_id if cur >= 0 else None
+        if self.state == State.DWELL:
+            out.append(Action("disarm"))
+            self.rec = None
+        self.prev_pose4, self.plan = self.plan.pose4, cand
+        self.t_replan, self.retried_confirmed = now, False
+        self._persist()
+        k = self.next_undone()
+        self.replans.append(replan_record(
+            now, why + ": the turbine is moving, retreat to the standoff", was, cur_id,
+            self.prev_pose4, self.plan.pose4, inp.odom_position, list(self.done),
+            None if k is None else self.plan.stations[k].station_id))
+        self.replans[-1]["retreat"] = {"length_m": round(leg.length_m(), 2),
+                                       "standoff_m": self.cfg.standoff_m,
+                                       "from_clearance_m": round(self.plan.clearance(
+                                           inp.odom_position), 2)}
+        out.append(Action("replan", value=self.replans[-1]))
+        self.motion_wait, self.still_pose4 = True, None
+        self.resume_to = self.current
+        self._send(leg, now, out, inp)
+        self._to(State.RETREAT, "%s: the turbine is moving: retreating %.1f m to the standoff "
+                 "%.1f m (clearance now %.1f m), waiting there until it has held still for %.0f s"
+                 % (why, leg.length_m(), self.cfg.standoff_m,
+                    self.plan.clearance(inp.odom_position), self.cfg.superseded_pose_s),
+                 now, out)
+        return True
 
     def _continue(self, now, out, inp, join, after_move=False):
         k = self.next_undone()
