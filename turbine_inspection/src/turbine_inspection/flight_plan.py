@@ -188,11 +188,31 @@ class FlightPlan:
         return worst
 
     def segment_safe(self, a, b, also=(), relax=False):
+        """The segment a-b keeps safe_distance + margin against this pose (safe_distance
+        against `also`). relax (a segment starting at the UAV's measured position): it may start
+        inside the margin, but then its clearance may only increase until it is outside (a
+        monotone escape: trajectory_gen.replan's rule). (It used to be allowed anything down to
+        safe_distance: the return from a back station was planned at 15.6 m and flown 14.8 m
+        from the moving rotor in 5 m/s gusts.)"""
+        pts = np.vstack([a, b])
         try:
-            self.check(np.vstack([a, b]), also, relax_first=relax)
+            self.check(pts, also)
             return True
         except PlanError:
+            if not relax:
+                return False
+        from trajectory_gen.replan import check_transfer
+        if not check_transfer(self.turbine, self.check_params, pts, self.T)[0]:
             return False
+        try:
+            for pose in also:
+                rep = safety.check(self.turbine, self.inspection,
+                                   self.to_turbine(pts, np.linalg.inv(pose4_to_matrix(*pose))),
+                                   np.arange(len(pts), dtype=float))
+                del rep
+        except safety.SafetyViolation:
+            return False
+        return True
 
     # ---- legs -------------------------------------------------------------------------------
     def station_leg(self, index):
