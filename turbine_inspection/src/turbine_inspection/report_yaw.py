@@ -195,7 +195,10 @@ def replan_rows(y, t0=0.0):
                     "within its allowed escape / entry)" % (
                 j.get("station_id"), j.get("leg_length_m", float("nan")),
                 j.get("leg_min_clearance_m", float("nan"))) if j else
-            "no leg (%s)" % "; ".join(f["why"] for f in r.get("join_failures", [])),
+            ("retreat %.1f m to the standoff %.0f m (from %.1f m), waiting for the turbine to "
+             "hold still" % (r["retreat"]["length_m"], r["retreat"]["standoff_m"],
+                             r["retreat"]["from_clearance_m"]) if r.get("retreat") else
+             "no leg (%s)" % "; ".join(f["why"] for f in r.get("join_failures", []))),
             "skipped": ", ".join(str(v) for v in r["skipped_already_done"]) or "-"})
     return rows
 
