@@ -31,6 +31,7 @@ add_library(camera_trigger_core
   src/board_session.cpp
   src/clock_mapping.cpp
   src/line_protocol.cpp
+  src/seed_planner.cpp
   src/serial_port.cpp
   src/turbine_guard.cpp)
 
@@ -74,7 +75,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(${PROJECT_NAME}_test_core
     test/gtest_main.cpp test/test_arming_policy.cpp test/test_blade_window.cpp
     test/test_board_session.cpp
-    test/test_clock_mapping.cpp test/test_line_protocol.cpp test/test_turbine_guard.cpp)
+    test/test_clock_mapping.cpp test/test_line_protocol.cpp test/test_seed_planner.cpp
+    test/test_turbine_guard.cpp)
   target_link_libraries(${PROJECT_NAME}_test_core camera_trigger_core)
 
   roslaunch_add_file_check(launch)

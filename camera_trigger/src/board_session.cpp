@@ -1,5 +1,6 @@
 #include "camera_trigger/board_session.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace camera_trigger {
@@ -21,7 +22,10 @@ BoardSession::BoardSession(const ClockMappingConfig& clock, const BoardSettings&
     : settings_(settings),
       byte_time_s_(10.0 / (baud > 0 ? baud : 115200)),  // 8N1: 10 bits per byte
       logger_(std::move(logger)),
-      clock_(clock) {}
+      clock_(clock) {
+  fallback_mode_ = settings_.mode.empty() ? 0 : settings_.mode[0];
+  s_.desired_mode = fallback_mode_;
+}
 
 void BoardSession::onConnected() {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -34,6 +38,8 @@ void BoardSession::onConnected() {
   ++s_.connections;
   s_.have_status = false;
   s_.clock_valid = false;
+  s_.seeding = false;  // a (re)opened board holds no seed; the next rotor state seeds again
+  s_.desired_mode = fallback_mode_;
   outbox_.clear();
   queueFullStateLocked();
 }
@@ -53,7 +59,7 @@ void BoardSession::queueFullStateLocked() {
   if (b.hold_ms >= 0) outbox_.push_back(formatValue("HOLD", b.hold_ms));
   if (b.pulse_ms > 0) outbox_.push_back(formatValue("PULSE", b.pulse_ms));
   if (b.lag_ms >= 0) outbox_.push_back(formatValue("LAG", b.lag_ms));
-  if (!b.mode.empty()) outbox_.push_back(formatMode(b.mode[0]));
+  if (s_.desired_mode != 0) outbox_.push_back(formatMode(s_.desired_mode));
   if (s_.desired_window_cm) {
     outbox_.push_back(formatWindow(s_.desired_window_cm->first, s_.desired_window_cm->second));
   }
@@ -108,6 +114,33 @@ void BoardSession::requestStatus() {
   if (s_.connected) outbox_.push_back(formatStatusRequest());
 }
 
+bool BoardSession::sendSeed(double crossing_host_s, double period_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  uint32_t t_us = 0;
+  if (!s_.connected || !clock_.toBoard(crossing_host_s, &t_us) || !(period_s > 0.0)) return false;
+  // The board's rate differs from the host's by the fitted drift: the period in board us.
+  const double period_us = period_s * 1e6 / (1.0 + clock_.driftPpm() * 1e-6);
+  if (!(period_us >= 1.0 && period_us < 4.0e9)) return false;
+  if (s_.desired_mode != 'P') {
+    s_.desired_mode = 'P';
+    outbox_.push_back(formatMode('P'));
+  }
+  outbox_.push_back(formatSeed(t_us, static_cast<uint32_t>(std::llround(period_us))));
+  s_.seeding = true;
+  ++s_.seeds_sent;
+  return true;
+}
+
+void BoardSession::stopSeed() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  s_.seeding = false;
+  const char mode = fallback_mode_ != 0 ? fallback_mode_ : 'R';
+  s_.desired_mode = mode;
+  if (!s_.connected) return;
+  outbox_.push_back(formatSeedOff());
+  outbox_.push_back(formatMode(mode));
+}
+
 SessionSnapshot BoardSession::snapshot() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return s_;
@@ -142,6 +175,8 @@ void BoardSession::handleLineLocked(const std::string& raw, double t_recv_s,
       s_.firmware = line.text;
       s_.have_status = false;
       s_.clock_valid = false;
+      s_.seeding = false;  // the board lost its seed; seeding resumes with the next rotor state
+      s_.desired_mode = fallback_mode_;
       log(LogLevel::kInfo, "hello",
           "trigger board booted (firmware " + line.text + "): sending its configuration");
       queueFullStateLocked();
@@ -237,6 +272,23 @@ void BoardSession::handleLineLocked(const std::string& raw, double t_recv_s,
                 " cm differs from the wanted one: resending");
         outbox_.push_back(formatWindow(s_.desired_window_cm->first, s_.desired_window_cm->second));
       }
+      if (s_.desired_mode != 0 && st.mode != s_.desired_mode) {
+        log(LogLevel::kInfo, "resend_mode",
+            std::string("board mode ") + st.mode + ", want " + s_.desired_mode + ": resending");
+        outbox_.push_back(formatMode(s_.desired_mode));
+      }
+      break;
+    }
+    case LineType::kSeedDropped: {
+      ++s_.seed_drops;
+      s_.last_seed_drop_offset_us = line.seed_offset_us;
+      s_.seeding = false;
+      char b[160];
+      std::snprintf(b, sizeof(b),
+                    "board DROPPED the seed: a blade passage came %+.1f ms from the seeded "
+                    "crossing (the rotor state disagrees with the range finder)",
+                    line.seed_offset_us * 1e-3);
+      log(LogLevel::kWarn, "seed_dropped", b);
       break;
     }
     case LineType::kOk:

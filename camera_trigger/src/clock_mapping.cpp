@@ -156,4 +156,13 @@ bool ClockMapping::toHost(uint32_t board_us, double* host_s) const {
   return true;
 }
 
+bool ClockMapping::toBoard(double host_s, uint32_t* board_us) const {
+  if (!valid_ || !std::isfinite(host_s)) return false;
+  // host = host_ref + offset + (1 + drift) * (board - board_ref) solved for board.
+  const double board_s = (host_s - host_ref_s_ - offset_s_) / (1.0 + drift_);
+  const int64_t ext = board_ref_us_ + static_cast<int64_t>(std::llround(board_s * 1e6));
+  *board_us = static_cast<uint32_t>(static_cast<uint64_t>(ext));  // mod 2^32 (micros() wraps)
+  return true;
+}
+
 }  // namespace camera_trigger

@@ -91,6 +91,10 @@ bool parseStatus(const std::vector<std::string>& tok, StatusLine* st, std::strin
       target = &st->frames;
     } else if (key == "bad") {
       target = &st->bad;
+    } else if (key == "seed") {
+      if (val != "0" && val != "1") return fail(error, "STATUS seed must be 0 or 1");
+      st->seed = val == "1";
+      continue;
     } else {
       continue;  // unknown key: newer firmware, ignore
     }
@@ -139,6 +143,17 @@ bool parseBoardLine(const std::string& raw, BoardLine* out, std::string* error) 
     result.text = line.substr(pos);
     const auto first = result.text.find_first_not_of(" \t");
     result.text = first == std::string::npos ? "" : result.text.substr(first);
+  } else if (kw == "SEED") {
+    // `SEED dropped <offset_us>`, offset signed.
+    if (tok.size() != 3 || tok[1] != "dropped") return fail(error, "SEED line malformed");
+    const std::string& v = tok[2];
+    const bool neg = !v.empty() && v[0] == '-';
+    uint32_t mag = 0;
+    if (!parseU32(neg ? v.substr(1) : v, &mag) || mag > 2147483647u) {
+      return fail(error, "SEED dropped offset malformed");
+    }
+    result.type = LineType::kSeedDropped;
+    result.seed_offset_us = neg ? -static_cast<int32_t>(mag) : static_cast<int32_t>(mag);
   } else if (kw == "STATUS") {
     result.type = LineType::kStatus;
     if (!parseStatus(tok, &result.status, error)) return false;
@@ -173,6 +188,14 @@ std::string formatValue(const std::string& keyword, uint32_t value) {
 std::string formatMode(char mode) {
   if (mode != 'R' && mode != 'P') return "";
   return std::string("MODE ") + mode + "\n";
+}
+
+std::string formatSeed(uint32_t t_us, uint32_t period_us) {
+  return "SEED " + std::to_string(t_us) + " " + std::to_string(period_us) + "\n";
+}
+
+std::string formatSeedOff() {
+  return "SEED OFF\n";
 }
 
 void LineAssembler::feed(const char* data, std::size_t size, std::vector<std::string>* lines) {

@@ -68,6 +68,11 @@ struct SessionSnapshot {
   double last_round_trip_s = 0.0;
   uint64_t disarms_confirmed = 0;  ///< `OK DISARM` lines received (all sessions)
   uint64_t watchdog_disarms = 0;   ///< `ERR host silent, disarmed`: the board's watchdog fired
+  bool seeding = false;            ///< the host seeds the board (mode P while it does)
+  uint64_t seeds_sent = 0;         ///< SEED lines queued (all sessions)
+  uint64_t seed_drops = 0;         ///< `SEED dropped` lines received (all sessions)
+  int32_t last_seed_drop_offset_us = 0;
+  char desired_mode = 0;  ///< the mode the host wants ('R', 'P'; 0: the firmware's default)
 };
 
 enum class LogLevel { kDebug, kInfo, kWarn };
@@ -102,6 +107,11 @@ class BoardSession {
   uint64_t disarmForShutdown();
   void requestPing();
   void requestStatus();
+  /// Seeded prediction: maps crossing_host_s into board time (false, nothing sent, while the
+  /// clock is not mapped), queues `SEED <t_us> <period_us>` and MODE P when it was not the mode.
+  bool sendSeed(double crossing_host_s, double period_s);
+  /// Queues `SEED OFF` and the configured mode again (board/mode, or R).
+  void stopSeed();
 
   SessionSnapshot snapshot() const;
 
@@ -124,6 +134,7 @@ class BoardSession {
   bool have_last_seq_ = false;
   uint32_t last_seq_ = 0;
   bool epoch_pending_ = true;
+  char fallback_mode_ = 0;  // board/mode, or 0 (the firmware's default)
   SessionSnapshot s_;
 };
 

@@ -59,6 +59,9 @@ class ClockMapping {
   /// Maps a board time to host time. False until at least one sample has been accepted.
   bool toHost(uint32_t board_us, double* host_s) const;
 
+  /// The inverse: the board's micros() (mod 2^32) at host time host_s. False until valid.
+  bool toBoard(double host_s, uint32_t* board_us) const;
+
   /// Forget everything (board reset seen as HELLO).
   void reset();
 

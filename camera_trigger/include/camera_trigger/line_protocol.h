@@ -8,7 +8,7 @@
 
 namespace camera_trigger {
 
-enum class LineType { kHello, kEvent, kOk, kErr, kStatus, kPong };
+enum class LineType { kHello, kEvent, kOk, kErr, kStatus, kPong, kSeedDropped };
 
 /// The ERR reason of the firmware's host-silence watchdog (docs/CONTRACTS.md section 6): the board
 /// was armed, heard no valid host line for its timeout and disarmed itself.
@@ -39,6 +39,7 @@ struct StatusLine {
   uint32_t shots = 0;
   uint32_t frames = 0;
   uint32_t bad = 0;
+  bool seed = false;  ///< `seed=1`: the board holds a SEED (firmware with seeded prediction)
 };
 
 /// One parsed board -> host line. Only the member matching `type` is meaningful.
@@ -48,6 +49,7 @@ struct BoardLine {
   EventLine event;
   StatusLine status;
   uint32_t pong_t_us = 0;
+  int32_t seed_offset_us = 0;  ///< `SEED dropped <offset_us>`: observed - predicted passage centre
 };
 
 /// Parses one line (without or with a trailing "\r"/"\n"). Returns false and sets `*error` for
@@ -65,6 +67,10 @@ std::string formatWindow(uint32_t min_cm, uint32_t max_cm);
 std::string formatValue(const std::string& keyword, uint32_t value);
 /// `MODE R|P`; any other letter is rejected (returns an empty string).
 std::string formatMode(char mode);
+/// `SEED <t_us> <period_us>` (seeded prediction: a blade-centre crossing at board time t_us and
+/// every period_us after it) and `SEED OFF`.
+std::string formatSeed(uint32_t t_us, uint32_t period_us);
+std::string formatSeedOff();
 
 /// Splits a byte stream into lines. Bytes of an over-long line (> max_line_length) are dropped up
 /// to the next newline and counted; "\r" is stripped; NUL bytes are treated as garbage of the line.
