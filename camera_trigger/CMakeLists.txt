@@ -115,6 +115,12 @@ if(CATKIN_ENABLE_TESTING)
   # The same test against fake_board.py, which always runs in real time: the stamps' accuracy is
   # checked to 20 ms here even when a loaded machine slows fw_sim down.
   add_rostest(test/bridge/bridge_board.test ARGS board:=fake DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
+  # Seeded prediction: the bridge seeds the firmware (its library in real time on a pty) from
+  # RotorState, and falls back to reactive when the rotor state goes invalid or the board drops it.
+  if(TARGET firmware_pty_host)
+    add_rostest(test/bridge/bridge_seed.test ARGS fw_pty_host:=${FW_BUILD_DIR}/fw_pty_host
+      DEPENDENCIES ${PROJECT_NAME}_trigger_bridge firmware_pty_host)
+  endif()
   # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart, crash.
   add_rostest(test/bridge/faults.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
 endif()

@@ -64,3 +64,10 @@ catkin_run_tests_target("pytest" "firmware_sim" "pytest-firmware_sim.xml"
   COMMAND "${CMAKE_COMMAND} -E env FW_BUILD_DIR=${FW_BUILD_DIR} /usr/bin/python3 -m pytest -q -p no:cacheprovider ${FIRMWARE_DIR}/test/sim --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-firmware_sim.xml"
   WORKING_DIRECTORY ${FIRMWARE_DIR}/test/sim
   DEPENDENCIES firmware_sim_build)
+
+# --- the library in real time on a pty (camera_trigger's bridge_seed rostest) ---
+add_executable(firmware_pty_host ${FIRMWARE_DIR}/test/pty/fw_pty_host.cpp ${FW_LIB_SOURCES})
+target_include_directories(firmware_pty_host PRIVATE ${FW_LIB_DIR})
+target_compile_options(firmware_pty_host PRIVATE -Wall -Wextra)
+set_target_properties(firmware_pty_host PROPERTIES OUTPUT_NAME fw_pty_host
+  RUNTIME_OUTPUT_DIRECTORY ${FW_BUILD_DIR})

@@ -55,5 +55,11 @@ board:                      # sent after every connect and boot; -1 or "" keeps 
   m_frames: -1              # clear frames to re-arm
   hold_ms: -1               # ms hold-off after a shot
   pulse_ms: -1              # ms shutter pulse width
-  lag_ms: -1                # ms camera shutter lag (predictive mode)
-  mode: ""                  # R (reactive) or P (predictive)
+  mode: ""                  # R (reactive) or P (learned predictive); the mode while not seeding ("" = the firmware's, R)
+
+shutter_lag_ms: 80          # ms, the camera's shutter lag, sent as LAG: predictive pulses lead the blade by it (0-2000)
+
+seed:                       # seeded prediction from turbine_matching/RotorState (~rotor_state_in), docs/CONTRACTS.md 6
+  enabled: true             # false: never SEED (the board's own reactive / learned modes only)
+  max_rotor_state_age_s: 1.0  # s, an older rotor state (or one further ahead) stops the seed (RotorState comes at >= 2 Hz)
+  drop_holdoff_s: 10.0      # s without seeding after the board dropped a seed (it disagreed with the range finder)

@@ -11,6 +11,9 @@
   <arg name="turbine_frame" default="turbine" doc="frame published by turbine_matching"/>
   <arg name="with_tagger" default="true" doc="also run image_tagger"/>
   <arg name="match_topic" default="/turbine_matching/matcher/match_out" doc="turbine_matching/TurbineMatch of the matcher (the bridge arms only on a fresh accepted match)"/>
+  <arg name="rotor_state_topic" default="/turbine_matching/rotor_state" doc="turbine_matching/RotorState (the bridge seeds the board's predictive mode from it; docs/CONTRACTS.md 6)"/>
+  <arg name="seed_enabled" default="true" doc="seed the board's predictive mode from the rotor state (false: reactive / learned modes only)"/>
+  <arg name="shutter_lag_ms" default="80" doc="ms, the camera's shutter lag: predictive pulses lead the blade by it"/>
   <arg name="turbine_publisher" default="/turbine_matching/turbine_matching_manager" doc="the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)"/>
 
   <node pkg="camera_trigger" type="trigger_bridge" name="trigger_bridge" output="screen">
@@ -21,7 +24,10 @@
     <param name="turbine_frame" value="$(arg turbine_frame)"/>
     <param name="turbine_publisher" value="$(arg turbine_publisher)"/>
     <remap from="~gimbal_pitch_in" to="$(arg gimbal_pitch_topic)"/>
+    <param name="seed/enabled" value="$(arg seed_enabled)"/>
+    <param name="shutter_lag_ms" value="$(arg shutter_lag_ms)"/>
     <remap from="~match_in" to="$(arg match_topic)"/>
+    <remap from="~rotor_state_in" to="$(arg rotor_state_topic)"/>
   </node>
 
   <node if="$(arg with_tagger)" pkg="camera_trigger" type="image_tagger" name="image_tagger" output="screen">

@@ -26,10 +26,12 @@
 #include "camera_trigger/blade_window.h"
 #include "camera_trigger/board_session.h"
 #include "camera_trigger/clock_mapping.h"
+#include "camera_trigger/seed_planner.h"
 #include "camera_trigger/serial_port.h"
 #include "camera_trigger/turbine_guard.h"
 #include "param_loader/strict_loader.h"
 #include "tf2_msgs/TFMessage.h"
+#include "turbine_matching/RotorState.h"
 #include "turbine_matching/TurbineMatch.h"
 
 namespace camera_trigger {
@@ -68,6 +70,8 @@ struct BridgeConfig {  // every value from the parameters (config/trigger_bridge
   ClockMappingConfig clock;
   BoardSettings board;
   TurbineGuardConfig guard;
+  bool seed_enabled = true;
+  SeedPlannerConfig seed;
 };
 
 /// Loads every key through the strict loader (docs/CONTRACTS.md 8.1): defaults live only in
@@ -135,15 +139,20 @@ bool loadConfig(const ros::NodeHandle& pnh, BridgeConfig* c) {
   p.get("board/m_frames", &b.m_frames);
   p.get("board/hold_ms", &b.hold_ms);
   p.get("board/pulse_ms", &b.pulse_ms);
-  p.get("board/lag_ms", &b.lag_ms);
   p.get("board/mode", &b.mode);
+  p.get("shutter_lag_ms", &b.lag_ms, Range::closed(0, 2000));  // firmware kLagMaxMs
+  p.get("seed/enabled", &c->seed_enabled);
+  p.get("seed/max_rotor_state_age_s", &c->seed.max_rotor_state_age_s, Range::above(0.0));
+  p.get("seed/drop_holdoff_s", &c->seed.drop_holdoff_s, Range::atLeast(0.0));
+  c->seed.turbine_frame = c->turbine_frame;
 
   p.check(SerialPort::supportedBaud(c->baud), "baud " + std::to_string(c->baud) + " unsupported");
   p.check(c->gimbal_offset_m.allFinite() && std::isfinite(c->gimbal_yaw_rad) &&
               std::isfinite(c->gimbal_pitch_rad),
           "gimbal_offset_m, gimbal_yaw_rad and gimbal_pitch_rad must be finite");
-  for (const std::string& err : {validate(c->turbine), validate(c->window), validate(c->arming),
-                                 validate(c->clock), validate(c->board), validate(c->guard)}) {
+  for (const std::string& err :
+       {validate(c->turbine), validate(c->window), validate(c->arming), validate(c->clock),
+        validate(c->board), validate(c->guard), validate(c->seed)}) {
     p.check(err);
   }
   return p.finish();
@@ -161,12 +170,14 @@ class TriggerBridge {
                  [this](LogLevel l, const std::string& k, const std::string& t) { log(l, k, t); }),
         policy_(config.arming),
         guard_(config.guard),
+        seed_policy_(config.seed),
         tf_listener_(tf_buffer_),
         gimbal_pitch_rad_(config.gimbal_pitch_rad) {
     shots_pub_ = pnh_.advertise<Shot>("shots_out", 50);
     diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 5);
     pitch_sub_ = pnh_.subscribe("gimbal_pitch_in", 5, &TriggerBridge::onPitch, this);
     match_sub_ = pnh_.subscribe("match_in", 5, &TriggerBridge::onMatch, this);
+    rotor_sub_ = pnh_.subscribe("rotor_state_in", 5, &TriggerBridge::onRotorState, this);
     // The raw /tf and /tf_static with their publishers: world -> turbine is taken only from
     // turbine_publisher (a second publisher is refused and blocks arming).
     // (Member callbacks taking a MessageEvent: a lambda would be wrapped as a ConstPtr callback
@@ -345,6 +356,61 @@ class TriggerBridge {
     guard_.onMatch(m);
   }
 
+  void onRotorState(const turbine_matching::RotorState::ConstPtr& msg) {
+    RotorStateSummary r;
+    r.valid = msg->valid;
+    r.stamp_s = msg->header.stamp.toSec();
+    r.frame_id = msg->header.frame_id;
+    r.angular_velocity_rad_s = msg->angular_velocity_rad_s;
+    r.blade_azimuth_rad = msg->blade_azimuth_rad;
+    rotor_ = r;
+    const double now = ros::Time::now().toSec();
+    GuardDecision guard;
+    {
+      std::lock_guard<std::mutex> lock(guard_mutex_);
+      guard = guard_.evaluate(now);
+    }
+    std::optional<DiscHit> hit;
+    Eigen::Vector3d origin, dir;
+    std::string why;
+    if (guard.ok && gimbalRay(&origin, &dir, &why)) {
+      hit = intersectDisc(config_.turbine, guard.T_world_turbine, origin, dir);
+    }
+    seedStep(now, guard, hit, true);
+  }
+
+  /// The seeded prediction: SEED at each rotor state that passes, SEED OFF when it stops.
+  void seedStep(double now, const GuardDecision& guard, const std::optional<DiscHit>& hit,
+                bool new_rotor_state) {
+    const SessionSnapshot snap = session_.snapshot();
+    SeedInputs in;
+    in.now_s = now;
+    in.enabled = config_.seed_enabled;
+    in.guard_ok = guard.ok;
+    in.guard_reason = guard.reason;
+    in.hit = hit;
+    in.rotor = rotor_;
+    in.clock_valid = snap.connected && snap.clock_valid;
+    in.drops = snap.seed_drops;
+    in.new_rotor_state = new_rotor_state;
+    const bool was = seed_policy_.seeding();
+    const SeedAction a = seed_policy_.update(in);
+    if (a.kind == SeedAction::kSeed) {
+      if (!session_.sendSeed(a.plan.crossing_s, a.plan.period_s)) return;
+      if (!was) {
+        ROS_INFO_NAMED(kLog, "SEED: predictive shots from the rotor state (%s, lag %d ms)",
+                       a.plan.reason.c_str(), config_.board.lag_ms);
+      }
+      ROS_DEBUG_NAMED(kLog, "seed: crossing at %.6f, period %.6f s", a.plan.crossing_s,
+                      a.plan.period_s);
+    } else if (a.kind == SeedAction::kOff) {
+      session_.stopSeed();
+      ROS_WARN_NAMED(kLog, "SEED OFF: back to the board's own mode: %s", a.reason.c_str());
+    }
+    // A seed the session lost (board reset, reconnect) while the policy still seeds: the next
+    // rotor state sends it again (sendSeed needs the new clock mapping first).
+  }
+
   void onTfDynamic(const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { onTf(e, false); }
   void onTfStatic(const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { onTf(e, true); }
   void onTf(const ros::MessageEvent<tf2_msgs::TFMessage const>& event, bool is_static) {
@@ -440,6 +506,7 @@ class TriggerBridge {
 
     DistanceWindow window;
     DiscHit hit;
+    std::optional<DiscHit> ray_hit;  // set when the gimbal ray is known (the seed's aim point)
     std::string why;
     Eigen::Vector3d origin, dir;
     GuardDecision guard;
@@ -463,9 +530,11 @@ class TriggerBridge {
       why = guard.reason;
     } else if (gimbalRay(&origin, &dir, &why)) {
       hit = intersectDisc(config_.turbine, guard.T_world_turbine, origin, dir);
+      ray_hit = hit;
       window = computeWindow(hit, config_.window);
       why = window.valid ? "" : (hit.hits ? "window outside the sensor range" : hit.reason);
     }
+    seedStep(now.toSec(), guard, ray_hit, false);
     const ArmingDecision decision =
         policy_.update(now.toSec(), window.valid, guard.ok ? "" : "turbine guard: " + guard.reason);
     policy_reason_ = decision.reason + (why.empty() ? "" : " (" + why + ")");
@@ -562,6 +631,13 @@ class TriggerBridge {
     kv("board_errors", std::to_string(s.board_errors));
     kv("last_board_error", s.last_board_error);
     kv("board_watchdog_disarms", std::to_string(s.watchdog_disarms));
+    kv("seeding", s.seeding ? "1" : "0");
+    kv("seed_reason", seed_policy_.reason());
+    kv("seeds_sent", std::to_string(s.seeds_sent));
+    kv("seed_drops", std::to_string(s.seed_drops));
+    kv("last_seed_drop_offset_ms", num(s.last_seed_drop_offset_us * 1e-3, 1));
+    kv("board_seed", s.have_status ? (s.status.seed ? "1" : "0") : "");
+    kv("shutter_lag_ms", std::to_string(config_.board.lag_ms));
     arr.status.push_back(st);
     diag_pub_.publish(arr);
   }
@@ -570,7 +646,7 @@ class TriggerBridge {
   BridgeConfig config_;
   BoardSession session_;  // thread-safe; shared by the I/O thread and the timers
   ros::Publisher shots_pub_, diag_pub_;
-  ros::Subscriber pitch_sub_, match_sub_, tf_sub_, tf_static_sub_;
+  ros::Subscriber pitch_sub_, match_sub_, rotor_sub_, tf_sub_, tf_static_sub_;
   ros::ServiceServer arm_srv_, disarm_srv_, auto_srv_;
   ros::Timer policy_timer_, ping_timer_, status_timer_, diag_timer_;
 
@@ -580,6 +656,8 @@ class TriggerBridge {
   ArmingPolicy policy_;
   std::mutex guard_mutex_;  // the subscribers may run on other spinner threads one day
   TurbineGuard guard_;
+  SeedPolicy seed_policy_;
+  std::optional<RotorStateSummary> rotor_;
   bool guard_ok_ = false;
   std::string guard_reason_ = "starting";
   std::size_t refused_tf_ = 0;
@@ -626,11 +704,13 @@ int main(int argc, char** argv) {
   ROS_INFO_NAMED(camera_trigger::kLog,
                  "clock fit: window %.0f s, %zu segments, drift after %.0f s, clamp %.0f ppm; "
                  "board settings (-1 = firmware default): N %d, M %d, HOLD %d ms, PULSE %d ms, "
-                 "LAG %d ms, MODE '%s'; ping %.2f s, status %.2f s, reconnect %.2f s",
+                 "shutter lag (LAG) %d ms, MODE '%s'; ping %.2f s, status %.2f s, reconnect "
+                 "%.2f s; seeding %s (rotor state younger than %.2f s, %.1f s pause after a drop)",
                  config.clock.window_s, config.clock.segments, config.clock.min_drift_span_s,
                  config.clock.max_drift_ppm, b.n_frames, b.m_frames, b.hold_ms, b.pulse_ms,
                  b.lag_ms, b.mode.c_str(), config.ping_period_s, config.status_period_s,
-                 config.reconnect_period_s);
+                 config.reconnect_period_s, config.seed_enabled ? "on" : "off",
+                 config.seed.max_rotor_state_age_s, config.seed.drop_holdoff_s);
   std::signal(SIGTERM, &camera_trigger::onSigterm);
   camera_trigger::TriggerBridge bridge(nh, pnh, config);
   ros::spin();
