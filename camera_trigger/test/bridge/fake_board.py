@@ -98,6 +98,8 @@ class Board:
             if not lo < hi:
                 return "ERR bad window"
             self.win = (lo, hi)
+        elif kw == "LAG" and len(parts) == 2 and parts[1].isdigit():
+            pass  # the bridge sends its shutter_lag_ms; this board has no predictive mode
         else:
             return "ERR unknown command"
         return "OK " + line
