@@ -288,8 +288,11 @@ class BridgeBoardTest(unittest.TestCase):
         type(self).uav_speed_y = 2.0
         d = self.wait_for("disarmed in transit", lambda d: d.get("board_armed") == "0", 10.0)
         self.assertEqual(d["policy_reason"].split(" (")[0], "in transit")
+        # Still in transit while collecting: a hover (speed 0) would re-arm after dwell_s (1 s),
+        # inside the 2 s window when the disarm was seen late (diagnostics at 1 Hz).
+        shots = self.collect(2.0)
         type(self).uav_speed_y = 0.0
-        self.assertEqual(len(self.collect(2.0)), 0, "shots in transit")
+        self.assertEqual(len(shots), 0, "shots in transit")
 
 
 if __name__ == "__main__":
