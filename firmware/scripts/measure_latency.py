@@ -5,7 +5,6 @@ usage: measure_latency.py [--passes 40] [--period-s 0.6] [--build-dir firmware/b
 Latency = rising edge of pin 8 - end of the frame that confirms the blade (simulated time).
 Also prints simavr's speed (simulated s per wall s) on this machine.
 """
-import argparse
 import statistics
 import subprocess
 import sys
@@ -17,14 +16,24 @@ FW = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(FW / "test" / "sim"))
 import rangefinder_stream as rs  # noqa: E402
 
+try:
+    from param_loader import cli
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, str(FW.parent / "param_loader" / "src"))
+    from param_loader import cli
+
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--passes", type=int, default=40)
-    ap.add_argument("--period-s", type=float, default=0.6)
+    # strict command line (param_loader.cli): '5x', 'nan', '0' refused in one line, exit 2
+    ap = cli.ArgumentParser(prog="measure_latency.py", description=__doc__.splitlines()[0])
+    ap.add_argument("--passes", type=cli.integer(minimum=1, maximum=100000), default=40)
+    ap.add_argument("--period-s", type=cli.number(above=0.0, maximum=60.0), default=0.6)
     ap.add_argument("--build-dir", default=str(FW / "build"))
     args = ap.parse_args()
     b = Path(args.build_dir)
+    for f in ("fw_sim", "camera_trigger.elf"):
+        if not (b / f).is_file():
+            cli.refuse(ap.prog, "no %s in --build-dir %r (make -C firmware)" % (f, str(b)), 1)
     s = rs.passes(250.0, args.period_s, dwell_frames=10, count=args.passes, lead_frames=25)
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)

@@ -115,6 +115,77 @@ def test_match_bag_arguments(tmp_path, nodir):
     assert_clean_refusal(run([exe, "--bag"]), "--bag needs a value", "missing")
 
 
+# ------------------------------------------------- match_bag, rotor_bag, bench_stages: the config
+MATCHING_YAML = ROOT / "turbine_matching" / "config" / "matching.yaml"
+BAD_CONFIGS = [  # (what, edit of config/matching.yaml, the key named in the one line)
+    ("typo", ("    leaf_size_m: 0.5 ", "    leaf_sise_m: 0.5 "),
+     "map_builder/map/leaf_sise_m: unknown parameter"),
+    ("typo (nodelet-only key)", ("  tf_timeout_s: 0.05 ", "  tf_timeout: 0.05 "),
+     "map_builder/tf_timeout: unknown parameter"),
+    ("missing", ("    stale_after_s: 3.0 ", "    #stale_after_s: 3.0 "),
+     "matcher/states/stale_after_s: required parameter missing"),
+    ("wrong type (string)", ("  min_points: 50 ", "  min_points: fifty "),
+     "clusterer/clustering/min_points = fifty: wrong type"),
+    ("wrong type (float for int)", ("    iterations: 200 ", "    iterations: 200.5 "),
+     "ground_filter/ground/iterations = 200.5"),
+    ("wrong type (quoted number)", ("  tolerance_m: 1.5 ", "  tolerance_m: '1.5' "),
+     "clusterer/clustering/tolerance_m = 1.5: wrong type: string"),
+    ("not finite", ("    max_range_m: 120.0 ", "    max_range_m: .nan "),
+     "map_builder/filter/max_range_m"),
+    ("wrong type (bool)", ("  deskew: true ", "  deskew: 1 "), "map_builder/deskew = 1: wrong type"),
+]
+
+
+def bad_config(tmp_path, edit):
+    text = MATCHING_YAML.read_text()
+    old, new = edit
+    assert text.count(old) == 1, old
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace(old, new))
+    return str(path)
+
+
+@pytest.mark.parametrize("tool", ["match_bag", "rotor_bag", "bench_stages"])
+def test_offline_tools_refuse_a_bad_config(tmp_path, tool):
+    """The tools' YamlSource is the strict loader (param_loader::StrictLoader on the YAML): a
+    missing key, a wrong type, a non-finite value or an unknown key is one line naming the
+    section and the key, exit 2, before the bag is opened."""
+    exe = binary("turbine_matching", tool)
+    bag = str(tmp_path / "none.bag")
+    for what, edit, fragment in BAD_CONFIGS:
+        if tool != "match_bag" and what == "wrong type (bool)":
+            continue  # deskew is match_bag's (ignored by name by the others)
+        proc = run([exe, "--bag", bag, "--config", bad_config(tmp_path, edit)])
+        assert_clean_refusal(proc, fragment, (tool, what))
+        assert "bad config" in proc.stderr.splitlines()[0], (tool, what, proc.stderr)
+        assert len(proc.stderr.strip().splitlines()) == 1, (tool, what, proc.stderr)
+    # the shipped config passes the check (the tool goes on to the missing bag)
+    ok = run([exe, "--bag", bag, "--config", str(MATCHING_YAML)])
+    assert "bad config" not in ok.stderr, (tool, ok.stderr)
+    assert "terminate called" not in ok.stderr, (tool, ok.stderr)
+
+
+def test_rotor_bag_and_bench_stages_arguments(tmp_path, nodir):
+    bag, cfg = str(tmp_path / "none.bag"), str(MATCHING_YAML)
+    exe = binary("turbine_matching", "bench_stages")
+    for v in ("5x", "0", "-1", "2.5", "nan", " 3"):
+        assert_clean_refusal(run([exe, "--bag", bag, "--config", cfg, "--reps", v]),
+                             "--reps '%s'" % v, v)
+    assert_clean_refusal(run([exe, "--bag", bag]), "--bag and --config are required", "req")
+    assert_clean_refusal(run([exe, "--bag", bag, "--config", cfg, "--bogus", "1"]),
+                         "unknown argument '--bogus'", "unknown")
+    assert_clean_refusal(run([exe, "--bag", bag, "--config", str(tmp_path / "no.yaml")]),
+                         "cannot read --config", "config")
+    exe = binary("turbine_matching", "rotor_bag")
+    assert_clean_refusal(run([exe, "--bag", bag, "--config", cfg, "--json", nodir]),
+                         "cannot write --json", "json")
+    assert_clean_refusal(run([exe, "--bag", bag, "--config", cfg, "--pose", "best"]),
+                         "--pose 'best': must be one of {matched, apparent, true}", "pose")
+    assert_clean_refusal(run([exe, "--config", cfg]), "--bag and --config are required", "req")
+    assert_clean_refusal(run([exe, "--bag", bag, "--config", cfg, "--bogus"]),
+                         "unknown argument '--bogus'", "unknown")
+
+
 # ------------------------------------------------------------------------------------- fw_host
 def test_fw_host(tmp_path, nodir):
     exe = binary("turbine_inspection", "fw_host")
@@ -195,3 +266,56 @@ def test_bag_tools(tmp_path):
     assert_one_line_refusal(run([PY, script]), "usage: bag_tools.py FILE.bag", "usage")
     assert_one_line_refusal(run([PY, script, str(tmp_path / "none.bag")]), "cannot read", "bag",
                             code=1)
+
+
+# ------------------------------------- Python benchmark scripts (param_loader.cli: strict types)
+BAD_INTS = ["5x", " 5", "1_0", "2.0", "nan", "inf", ""]
+BAD_FLOATS = ["5x", " 1", "1_0", "nan", "inf", "-inf", "1e999", ""]
+
+
+def test_benchmark_py(tmp_path):
+    script = str(ROOT / "turbine_matching" / "scripts" / "benchmark.py")
+    bags = str(tmp_path / "bags")
+    for v in BAD_INTS + ["0", "-3"]:
+        p = run([PY, script, "--bags", bags, "--naive-scans=" + v])
+        assert_one_line_refusal(p, "argument --naive-scans: %r" % v, v)
+        assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+    for v in (",", "a,,b", "", "vlp16, clutter_mast"):
+        assert_one_line_refusal(run([PY, script, "--bags", bags, "--scenarios=" + v]),
+                                "argument --scenarios", v)
+    assert not (tmp_path / "bags").exists()  # refused before any work
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    p = run([PY, script, "--bags", str(blocker / "bags"), "--no-stages"])
+    assert_one_line_refusal(p, "benchmark.py: cannot write --bags", "bags")
+    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_rotor_accuracy_py(tmp_path):
+    script = str(ROOT / "turbine_matching" / "tools" / "rotor_accuracy.py")
+    for v in BAD_INTS + ["-1"]:
+        assert_one_line_refusal(run([PY, script, "--seed=" + v]), "argument --seed: %r" % v, v)
+    assert_one_line_refusal(run([PY, script, "--pose", "best"]), "argument --pose", "pose")
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    import os
+    env = dict(os.environ, TURBINE_TEST_BAGS=str(blocker / "bags"))
+    p = subprocess.run([PY, script, "paper_os1_64"], capture_output=True, text=True, env=env,
+                       timeout=120)
+    assert_one_line_refusal(p, "rotor_accuracy.py: cannot write TURBINE_TEST_BAGS", "bags")
+
+
+def test_measure_latency_py(tmp_path):
+    script = str(ROOT / "firmware" / "scripts" / "measure_latency.py")
+    for v in BAD_INTS + ["0", "-1"]:
+        assert_one_line_refusal(run([PY, script, "--passes=" + v]), "argument --passes: %r" % v, v)
+    for v in BAD_FLOATS + ["0", "-0.5"]:
+        assert_one_line_refusal(run([PY, script, "--period-s=" + v]),
+                                "argument --period-s: %r" % v, v)
+    assert_one_line_refusal(run([PY, script, "--build-dir", str(tmp_path)]),
+                            "no fw_sim in --build-dir", "build dir", code=1)
+
+
+def test_benchmark_safety_check_takes_no_arguments():
+    script = str(ROOT / "trajectory_gen" / "scripts" / "benchmark_safety_check")
+    assert_one_line_refusal(run([PY, script, "--reps", "5"]), "takes no arguments", "args")

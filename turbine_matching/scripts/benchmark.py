@@ -21,7 +21,6 @@ hyper-threads): run it when the machine is quiet, twice, and compare.
   rosrun turbine_matching benchmark.py [--scenarios paper_os1_64,vlp16,clutter_mast]
       [--naive-scans 150] [--launched] [--long] [--no-stages] [--bags DIR]
 """
-import argparse
 import os
 import socket
 import subprocess
@@ -33,6 +32,11 @@ import xmlrpc.client
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 CONFIG = os.path.join(HERE, "..", "config", "matching.yaml")
+try:
+    from param_loader import cli
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, os.path.join(REPO, "param_loader", "src"))
+    from param_loader import cli
 
 
 def run(cmd):
@@ -222,18 +226,20 @@ rospy.spin()
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--scenarios", default="paper_os1_64,vlp16,clutter_mast")
-    ap.add_argument("--naive-scans", type=int, default=150, help="scans the naive baseline processes")
+    # strict command line (param_loader.cli): a bad value or an unwritable --bags is one line, exit 2
+    ap = cli.ArgumentParser(prog="benchmark.py")
+    ap.add_argument("--scenarios", type=cli.names, default="paper_os1_64,vlp16,clutter_mast")
+    ap.add_argument("--naive-scans", type=cli.integer(minimum=1), default=150,
+                    help="scans the naive baseline processes")
     ap.add_argument("--launched", action="store_true", help="also play each bag through launch/matching.launch")
     ap.add_argument("--no-stages", action="store_true", help="skip the stage microbenchmark")
     ap.add_argument("--long", action="store_true", help="also the 10-minute memory run (ours, VLP-16 hovering)")
     ap.add_argument("--bags", default=os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags"))
     a = ap.parse_args()
-    os.makedirs(a.bags, exist_ok=True)
+    cli.require_writable_dir(ap.prog, "--bags", a.bags)
     with open("/proc/loadavg") as fh:
         print(f"load average at start: {fh.read().split()[0]} (2 cores); all figures are CPU time")
-    scenarios = a.scenarios.split(",")
+    scenarios = a.scenarios if isinstance(a.scenarios, list) else cli.names(a.scenarios)
     bags = {s: make_bag(s, a.bags) for s in scenarios}
     results = {s: offline(s, bags[s], a.naive_scans) for s in scenarios}
     if not a.no_stages:

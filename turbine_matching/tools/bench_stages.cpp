@@ -31,6 +31,7 @@
 
 #include "../src/ros/cloud_conversion.h"
 #include "baselines.h"
+#include "param_loader/strict_cli.h"
 #include "turbine_matching/config_keys.h"
 #include "yaml_source.h"
 
@@ -118,28 +119,46 @@ std::string comparePartition(std::vector<std::vector<int>> a, std::vector<std::v
 }  // namespace
 
 int main(int argc, char** argv) {
+  static const char* kUsage =
+      "usage: bench_stages --bag FILE.bag --config matching.yaml [--reps N]\n";
   std::string bag_path, config;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    if (k == "--bag") bag_path = argv[i + 1];
-    if (k == "--config") config = argv[i + 1];
-    if (k == "--reps") g_reps = std::max(1, std::atoi(argv[i + 1]));
-  }
-  if (bag_path.empty() || config.empty()) {
-    std::cerr << "usage: bench_stages --bag FILE.bag --config matching.yaml [--reps N]\n";
-    return 2;
+  try {  // strict flags (param_loader/strict_cli.h): '5x', 'nan', '0' are refused, not read as 5
+    namespace cli = param_loader::cli;
+    cli::Args args(argc, argv);
+    while (args.next()) {
+      if (args.is("--bag"))
+        bag_path = args.text();
+      else if (args.is("--config"))
+        config = args.text();
+      else if (args.is("--reps"))
+        g_reps = int(args.integer(1, 1000000));
+      else
+        args.unknown();
+    }
+    if (bag_path.empty() || config.empty())
+      throw cli::UsageError("--bag and --config are required");
+  } catch (const param_loader::cli::UsageError& e) {
+    return param_loader::cli::usageError("bench_stages", e, kUsage);
   }
   PipelineConfig cfg;
-  const YAML::Node root = YAML::LoadFile(config);
-  YamlSource mb{root["map_builder"], "map_builder", false},
-      gf{root["ground_filter"], "ground_filter", false}, cl{root["clusterer"], "clusterer", false},
-      ma{root["matcher"], "matcher", false};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(config);
+  } catch (const YAML::Exception& e) {
+    std::cerr << "bench_stages: cannot read --config " << config << ": " << e.what() << "\n";
+    return 2;
+  }
+  YamlSource mb{root["map_builder"], "map_builder"}, gf{root["ground_filter"], "ground_filter"},
+      cl{root["clusterer"], "clusterer"}, ma{root["matcher"], "matcher"};
+  tools::ignoreNodeletOnlyKeys(&mb, &ma);
+  mb.ignore({"publish_period_s", "scan_duration_s", "lidar_driver", "point_time_margin_s", "deskew",
+             "recent_window_s", "recent_leaf_m"});  // match_bag's, not the stages'
   loadFilter(mb, &cfg.filter);
   loadMap(mb, &cfg.map);
   loadGround(gf, &cfg.ground);
   loadClustering(cl, &cfg.clustering);
   loadMatcher(ma, &cfg.matcher);
-  const std::string errs = mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str();
+  const std::string errs = tools::allErrors({&mb, &gf, &cl, &ma});
   if (!errs.empty()) {
     std::cerr << "bench_stages: bad config " << config << ": " << errs << "\n";
     return 2;
@@ -159,7 +178,13 @@ int main(int argc, char** argv) {
     }
   }
   // ---- the inputs: every scan registered in the world frame (de-skewed, filtered)
-  rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
+  rosbag::Bag bag;
+  try {
+    bag.open(bag_path, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    std::cerr << "bench_stages: cannot open --bag " << bag_path << ": " << e.what() << "\n";
+    return 1;
+  }
   tf2::BufferCore tfb(ros::Duration(1e6));
   for (const auto& m :
        rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}))) {

@@ -175,9 +175,9 @@ int main(int argc, char** argv) {
   try {
     if (!a.config.empty()) {
       const YAML::Node root = YAML::LoadFile(a.config);
-      YamlSource mb{root["map_builder"], "map_builder", false},
-          gf{root["ground_filter"], "ground_filter", false},
-          cl{root["clusterer"], "clusterer", false}, ma{root["matcher"], "matcher", false};
+      YamlSource mb{root["map_builder"], "map_builder"}, gf{root["ground_filter"], "ground_filter"},
+          cl{root["clusterer"], "clusterer"}, ma{root["matcher"], "matcher"};
+      tools::ignoreNodeletOnlyKeys(&mb, &ma);
       loadFilter(mb, &cfg.filter);
       loadMap(mb, &cfg.map);
       loadGround(gf, &cfg.ground);
@@ -190,11 +190,10 @@ int main(int argc, char** argv) {
       mb.get("deskew", &deskew);
       mb.get("recent_window_s", &cfg.recent_window_s);
       mb.get("recent_leaf_m", &cfg.recent_leaf_m);
-      const std::string errs =
-          mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str();
+      const std::string errs = tools::allErrors({&mb, &gf, &cl, &ma});
       if (!errs.empty()) {
         std::cerr << "match_bag: bad config " << a.config << ": " << errs << "\n";
-        return 1;
+        return 2;
       }
     }
     std::ifstream tf(a.truth);

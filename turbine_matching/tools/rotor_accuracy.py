@@ -6,7 +6,6 @@ markdown row. A command printing figures, not a test (the rostest asserts the ba
   python3 turbine_matching/tools/rotor_accuracy.py [--pose matched|apparent|true] [SCENARIO ...]
 (from the repository root, workspace sourced; not installed: it needs the test fixtures)
 """
-import argparse
 import os
 import subprocess
 import sys
@@ -14,6 +13,12 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "test"))
 import sim_bags  # noqa: E402
+
+try:
+    from param_loader import cli
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "param_loader", "src"))
+    from param_loader import cli
 
 PKG = os.path.dirname(HERE)
 DEFAULT = ["paper_os1_64", "vlp16", "stopped_rotor", "off_axis_60",
@@ -24,11 +29,13 @@ DEFAULT = ["paper_os1_64", "vlp16", "stopped_rotor", "off_axis_60",
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--pose", default="matched")
-    ap.add_argument("--seed", type=int, default=1)
+    ap = cli.ArgumentParser(prog="rotor_accuracy.py")  # one line + exit 2 on a bad value
+    ap.add_argument("--pose", choices=("matched", "apparent", "true"), default="matched")
+    ap.add_argument("--seed", type=cli.integer(minimum=0), default=1)
     ap.add_argument("scenarios", nargs="*")
     a = ap.parse_args()
+    bags = os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags")
+    cli.require_writable_dir(ap.prog, "TURBINE_TEST_BAGS", bags)  # where the bags are made
     print("| scenario | sensor | true rpm | accepted at | valid after acceptance | max / rms rpm error | "
           "max / rms azimuth error | meets the bars |")
     print("|---|---|---|---|---|---|---|---|")

@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "../src/ros/cloud_conversion.h"
+#include "param_loader/strict_cli.h"
 #include "turbine_matching/config_keys.h"
 #include "turbine_matching/rotor_estimator.h"
 #include "yaml_source.h"
@@ -67,36 +68,31 @@ struct Stats {
 int main(int argc, char** argv) {
   std::string bag_path, truth_path, config_path, pose_mode = "matched", json;
   bool verbose = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        usage();
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (k == "--bag")
-      bag_path = next();
-    else if (k == "--truth")
-      truth_path = next();
-    else if (k == "--config")
-      config_path = next();
-    else if (k == "--pose")
-      pose_mode = next();
-    else if (k == "--json")
-      json = next();
-    else if (k == "--verbose")
-      verbose = true;
-    else {
-      usage();
-      return 2;
+  try {  // strict flags (param_loader/strict_cli.h); --json checked writable before any work
+    namespace cli = param_loader::cli;
+    cli::Args args(argc, argv);
+    while (args.next()) {
+      if (args.is("--bag"))
+        bag_path = args.text();
+      else if (args.is("--truth"))
+        truth_path = args.text();
+      else if (args.is("--config"))
+        config_path = args.text();
+      else if (args.is("--pose"))
+        pose_mode = args.choice({"matched", "apparent", "true"});
+      else if (args.is("--json"))
+        json = args.output();
+      else if (args.is("--verbose"))
+        verbose = true;
+      else
+        args.unknown();
     }
-  }
-  if (bag_path.empty() || config_path.empty() ||
-      (pose_mode != "matched" && pose_mode != "apparent" && pose_mode != "true")) {
+    if (bag_path.empty() || config_path.empty())
+      throw cli::UsageError("--bag and --config are required");
+  } catch (const param_loader::cli::UsageError& e) {
+    const int status = param_loader::cli::usageError("rotor_bag", e);
     usage();
-    return 2;
+    return status;
   }
   if (truth_path.empty())
     truth_path =
@@ -109,10 +105,15 @@ int main(int argc, char** argv) {
   YAML::Node truth;
   try {
     const YAML::Node root = YAML::LoadFile(config_path);
-    YamlSource mb{root["map_builder"], "map_builder", false},
-        gf{root["ground_filter"], "ground_filter", false},
-        cl{root["clusterer"], "clusterer", false}, ma{root["matcher"], "matcher", false},
-        ro{root["rotor"], "rotor", true};
+    YamlSource mb{root["map_builder"], "map_builder"}, gf{root["ground_filter"], "ground_filter"},
+        cl{root["clusterer"], "clusterer"}, ma{root["matcher"], "matcher"},
+        ro{root["rotor"], "rotor"};
+    tools::ignoreNodeletOnlyKeys(&mb, &ma);
+    // the match_bag keys of the map builder this tool does not use (it reads no conversion
+    // options: the points are converted with the defaults of the bag's driver profile)
+    mb.ignore({"scan_duration_s", "lidar_driver", "point_time_margin_s", "deskew",
+               "recent_window_s", "recent_leaf_m"});
+    ro.ignore({"turbine_frame", "turbine"});  // the rotor's dimensions come from the truth file
     loadFilter(mb, &cfg.filter);
     loadMap(mb, &cfg.map);
     loadGround(gf, &cfg.ground);
@@ -121,11 +122,10 @@ int main(int argc, char** argv) {
     mb.get("publish_period_s", &cfg.evaluation_period_s);
     loadRotorEstimator(ro, &rcfg);
     ro.get("publish_period_s", &publish_period_s);
-    const std::string errs = mb.errors.str() + gf.errors.str() + cl.errors.str() + ma.errors.str() +
-                             ro.errors.str() + validate(rcfg);
+    const std::string errs = tools::allErrors({&mb, &gf, &cl, &ma, &ro}, validate(rcfg));
     if (!errs.empty()) {
       std::cerr << "rotor_bag: bad config " << config_path << ": " << errs << "\n";
-      return 1;
+      return 2;
     }
     truth = YAML::LoadFile(truth_path);
     TurbineDimensions& d = cfg.matcher.turbine;
