@@ -104,6 +104,7 @@ class BadLayout(unittest.TestCase):
         for kind in KINDS:
             msg = spoil(kind)
             msg.header.stamp = rospy.Time.now()
+            t_pub = time.time()
             pub.publish(msg)
             time.sleep(0.3)  # one at a time: last_refusal names this one
             deadline = time.time() + 5
@@ -117,10 +118,15 @@ class BadLayout(unittest.TestCase):
             self.assertIn("malformed PointCloud2", vals.get("last_refusal", ""), kind)
             self.assertIn(REASONS[kind], vals.get("last_refusal", ""), kind)
             rospy.loginfo("%s: %s", kind, vals.get("last_refusal"))
+            # an upper bound: /diagnostics comes once per diagnostics_period_s (1 s)
+            print(f"FAULT bad layout '{kind}': refused on /diagnostics within "
+                  f"{time.time() - t_pub:.2f} s (wall): {vals.get('last_refusal')}")
         master = rosgraph.Master("/check_bad_layout")
         nodes = {n for _, ns in master.getSystemState()[0] for n in ns}
         self.assertIn("/turbine_matching/turbine_matching_manager", nodes, "nodelet manager died")
         self.assertEqual(sum(m.width * m.height for m in maps), 0, "a malformed cloud reached the map")
+        print(f"FAULT bad layout: {len(KINDS)} kinds refused, manager alive, 0 points in "
+              f"{len(maps)} maps")
         # valid clouds (the same layout, unspoilt) still make a map
         n0 = len(maps)
         start = rospy.Time.now()
