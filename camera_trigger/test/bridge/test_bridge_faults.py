@@ -290,10 +290,19 @@ class BridgeFaults(unittest.TestCase):
         self.__class__.measured["reset"] = (t_disarmed, arms[0] - t0, t_shot2 - t0)
 
     def test_3_bridge_restart(self):
+        self.restart_case(signal.SIGINT, "restart")  # as roslaunch stops (or respawns) the node
+
+    def test_3b_bridge_restart_sigterm(self):
+        # SIGTERM (systemd, docker stop, kill): roscpp handles only SIGINT; the bridge maps
+        # SIGTERM to the same orderly shutdown (trigger_bridge_node.cpp onSigterm)
+        self.restart_case(signal.SIGTERM, "restart_sigterm")
+
+    def restart_case(self, sig, key):
+        signame = signal.Signals(sig).name
         shot, _ = self.ready_and_shooting()
         shot, _ = self.next_shot()
         t0 = now_mono()
-        self.stop_bridge(signal.SIGINT)  # as roslaunch stops (or respawns) the node
+        self.stop_bridge(sig)
         t_exit = now_mono() - t0
         time.sleep(3.0)  # the bridge is away for a while: the rotor keeps turning
         down = self.board_events(t0)
@@ -308,13 +317,13 @@ class BridgeFaults(unittest.TestCase):
         t_rearm = arms[0] - t1
         shot2, t_shot2 = self.next_shot(after=t1, timeout=30.0)
         self.assertGreater(shot2.boot_count, 0)
-        rospy.loginfo("FAULT bridge restart: bridge exited %.2f s after SIGINT; board disarmed "
+        rospy.loginfo("FAULT bridge restart: bridge exited %.2f s after %s; board disarmed "
                       "%s; %d shot(s) fired while no bridge ran; re-armed %.2f s and first shot "
-                      "%.2f s after the restart", t_exit,
-                      "%.2f s after SIGINT" % (disarm[0] - t0) if disarm else "NEVER",
+                      "%.2f s after the restart", t_exit, signame,
+                      "%.2f s after %s" % (disarm[0] - t0, signame) if disarm else "NEVER",
                       len(fired), t_rearm, t_shot2 - t1)
-        self.__class__.measured["restart"] = (disarm[0] - t0 if disarm else None, len(fired),
-                                              t_rearm, t_shot2 - t1)
+        self.__class__.measured[key] = (disarm[0] - t0 if disarm else None, len(fired),
+                                        t_rearm, t_shot2 - t1)
         if rospy.get_param("~bridge_disarms_on_exit"):
             self.assertTrue(disarm, "the board stayed armed while no bridge ran")
             # Before the bridge exited (it waits for OK DISARM), not the watchdog's much later.
