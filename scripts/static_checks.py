@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""catkin_lint on every package and clang-format on every C/C++ source, as JUnit test cases."""
+"""catkin_lint on every package, clang-format on every C/C++ source and no merge-conflict markers in
+any tracked file, as JUnit test cases."""
 import argparse
 import subprocess
 import sys
@@ -13,6 +14,14 @@ SKIP_PARTS = {"build", "devel", "install"}
 def run(cmd):
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     return proc.returncode, (proc.stdout + proc.stderr).strip()
+
+
+def conflict_markers():
+    """(ok, report): a merge left `<<<<<<< `, `=======` or `>>>>>>> ` lines in a tracked file."""
+    rc, out = run(["git", "grep", "-n", "-I", "-E", "^(<<<<<<< |=======$|>>>>>>> )", "--", "."])
+    if rc not in (0, 1):  # 1 = nothing found; anything else: not a git checkout or git failed
+        return False, f"git grep failed ({rc}): {out[:500]}"
+    return rc == 1, out[:2000]
 
 
 def main() -> int:
@@ -42,6 +51,7 @@ def main() -> int:
     for src in sorted(sources):
         rc, out = run(["clang-format", "--dry-run", "--Werror", str(src)])
         cases.append((f"clang_format.{src.relative_to(ROOT)}", rc == 0, out[:2000]))
+    cases.append(("no_conflict_markers", *conflict_markers()))
     failed = sum(1 for _, ok, _ in cases if not ok)
     with open(out_dir / "static_checks.xml", "w") as f:
         f.write(f'<testsuite name="static_checks" tests="{len(cases)}" failures="{failed}">\n')
