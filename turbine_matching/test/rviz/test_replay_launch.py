@@ -114,6 +114,11 @@ def test_rviz_config_colours_and_topics():
     markers = d["Trajectory markers (stations, gimbal, keep-out)"]
     assert markers["Marker Topic"] == "/trajectory_node/markers_out"
     assert all(markers["Namespaces"][ns] for ns in ("stations", "gimbal", "keep_out"))
+    # issue 15: the rotor stage's estimated blades (three lines in the disc, turbine frame)
+    blades = d["Estimated blades (rotor state; green = valid)"]
+    assert (blades["Class"], blades["Marker Topic"]) == ("rviz/Marker",
+                                                         "/turbine_matching/rotor/blades_out")
+    assert blades["Namespaces"]["rotor_blades"]
     tf = d["TF (world, turbine, base_link)"]
     assert tf["Frames"]["turbine"]["Value"] and tf["Frames"]["world"]["Value"]
     assert all(x["Enabled"] for x in d.values())
