@@ -27,6 +27,8 @@
   <arg name="accept_timeout_s" default="300.0" doc="s of wall time to wait for an accepted match before the mission gives up (and still writes a report)"/>
   <arg name="firmware_dir" default="$(dirname)/../firmware" doc="firmware/ folder: build/camera_trigger.elf and build/fw_sim (built with make if missing)"/>
   <arg name="firmware_build_dir" default="$(arg firmware_dir)/build" doc="where camera_trigger.elf and fw_sim are (or are built to)"/>
+  <arg name="rotor_state" default="false" doc="(false until the firmware with SEED is merged) true: the simulated trigger seeds the firmware's prediction from /turbine_matching/rotor_state (valid only; reactive otherwise) so the pulse leads the blade by the shutter lag; false: the reactive mode at every station (the old behaviour)"/>
+  <arg name="shutter_lag_ms" default="80" doc="ms, the demo camera's shutter lag (pulse -> exposure; the board is told LAG)"/>
   <arg name="firmware_backend" default="host" doc="host: firmware/lib/trigger built for the host (fw_host, faster than real time, fires within 0.2 ms of the ELF); simavr: the real ELF in simavr (on a loaded 2-core machine ~1.4x slower than real time: the dwells then stretch until the shots arrive); auto: simavr if available"/>
 
   <!-- A relative output is relative to where roslaunch was started (nodes run in ROS_HOME). -->
@@ -89,12 +91,16 @@
     <param name="firmware_dir" value="$(arg firmware_dir)"/>
     <param name="firmware_build_dir" value="$(arg firmware_build_dir)"/>
     <param name="firmware_backend" value="$(arg firmware_backend)"/>
+    <param name="rotor_state/use" value="$(arg rotor_state)"/>
+    <param name="camera/shutter_lag_ms" value="$(arg shutter_lag_ms)"/>
     <remap from="~match_in" to="/turbine_matching/matcher/match_out"/>
     <remap from="~true_pose_in" to="/sim/base_link_pose_true"/>
     <remap from="~odometry_in" to="/odometry"/>
     <remap from="~executive_state_in" to="/executive/state"/>
     <remap from="~station_report_in" to="/executive/station_report"/>
     <remap from="~gimbal_in" to="/gimbal/pitch_command"/>
+    <remap from="~rotor_state_in" to="/turbine_matching/rotor_state"/>
+    <remap from="~sim_start_time_in" to="/turbine_sim/start_time_out"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

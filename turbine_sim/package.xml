@@ -24,6 +24,7 @@
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>std_msgs</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
 

@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Time.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -53,6 +54,13 @@ class SimNode {
     }
     wall_start_ = ros::WallTime::now();
     base_time_ = cfg_.publish_clock ? sc.start_time : wall_start_.toSec();
+    // The stamp of simulation time 0 (the instant of the scenario's blade_angle_at_start_deg and
+    // of the flight's start), latched: a consumer that simulates more of the same world (the
+    // demo's gimbal camera and range finder) puts the rotor where this node's LiDAR sees it.
+    start_time_pub_ = pnh.advertise<std_msgs::Time>("start_time_out", 1, /*latch=*/true);
+    std_msgs::Time start;
+    start.data = stamp(0);
+    start_time_pub_.publish(start);
     driver_ = turbine_sim::lidarDriver(sc.lidar);
     std::vector<geometry_msgs::TransformStamped> frames;
     for (const auto& f :
@@ -161,7 +169,7 @@ class SimNode {
   NodeConfig cfg_;
   turbine_sim::Simulation sim_;
   std::string driver_;  // the driver profile the clouds follow (lidar.driver)
-  ros::Publisher points_pub_, true_pose_pub_, turbine_pose_pub_, clock_pub_;
+  ros::Publisher points_pub_, true_pose_pub_, turbine_pose_pub_, clock_pub_, start_time_pub_;
   ros::Subscriber pose_sub_;
   ros::WallTimer timer_, scan_timer_;
   ros::CallbackQueue scan_queue_;

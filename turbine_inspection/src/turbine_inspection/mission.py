@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from . import rangefinder
+from . import rangefinder, seeding
 from .camera import CameraModel, Renderer, RotorModel, blade_nearest, visible_sections
 from .coverage import CoverageGrid
 from .geometry import transform
@@ -32,9 +32,27 @@ class MissionConfig:
     safe_distance_m: float = 15.0    # m, required clearance (trajectory_gen's safe_distance)
     min_altitude_m: float = 5.0      # m, required height above the tower foot
     camera: CameraModel = field(default_factory=CameraModel)
+    # issue 15: the camera exposes shutter_lag_ms after the pulse (the board is told `LAG`); with
+    # use_rotor_state the station seeds the firmware's prediction from the rotor state
+    shutter_lag_ms: int = 80         # ms, pulse -> exposure (0..2000: the firmware's LAG range)
+    use_rotor_state: bool = True     # seed the board (SEED) from a valid, fresh rotor state
+    rotor_state_max_age_s: float = 1.0  # s, an older rotor state at the arrival is not used
+    seed_resend_period_s: float = 0.5   # s, SEED re-sent this often (>= 2 Hz: CONTRACTS 6)
+    reactive_baseline: bool = True   # also run the reactive mode on the same stream (report figure)
 
     def validate(self):
         problems = []
+        if not (isinstance(self.shutter_lag_ms, int) and 0 <= self.shutter_lag_ms <= 2000):
+            problems.append("shutter_lag_ms must be an integer in [0, 2000], got %r"
+                            % self.shutter_lag_ms)
+        if not (isinstance(self.seed_resend_period_s, (int, float))
+                and 0.05 <= self.seed_resend_period_s <= 0.5):
+            problems.append("seed_resend_period_s must be in [0.05, 0.5] (>= 2 Hz), got %r"
+                            % self.seed_resend_period_s)
+        if not (isinstance(self.rotor_state_max_age_s, (int, float))
+                and math.isfinite(self.rotor_state_max_age_s) and self.rotor_state_max_age_s > 0):
+            problems.append("rotor_state_max_age_s must be a finite number > 0, got %r"
+                            % self.rotor_state_max_age_s)
         if self.max_stations < 0:
             problems.append("max_stations must be >= 0, got %r" % self.max_stations)
         if not 1 <= self.coverage_sections <= 100:
@@ -132,9 +150,12 @@ class World:
     rotor_width_m: float
     rpm: float
     blade_angle_at_start_deg: float
+    # mission time 0 - the simulator's time 0 (s): the demo's rotor is the one the live LiDAR
+    # simulator scans (turbine_sim's ~start_time_out), so the rotor state applies to it
+    rotor_time_offset_s: float = 0.0
 
     def rotor_angle_deg(self, t_s):
-        return self.blade_angle_at_start_deg + 6.0 * self.rpm * t_s
+        return self.blade_angle_at_start_deg + 6.0 * self.rpm * (t_s + self.rotor_time_offset_s)
 
 
 @dataclass
@@ -182,12 +203,15 @@ class StationRunner:
         self.log = log or (lambda msg: None)
         self.indexer = tagging.BladeIndexer(blades=r.blades, rpm=world.rpm)
 
-    def run(self, k, st, t_mission_start_s, on_pulses=None, session=None):
+    def run(self, k, st, t_mission_start_s, on_pulses=None, session=None, rotor_estimate=None):
         """Station k (flight order) with its dict from extract_stations; t_mission_start_s: the
-        mission time of arrival (rotor phase). on_pulses([(seq, t_mission_s, distance_m)]) is
-        called as soon as the firmware has fired, before the stills are rendered (a simulated
+        mission time of arrival (rotor phase). on_pulses([(seq, t_mission_s, distance_m, mode)])
+        is called as soon as the firmware has fired, before the stills are rendered (a simulated
         trigger releases its shots then). session: the board session (boot_count) of this dwell
-        when a station may be dwelt at more than once (default: k + 1)."""
+        when a station may be dwelt at more than once (default: k + 1). rotor_estimate
+        (seeding.RotorEstimate, mission time): the newest rotor state at the arrival; with
+        cfg.use_rotor_state, a valid fresh one seeds the board's prediction (SEED), otherwise the
+        board is reactive."""
         import time
         t0 = time.monotonic()
         cfg, w = self.cfg, self.world
@@ -217,14 +241,16 @@ class StationRunner:
         passes = int(np.count_nonzero(np.diff(present.astype(int)) == 1) + int(present[0]))
         win = rangefinder.trigger_window_cm(geo.distance_m, geo.cos_incidence, w.rotor_width_m,
                                             cfg.window_margin_m)
+        seed = self.seed_plan(T_wb, st, t_mission_start_s, rotor_estimate)
         fw = rangefinder.run_firmware(self.tools.fw_sim, self.tools.elf, rf_bin, win,
                                       st["dwell_s"], wd, cfg.uart1_start_s,
                                       cfg.rangefinder_rate_hz, self.tools.fw_host,
-                                      self.tools.backend)
+                                      self.tools.backend, extra_host_lines=seed["lines"])
         t_fw = time.monotonic()
         if on_pulses is not None:
             on_pulses([(p.seq, t_mission_start_s + p.t_sim_s - cfg.uart1_start_s,
-                        p.distance_cm / 100.0) for p in fw.pulses])
+                        p.distance_cm / 100.0, p.mode) for p in fw.pulses])
+        lag_s = cfg.shutter_lag_ms / 1000.0
         res.update({"window_cm": list(win), "blade_passes_in_stream": passes,
                     "firmware_backend": fw.backend,
                     "frames": int(len(present)), "firmware_status": fw.status,
@@ -233,7 +259,8 @@ class StationRunner:
         for p in fw.pulses:
             t_stream = p.t_sim_s - cfg.uart1_start_s
             t_m = t_mission_start_s + t_stream
-            rotor = w.rotor_angle_deg(t_m)
+            t_exp = t_m + lag_s  # the camera exposes shutter_lag_ms after the pulse
+            rotor = w.rotor_angle_deg(t_exp)
             img = self.renderer.render(st["position"], T_wb[:3, :3], st["gimbal_pitch_rad"], rotor)
             sharp = self.tagging.laplacian_variance(img)
             vis = visible_sections(cfg.camera, w.rotor, w.T_world_turbine_phys, st["position"],
@@ -242,6 +269,9 @@ class StationRunner:
             face = "front" if geo.front_side else "back"
             self.grid.add(face, st["level"], vis)
             blade, off = blade_nearest(w.rotor, rotor, geo.aim_angle_deg)
+            in_image = seeding.blade_offset_in_image(cfg.camera, w.rotor, w.T_world_turbine_phys,
+                                                     st["position"], T_wb[:3, :3],
+                                                     st["gimbal_pitch_rad"], rotor, blade, w.rpm)
             stamp = self.stamp_base + t_m
             shot = {"seq": p.seq, "boot_count": boot, "stamp": round(stamp, 6),
                     "board_time_us": p.board_time_us, "distance_m": p.distance_cm / 100.0,
@@ -252,14 +282,17 @@ class StationRunner:
                        "radial_m": st["radial_m"]}
             base = shot_files.base_name(self.run_id, boot, p.seq)
             sidecar = self.tagging.make_sidecar(
-                shot=shot, image_file=base + ".jpg", image_stamp_s=stamp, sharpness=sharp,
+                shot=shot, image_file=base + ".jpg", image_stamp_s=stamp + lag_s, sharpness=sharp,
                 blur_threshold=cfg.blur_threshold, T_world_base=T_wb,
                 T_world_turbine=w.T_world_turbine_match, turbine=self.turbine, hit=hit,
                 level_tolerance_m=cfg.level_tolerance_m,
                 blade_index=self.indexer.index(st["id"], stamp), station=station)
-            sidecar["sim_truth"] = {"mission_time_s": round(t_m, 4), "rotor_angle_deg":
-                                    round(rotor % 360.0, 2), "blade_in_beam": blade,
+            sidecar["sim_truth"] = {"mission_time_s": round(t_m, 4),
+                                    "exposure_mission_time_s": round(t_exp, 4),
+                                    "rotor_angle_deg": round(rotor % 360.0, 2),
+                                    "blade_in_beam": blade,
                                     "blade_offset_from_aim_deg": round(off, 2),
+                                    "blade_offset_in_image": in_image,
                                     "sections_visible": {str(b): s for b, s in vis.items()}}
             geo_tag = None
             if self.georef is not None:
@@ -282,11 +315,132 @@ class StationRunner:
                      "error": sidecar.get("image_not_stored")})
                 continue
             res["images"].append({"file": "images/" + sidecar["image"], "seq": p.seq,
-                                  "t_mission_s": round(t_m, 3), "blade": blade,
+                                  "t_mission_s": round(t_m, 3), "blade": blade, "mode": p.mode,
                                   "blade_offset_deg": round(off, 2),
+                                  "blade_offset_in_image": in_image,
                                   "sharpness": round(sharp, 1),
                                   "distance_m": p.distance_cm / 100.0})
         res["shots"] = len(fw.pulses)  # fired; images stored: len(res["images"])
+        res["prediction"] = self.prediction_figures(st, T_wb, geo, t_mission_start_s, stream,
+                                                    win, fw, seed, rf_bin, wd)
         res["wall_s"] = {"stream_and_firmware": round(t_fw - t0, 3),
                          "render_and_tag": round(time.monotonic() - t_fw, 3)}
         return res
+
+    # -------------------------------------------------------------- issue 15: seeded prediction
+    def seed_plan(self, T_wb, st, t_arrival_s, est):
+        """The host lines that set the board up for this dwell (simulated time, the board's
+        power-on at 0; the stream starts at uart1_start_s = the arrival): `LAG`, then `MODE P` and
+        a `SEED` every seed_resend_period_s from the arrival on when the rotor state may seed the
+        board, else `MODE R` (the reactive mode: the old behaviour). The aim point is the host's
+        own (the matched turbine frame and the UAV's pose), as the bridge would compute it."""
+        cfg = self.cfg
+        u0 = cfg.uart1_start_s
+        lines = [(u0 - 0.25, "LAG %d" % cfg.shutter_lag_ms)]
+        out = {"lines": lines, "used": False, "estimate": None}
+        why = ("rotor state switched off (use_rotor_state false)" if not cfg.use_rotor_state
+               else seeding.seed_refusal(est, t_arrival_s, cfg.rotor_state_max_age_s))
+        geo = None
+        if not why:
+            geo = rangefinder.station_geometry(self.turbine, self.world.T_world_turbine_match,
+                                               T_wb, st["gimbal_pitch_rad"], self.tagging)
+            if not geo.hits:
+                why = "the gimbal ray misses the matched disc: " + geo.reason
+        if est is not None:
+            out["estimate"] = {"age_s_at_arrival": round(t_arrival_s - est.stamp_s, 3),
+                               "valid": bool(est.valid),
+                               "rpm": round(abs(est.angular_velocity_rad_s) * 30.0 / math.pi, 4),
+                               "angular_velocity_rad_s": round(est.angular_velocity_rad_s, 6),
+                               "blade_azimuth_deg": round(math.degrees(est.blade_azimuth_rad), 3),
+                               "blade_observations": int(est.blade_observations)}
+        if why:
+            lines.append((u0 - 0.22, "MODE R"))
+            out["reason"] = why
+            return out
+        clock = seeding.BoardClock(t_arrival_s - u0)
+        aim = seeding.aim_azimuth_rad(geo.aim_angle_deg)
+        seeds = seeding.seed_lines(est, aim, clock, t_arrival_s, t_arrival_s + st["dwell_s"],
+                                   cfg.seed_resend_period_s)
+        lines.append((u0 - 0.22, "MODE P"))
+        lines += [(t - t_arrival_s + u0, line) for t, line in seeds]
+        out.update({"used": bool(seeds), "reason": "" if seeds else "no seed (rotor stopped)",
+                    "aim_azimuth_rad": aim, "clock": clock, "seeds_sent": len(seeds),
+                    "period_s": seeding.pass_period_s(est), "est": est})
+        return out
+
+    def prediction_figures(self, st, T_wb, geo, t_arrival_s, stream, win, fw, seed, rf_bin, wd):
+        """The station's issue-15 figures (report.json `stations[].prediction`): the seed, the
+        predicted vs observed pass times, the first-shot delay after the arrival, the shots
+        fired predictively, the blade's offset from the image centre at every exposure, and the
+        same for the reactive mode on the same stream (a second firmware run, MODE R, no seed:
+        its shots are not stored as images, their offsets come from the same projection)."""
+        cfg, w = self.cfg, self.world
+        u0, lag_s = cfg.uart1_start_s, cfg.shutter_lag_ms / 1000.0
+        period_true = 60.0 / (w.rotor.blades * abs(w.rpm)) if w.rpm else float("inf")
+        out = {"seeded": bool(seed["used"]), "seed_not_used_because": seed.get("reason", ""),
+               "rotor_state": seed["estimate"], "shutter_lag_ms": cfg.shutter_lag_ms,
+               "blade_period_s": round(period_true, 4) if math.isfinite(period_true) else None}
+        if seed["used"]:
+            out["seeds_sent"] = seed["seeds_sent"]
+            out["seed_period_s"] = round(seed["period_s"], 5)
+            out["seeds_dropped_by_board"] = [line for _, line in fw.lines
+                                             if line.startswith("SEED dropped")]
+            out["board_errors"] = list(fw.errors)  # e.g. a SEED refused (ERR ...)
+            pongs = [int(line.split()[1]) for _, line in fw.lines
+                     if line.startswith("PONG ") and line.split()[1].isdigit()]
+            chk = seed["clock"].check_pongs(fw.pings_s, pongs)
+            out["clock_check_max_pong_error_us"] = chk
+            # predicted (the seed's estimate, the host's aim) vs observed (the range finder's
+            # passages: centre of the returns in the window) vs true (the blade centre line)
+            t0, t1 = t_arrival_s, t_arrival_s + st["dwell_s"]
+            pred = [t - t_arrival_s for t in seeding.crossings_s(seed["est"],
+                                                                 seed["aim_azimuth_rad"],
+                                                                 t0 - 1.0, t1 + 1.0)]
+            truth_est = seeding.RotorEstimate(
+                t0, True, -w.rpm * 2.0 * math.pi / 60.0,
+                -math.radians(w.rotor_angle_deg(t0)) % seeding.BLADE_PITCH_RAD)
+            true = [t - t_arrival_s for t in seeding.crossings_s(
+                truth_est, seeding.aim_azimuth_rad(geo.aim_angle_deg), t0 - 1.0, t1 + 1.0)]
+            obs = seeding.observed_passes_s(stream["t_s"], stream["distance_m"], win)
+            pairs = seeding.pair_passes(pred, obs, seed["period_s"])
+            out["passes"] = pairs
+            errs = [abs(p["error_ms"]) for p in pairs]
+            out["pass_error_ms"] = {"mean_abs": round(float(np.mean(errs)), 1) if errs else None,
+                                    "max_abs": round(float(np.max(errs)), 1) if errs else None,
+                                    "observed": len(obs), "paired": len(pairs)}
+            # the estimate's own error: each prediction against the nearest true crossing
+            vs_true = [1e3 * (p - true[int(np.argmin(np.abs(np.asarray(true) - p)))])
+                       for p in pred] if true else []
+            out["predicted_minus_true_ms"] = {
+                "mean": round(float(np.mean(vs_true)), 1) if vs_true else None,
+                "max_abs": round(float(np.max(np.abs(vs_true))), 1) if vs_true else None}
+
+        def figures(pulses):
+            offs = []
+            for p in pulses:
+                rotor = w.rotor_angle_deg(t_arrival_s + p.t_sim_s - u0 + lag_s)
+                blade, _ = blade_nearest(w.rotor, rotor, geo.aim_angle_deg)
+                offs.append(seeding.blade_offset_in_image(
+                    cfg.camera, w.rotor, w.T_world_turbine_phys, st["position"], T_wb[:3, :3],
+                    st["gimbal_pitch_rad"], rotor, blade, w.rpm))
+            k, n = seeding.middle_half(offs)
+            first = (pulses[0].t_sim_s - u0) if pulses else None
+            return {"shots": n, "in_middle_half": k,
+                    "predictive_shots": sum(1 for p in pulses if p.mode == "P"),
+                    "first_shot_delay_s": None if first is None else round(first, 4),
+                    "first_shot_within_period": bool(first is not None and first <= period_true),
+                    "offset_fraction_abs_max": round(max(abs(o["fraction"]) for o in offs
+                                                         if o is not None), 4)
+                    if any(o is not None for o in offs) else None}
+
+        out["shots"] = figures(fw.pulses)
+        if seed["used"] and cfg.reactive_baseline:
+            lines = [(u0 - 0.25, "LAG %d" % cfg.shutter_lag_ms), (u0 - 0.22, "MODE R")]
+            base = rangefinder.run_firmware(self.tools.fw_sim, self.tools.elf, rf_bin, win,
+                                            st["dwell_s"], wd, u0, cfg.rangefinder_rate_hz,
+                                            self.tools.fw_host, self.tools.backend,
+                                            extra_host_lines=lines, tag="_reactive")
+            out["reactive_baseline"] = figures(base.pulses)
+        elif not seed["used"]:
+            out["reactive_baseline"] = dict(out["shots"], note="the shots themselves (reactive)")
+        return out

@@ -98,6 +98,8 @@ class FirmwareRun:
     status: str = ""
     errors: List[str] = field(default_factory=list)
     backend: str = ""  # "simavr" (the AVR ELF in fw_sim) or "host" (lib/trigger built for the host)
+    lines: List = field(default_factory=list)  # every board line: (t_us simulated, text)
+    pings_s: List[float] = field(default_factory=list)  # simulated send times of the PINGs
 
 
 def parse_uart0(lines):
@@ -152,24 +154,44 @@ def firmware_command(backend, fw_sim, elf, fw_host):
 PING_PERIOD_S = 1.0
 
 
+def host_schedule(window_cm, duration_s, uart1_start_s=0.5, extra=()):
+    """The host lines of a station, `(t_s simulated, line)` in time order: as the bridge does at a
+    station, the window for the expected blade distance, then ARM, then a PING every
+    PING_PERIOD_S (the bridge's clock-mapping round trip, which is also the keep-alive of the
+    firmware's host-silence watchdog: without it the board disarms itself), STATUS at the end;
+    `extra` lines (LAG, MODE, SEED) merged in. Lines closer than 10 ms are spaced out (in the
+    order given) so that none is sent while the previous one is still on the wire."""
+    lines = [(uart1_start_s - 0.3, "WIN %d %d" % (window_cm[0], window_cm[1])),
+             (uart1_start_s - 0.2, "ARM")]
+    t = uart1_start_s - 0.2 + PING_PERIOD_S
+    while t < uart1_start_s + duration_s:
+        lines.append((t, "PING"))
+        t += PING_PERIOD_S
+    lines += list(extra)
+    lines.append((uart1_start_s + duration_s, "STATUS"))
+    lines = sorted(enumerate(lines), key=lambda kl: (kl[1][0], kl[0]))
+    out, last = [], -1.0
+    for _, (t, line) in lines:
+        t = max(t, last + 0.01)
+        out.append((t, line))
+        last = t
+    return out
+
+
 def run_firmware(fw_sim, elf, stream_bin, window_cm, duration_s, workdir, uart1_start_s=0.5,
-                 rate_hz=250.0, fw_host=None, backend="auto"):
+                 rate_hz=250.0, fw_host=None, backend="auto", extra_host_lines=(), tag=""):
     """The firmware on that stream (the real ELF in simavr, or its library built for the host);
-    the shutter pulses (pin 8 rising edges paired with the EVT lines in order)."""
+    the shutter pulses (pin 8 rising edges paired with the EVT lines in order). extra_host_lines:
+    `(t_s simulated, line)` sent besides the station's own (host_schedule); tag: a suffix of the
+    work files (a second run on the same stream)."""
     name, prefix = firmware_command(backend, fw_sim, elf, fw_host)
-    cmds = os.path.join(workdir, "uart0_in.txt")
+    cmds = os.path.join(workdir, "uart0_in%s.txt" % tag)
+    schedule = host_schedule(window_cm, duration_s, uart1_start_s, extra_host_lines)
     with open(cmds, "w") as f:
-        # as the bridge does at a station: the window for the expected blade distance, then ARM,
-        # then a PING every PING_PERIOD_S (the bridge's clock-mapping round trip, which is also the
-        # keep-alive of the firmware's host-silence watchdog: without it the board disarms itself)
-        f.write("%.3f WIN %d %d\n%.3f ARM\n"
-                % (uart1_start_s - 0.3, window_cm[0], window_cm[1], uart1_start_s - 0.2))
-        t = uart1_start_s - 0.2 + PING_PERIOD_S
-        while t < uart1_start_s + duration_s:
-            f.write("%.3f PING\n" % t)
-            t += PING_PERIOD_S
-        f.write("%.3f STATUS\n" % (uart1_start_s + duration_s))
-    out0, pin8 = os.path.join(workdir, "uart0_out.txt"), os.path.join(workdir, "pin8.csv")
+        for t, line in schedule:
+            f.write("%.4f %s\n" % (t, line))
+    out0 = os.path.join(workdir, "uart0_out%s.txt" % tag)
+    pin8 = os.path.join(workdir, "pin8%s.csv" % tag)
     cmd = prefix + ["--uart1-in", stream_bin, "--uart1-rate-hz", "%.1f" % rate_hz,
                     "--uart1-start-s", "%.3f" % uart1_start_s, "--uart0-in", cmds,
                     "--uart0-out", out0, "--pin8-csv", pin8, "--duration-s",
@@ -181,9 +203,15 @@ def run_firmware(fw_sim, elf, stream_bin, window_cm, duration_s, workdir, uart1_
         raise RuntimeError("%s failed (%d): %s" % (os.path.basename(prefix[0]), res.returncode,
                                                    res.stderr.strip()))
     with open(out0) as f:
-        evts, status, errors = parse_uart0(f.readlines())
+        raw = f.readlines()
+    evts, status, errors = parse_uart0(raw)
     rises = parse_pin8(pin8)
-    run = FirmwareRun(status=status, errors=errors, backend=name)
+    run = FirmwareRun(status=status, errors=errors, backend=name,
+                      pings_s=[t for t, line in schedule if line == "PING"])
+    for r in raw:
+        parts = r.strip().split(" ", 1)
+        if len(parts) == 2 and parts[0].isdigit():
+            run.lines.append((int(parts[0]), parts[1]))
     # one EVT per rising edge, in order; an EVT still queued at the end has no line yet
     for k, t_rise in enumerate(rises):
         e = evts[k] if k < len(evts) else None

@@ -127,6 +127,8 @@ def markdown(r):
             s.get("blade_passes_in_stream", "-"), _f(s.get("arrival_error_m")),
             _f(s.get("dwell_planned_s")), _f(s.get("dwell_held_s")), s["shots"]))
     L += ["", "Shots: %d in total." % r["shots_total"], ""]
+    from . import report_prediction  # issue 15: its own section
+    L += report_prediction.markdown(r.get("prediction"), r["stations"])
     L += ["## Coverage", "",
           "Cells blade x face x level x radial section: %d of %d covered: **coverage_fraction "
           "%.3f**; surface sections seen from their face at any level: %.3f." % (

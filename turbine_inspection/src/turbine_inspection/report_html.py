@@ -313,6 +313,9 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                      % (_e(e.get("base")), _e(e.get("station_id")), _e(e.get("seq")),
                         _e(e.get("error"))))
         H.append("</table>")
+    # ---- issue 15: seeded prediction vs the shutter lag (its own section)
+    from . import report_prediction
+    H += report_prediction.html_section(report.get("prediction"), stations)
     # ---- re-shoot
     H.append("<h2 id='reshoot'>Re-shoot list</h2><p>%d gaps (face x level x section with a "
              "blade unseen).</p><table><tr><th class='l'>face</th><th class='l'>level</th>"
