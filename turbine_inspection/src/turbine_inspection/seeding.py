@@ -52,8 +52,10 @@ def next_crossing_s(est: RotorEstimate, aim_az_rad, t_s):
     if w == 0.0:
         return float("inf")
     # the blades' azimuth at t_s, relative to the aim, in the direction of rotation
-    rel = (aim_az_rad - est.azimuth_at(t_s)) * (1.0 if w > 0 else -1.0)
-    return t_s + (rel % BLADE_PITCH_RAD) / abs(w)
+    rel = ((aim_az_rad - est.azimuth_at(t_s)) * (1.0 if w > 0 else -1.0)) % BLADE_PITCH_RAD
+    if rel > BLADE_PITCH_RAD - 1e-9:  # at the crossing (rounding): this one, not the next
+        rel = 0.0
+    return t_s + rel / abs(w)
 
 
 def crossings_s(est: RotorEstimate, aim_az_rad, t0_s, t1_s):
@@ -126,22 +128,24 @@ def seed_refusal(est: Optional[RotorEstimate], t_s, max_age_s):
 
 def observed_passes_s(t_s, distance_m, window_cm, max_gap_s=0.02):
     """Centres ((first + last) / 2) of the runs of range-finder returns inside the trigger window
-    (what the firmware's detector sees; gaps up to max_gap_s, e.g. a dropped frame, join runs)."""
+    (what the firmware's detector sees; gaps up to max_gap_s, e.g. a dropped frame, join runs).
+    A run cut by the stream's first or last frame (a blade already in the beam at the arrival)
+    has no centre and is left out."""
     t = np.asarray(t_s, float)
     d = np.asarray(distance_m, float) * 100.0
     inside = (d >= window_cm[0]) & (d <= window_cm[1])
     idx = np.nonzero(inside)[0]
-    out = []
+    runs = []
     if len(idx) == 0:
-        return out
+        return runs
     start = prev = idx[0]
     for i in idx[1:]:
         if t[i] - t[prev] > max_gap_s:
-            out.append(0.5 * (t[start] + t[prev]))
+            runs.append((start, prev))
             start = i
         prev = i
-    out.append(0.5 * (t[start] + t[prev]))
-    return out
+    runs.append((start, prev))
+    return [0.5 * (t[a] + t[b]) for a, b in runs if a > 0 and b < len(t) - 1]
 
 
 def pair_passes(predicted, observed, period_s):
