@@ -292,6 +292,9 @@ class StationRunner:
                                     "rotor_angle_deg": round(rotor % 360.0, 2),
                                     "blade_in_beam": blade,
                                     "blade_offset_from_aim_deg": round(off, 2),
+                                    "blade_offset_from_aim_at_pulse_deg": round(blade_nearest(
+                                        w.rotor, w.rotor_angle_deg(t_m), geo.aim_angle_deg)[1],
+                                        2),
                                     "blade_offset_in_image": in_image,
                                     "sections_visible": {str(b): s for b, s in vis.items()}}
             geo_tag = None

@@ -77,8 +77,9 @@ def test_short_demo_report(tmp_path):
             side = yaml.safe_load(jpg.with_suffix(".yaml").read_text())
             assert side["station_id"] == s["id"] and side["ray_on_disc"] is True
             # the blade the firmware fired on is at the aim point at the pulse (within its
-            # half-chord as an angle, ~9 deg at the root)
-            assert side["sim_truth"]["blade_offset_from_aim_deg"] < 12.0
+            # half-chord as an angle, ~9 deg at the root; a predictive pulse leads it by the
+            # shutter lag, 80 ms = 5.8 deg at 12 rpm)
+            assert side["sim_truth"]["blade_offset_from_aim_at_pulse_deg"] < 12.0, side
     assert (out / "coverage.png").read_bytes()[:4] == b"\x89PNG"
     assert "## Coverage" in (out / "report.md").read_text()
     assert "MISSION OK" in res.stdout
