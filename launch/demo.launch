@@ -27,7 +27,7 @@
   <arg name="accept_timeout_s" default="300.0" doc="s of wall time to wait for an accepted match before the mission gives up (and still writes a report)"/>
   <arg name="firmware_dir" default="$(dirname)/../firmware" doc="firmware/ folder: build/camera_trigger.elf and build/fw_sim (built with make if missing)"/>
   <arg name="firmware_build_dir" default="$(arg firmware_dir)/build" doc="where camera_trigger.elf and fw_sim are (or are built to)"/>
-  <arg name="rotor_state" default="false" doc="(false until the firmware with SEED is merged) true: the simulated trigger seeds the firmware's prediction from /turbine_matching/rotor_state (valid only; reactive otherwise) so the pulse leads the blade by the shutter lag; false: the reactive mode at every station (the old behaviour)"/>
+  <arg name="rotor_state" default="true" doc="true: the simulated trigger seeds the firmware's prediction from /turbine_matching/rotor_state (valid only; reactive otherwise) so the pulse leads the blade by the shutter lag; false: the reactive mode at every station (the old behaviour)"/>
   <arg name="shutter_lag_ms" default="80" doc="ms, the demo camera's shutter lag (pulse -> exposure; the board is told LAG)"/>
   <arg name="firmware_backend" default="host" doc="host: firmware/lib/trigger built for the host (fw_host, faster than real time, fires within 0.2 ms of the ELF); simavr: the real ELF in simavr (on a loaded 2-core machine ~1.4x slower than real time: the dwells then stretch until the shots arrive); auto: simavr if available"/>
 
