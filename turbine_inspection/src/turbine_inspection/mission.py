@@ -138,6 +138,8 @@ def clearance(points_world, T_world_turbine, turbine_params, step_m=0.1):
 
 
 # ------------------------------------------------------------------------------ stations
+HOST_REACTION_S = 0.02  # s, a host's reaction to a board line (the bridge reads it, answers)
+
 @dataclass
 class World:
     """What the mission knows and what is physically true.
@@ -246,6 +248,25 @@ class StationRunner:
                                       st["dwell_s"], wd, cfg.uart1_start_s,
                                       cfg.rangefinder_rate_hz, self.tools.fw_host,
                                       self.tools.backend, extra_host_lines=seed["lines"])
+        drops = [t for t, line in fw.lines if line.startswith("SEED dropped")]
+        if seed["used"] and drops:
+            # The host stops seeding when the board drops the seed (CONTRACTS 6): `SEED OFF` and
+            # `MODE R` HOST_REACTION_S after the drop line, no SEED after it. The file-fed board
+            # cannot hear that during the run, so it runs again with those lines: it is
+            # deterministic, so everything before the drop is the same run.
+            t_drop = drops[0] / 1e6
+            seed["lines"] = [(t, line) for t, line in seed["lines"]
+                             if not (line.startswith("SEED") and t > t_drop)]
+            seed["lines"] += [(t_drop + HOST_REACTION_S, "SEED OFF"),
+                              (t_drop + HOST_REACTION_S + 0.01, "MODE R")]
+            seed["stopped_after_drop_at_s"] = t_drop - cfg.uart1_start_s
+            seed["first_run_drops"] = [line for _, line in fw.lines
+                                       if line.startswith("SEED dropped")]
+            fw = rangefinder.run_firmware(self.tools.fw_sim, self.tools.elf, rf_bin, win,
+                                          st["dwell_s"], wd, cfg.uart1_start_s,
+                                          cfg.rangefinder_rate_hz, self.tools.fw_host,
+                                          self.tools.backend, extra_host_lines=seed["lines"],
+                                          tag="_after_drop")
         t_fw = time.monotonic()
         if on_pulses is not None:
             on_pulses([(p.seq, t_mission_start_s + p.t_sim_s - cfg.uart1_start_s,
@@ -384,10 +405,13 @@ class StationRunner:
                "rotor_state": seed["estimate"], "shutter_lag_ms": cfg.shutter_lag_ms,
                "blade_period_s": round(period_true, 4) if math.isfinite(period_true) else None}
         if seed["used"]:
-            out["seeds_sent"] = seed["seeds_sent"]
+            out["seeds_sent"] = sum(1 for _, line in seed["lines"]
+                                    if line.startswith("SEED ") and line != "SEED OFF")
             out["seed_period_s"] = round(seed["period_s"], 5)
-            out["seeds_dropped_by_board"] = [line for _, line in fw.lines
-                                             if line.startswith("SEED dropped")]
+            out["seeds_dropped_by_board"] = seed.get("first_run_drops") or [
+                line for _, line in fw.lines if line.startswith("SEED dropped")]
+            if "stopped_after_drop_at_s" in seed:  # the host stopped seeding then (reactive)
+                out["seeding_stopped_after_drop_at_s"] = round(seed["stopped_after_drop_at_s"], 4)
             out["board_errors"] = list(fw.errors)  # e.g. a SEED refused (ERR ...)
             pongs = [int(line.split()[1]) for _, line in fw.lines
                      if line.startswith("PONG ") and line.split()[1].isdigit()]

@@ -45,26 +45,27 @@ def _stations():
     return out
 
 
-def _estimate(world, t_arrival):
+def _estimate(world, t_arrival, azimuth_error_deg=1.2):
     """The rotor state 0.3 s before the arrival: truth + the estimator's systematic errors."""
     t = t_arrival - 0.3
     true_az = -math.radians(world.rotor_angle_deg(t))
     return seeding.RotorEstimate(stamp_s=t, valid=True,
                                  angular_velocity_rad_s=-(RPM + 0.03) * 2 * math.pi / 60,
-                                 blade_azimuth_rad=(true_az + math.radians(1.2))
+                                 blade_azimuth_rad=(true_az + math.radians(azimuth_error_deg))
                                  % seeding.BLADE_PITCH_RAD, blade_observations=400)
 
 
-def _run(tmp_path, use_rotor_state):
+def _run(tmp_path, use_rotor_state, azimuth_error_deg=1.2, stations=None):
     cfg = MissionConfig(seed=5, camera=CameraModel(), shutter_lag_ms=LAG_MS,
                         use_rotor_state=use_rotor_state)
     world = World(np.eye(4), np.eye(4), RotorModel(), 2.0, RPM, ANGLE0, rotor_time_offset_s=3.7)
     runner = StationRunner(cfg, world, _tools(), str(tmp_path), tagging, stamp_base_s=1000.0)
     results = []
     t = 0.0
-    for k, st in enumerate(_stations()):
+    for k, st in enumerate(stations or _stations()):
         st = dict(st, t_start_s=t)
-        results.append(runner.run(k, st, t, rotor_estimate=_estimate(world, t)))
+        results.append(runner.run(k, st, t, rotor_estimate=_estimate(world, t,
+                                                                      azimuth_error_deg)))
         t += st["dwell_s"] + 11.3  # the flight to the next station
     return results
 
@@ -114,3 +115,20 @@ def test_rotor_state_off_is_reactive_and_misses_the_bar(tmp_path):
     # the seeded run's reactive figure is this run's: same streams, same firmware, MODE R
     kb, nb = _figures(seeded, "reactive_baseline")
     assert (kb, nb) == (k, n), ((kb, nb), (k, n))
+
+
+def test_a_seed_the_range_finder_contradicts_is_dropped_and_the_host_stops_seeding(tmp_path):
+    """A rotor state 30 deg off (a third of the 10 %-of-a-period tolerance is 4 deg): the board
+    drops the seed at the first passage ("SEED dropped"), the host sends SEED OFF and MODE R and no
+    more seeds; every later blade is shot reactively, none predictively after the drop."""
+    res = _run(tmp_path, True, azimuth_error_deg=30.0, stations=_stations()[:2])
+    for r in res:
+        p = r["prediction"]
+        assert p["seeded"] and p["seeds_dropped_by_board"], p
+        t_stop = p.get("seeding_stopped_after_drop_at_s", 0.0)
+        late_p = [im for im in r["images"] if im["mode"] == "P"
+                  and im["t_mission_s"] - r["t_arrival_s"] > t_stop + 0.05]
+        assert not late_p, ("predictive shots after the drop at %.3f s" % t_stop, late_p)
+        assert sum(1 for im in r["images"] if im["mode"] == "R") >= 3, r["images"]
+        assert not r["firmware_errors"], r["firmware_errors"]
+        assert "seed=0" in r["firmware_status"], r["firmware_status"]
