@@ -4,8 +4,10 @@ stations through the TOPP tracker emulator with 5 m/s gusts, in real time, and r
 start), on its own roscore on a free port. Checks the report: accepted match within the matching
 accuracy (<= 0.5 m, <= 2 deg against the apparent pose), the clearance FLOWN >= the safe
 distance, every station reached (arrival error), its dwell held within 10 %, >= 1 shot, images
-with sidecars and geotags, the tracker section, the campaign layout, the HTML page. And that a
-bad parameter stops the mission at once with the reason."""
+with sidecars and geotags, the tracker section, the campaign layout, the HTML page, the seeded
+prediction section (issue 15: each seeded station's images with the blade in the middle half at
+the 80 ms lag; the hard bar over many stations is in test/core/test_seeded_station.py). And that
+a bad parameter stops the mission at once with the reason."""
 import glob
 import json
 import os
@@ -80,6 +82,20 @@ def test_short_demo_report(tmp_path):
             # half-chord as an angle, ~9 deg at the root; a predictive pulse leads it by the
             # shutter lag, 80 ms = 5.8 deg at 12 rpm)
             assert side["sim_truth"]["blade_offset_from_aim_at_pulse_deg"] < 12.0, side
+    # issue 15: the stations seeded from the live rotor state lead the blade by the 80 ms lag
+    # (a station whose arm came while the rotor state was invalid, e.g. after a momentary LOST
+    # on a loaded machine, is reactive and says why)
+    pr = r["prediction"]
+    assert pr["shutter_lag_ms"] == 80 and pr["rotor_state_used"], pr
+    assert pr["first_shot_within_period_all"], pr
+    for s in r["stations"]:
+        p = s["prediction"]
+        if not p["seeded"]:
+            assert p["seed_not_used_because"], p
+            continue
+        assert not p["seeds_dropped_by_board"] and p["shots"]["predictive_shots"] >= 1, p
+        assert p["pass_error_ms"]["max_abs"] < 100.0, p  # observed vs predicted passes
+        assert p["shots"]["in_middle_half"] == p["shots"]["shots"], p
     assert (out / "coverage.png").read_bytes()[:4] == b"\x89PNG"
     assert "## Coverage" in (out / "report.md").read_text()
     assert "MISSION OK" in res.stdout
