@@ -44,4 +44,8 @@ rotor_state:                  # issue 15: seeded prediction from turbine_matchin
   seed_resend_period_s: 0.5   # s, SEED re-sent this often during the dwell (0.05..0.5: >= 2 Hz, CONTRACTS 6)
   reactive_baseline: true     # also run the reactive mode on each seeded station's stream (the report's reactive figure; no images stored)
 sim_start_timeout_s: 10.0     # s (wall) to wait for the live simulator's start time (~sim_start_time_in, latched) at the hand-over
+nacelle_yaw_at_fraction: 0.0  # 0 = a still turbine; f in (0, 1]: call sim_node's ~start_nacelle_yaw once this fraction of the target stations is done (demo nacelle_yaw:=true: 0.5, halfway)
+sim_node: /turbine_sim        # the live simulator (its ~start_nacelle_yaw service)
+record_bag: true              # record the matching topics into the inspection folder's matching.bag (rosbag record; no LiDAR clouds: ~6-7 MB/s)
+bag_topics: [/tf, /tf_static, /turbine_matching/matcher/match_out, /turbine_matching/rotor_state, /diagnostics, /odometry, /executive/state, /executive/replans, /sim/base_link_pose_true, /turbine_sim/true_turbine_pose_out]  # what matching.bag holds
 firmware_backend: auto        # auto (simavr ELF if available, else host build) | simavr | host

@@ -62,15 +62,29 @@ class ExecutiveConfig:
     replan_yaw_deg: float  # deg, or turned this much
     tracker_needs_idle: bool  # arrival also needs the tracker idle (TOPP: ACCEPT)
     max_stations: int = 0  # 0 = every station; N = only the first N of the flight order
+    # s: once the matcher has held a re-planned pose this long (no further move beyond the
+    # thresholds), the pose flown before is refuted and no longer checked against
+    superseded_pose_s: float = 10.0
+    # a match that has stayed within settled_yaw_deg / settled_translation_m of itself for
+    # superseded_pose_s but differs from the plan's pose by more than that: re-plan once to it
+    # (the residual a moving turbine leaves below replan_yaw_deg: 2 deg at a 30 m lever is more
+    # than the plan's margin); 0 = off
+    settled_yaw_deg: float = 0.0
+    settled_translation_m: float = 0.0
 
     def problems(self):
         out = []
         for k in ("max_turbine_age_s", "max_odometry_age_s", "arrival_tolerance_m",
                   "arrival_speed_mps", "dwell_timeout_factor", "transfer_timeout_factor",
-                  "hold_timeout_s", "standoff_m", "replan_translation_m", "replan_yaw_deg"):
+                  "hold_timeout_s", "standoff_m", "replan_translation_m", "replan_yaw_deg",
+                  "superseded_pose_s"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 out.append("%s must be > 0, got %r" % (k, v))
+        for k in ("settled_yaw_deg", "settled_translation_m"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                out.append("%s must be >= 0, got %r" % (k, v))
         if not self.settle_s >= 0:
             out.append("settle_s must be >= 0, got %r" % self.settle_s)
         if not self.max_stations >= 0:
@@ -100,7 +114,7 @@ class Inputs:
 
 @dataclass
 class Action:
-    kind: str  # send_leg | hold | gimbal | arm | disarm | state | station_done | log
+    kind: str  # send_leg | hold | gimbal | arm | disarm | state | station_done | log | replan
     leg: object = None
     value: object = None
     text: str = ""
@@ -132,6 +146,9 @@ class Executive:
         self.t_state = None
         self.plan: Optional[FlightPlan] = None
         self.prev_pose4 = None  # the pose flown around before the last re-plan
+        self.t_replan = None  # when the current plan replaced prev_pose4's
+        self.retried_confirmed = False  # a failed join retried once the new pose was confirmed
+        self.anchor_pose4, self.t_anchor = None, None  # the match held within the settled band
         self.done: List[int] = []  # station ids done
         self.start_point = None
         self.current = -1  # station index being flown to / dwelt at
@@ -145,6 +162,7 @@ class Executive:
         self.join_failures = 0  # consecutive legs that could not be planned safely
         self.transitions = []
         self.loaded = False
+        self.replans = []  # one dict per re-plan (replan_record): when, why, from where, join
 
     def load_progress(self):
         """The stations done and the start point of an interrupted run (read when the first
@@ -210,6 +228,24 @@ class Executive:
         dyaw = abs(math.remainder(a[3] - b[3], 2 * math.pi))
         return dt > self.cfg.replan_translation_m or math.degrees(dyaw) > self.cfg.replan_yaw_deg
 
+    @staticmethod
+    def _differs(a, b, m, deg):
+        return (math.dist(a[:3], b[:3]) > m or
+                math.degrees(abs(math.remainder(a[3] - b[3], 2 * math.pi))) > deg)
+
+    def settled_off_plan(self, now, pose4):
+        """True once when the match has settled (settled band, superseded_pose_s) away from
+        the plan's pose by more than the settled band (see ExecutiveConfig)."""
+        c = self.cfg
+        if c.settled_yaw_deg <= 0 and c.settled_translation_m <= 0:
+            return False
+        m, deg = c.settled_translation_m or float("inf"), c.settled_yaw_deg or float("inf")
+        if self.anchor_pose4 is None or self._differs(self.anchor_pose4, pose4, m, deg):
+            self.anchor_pose4, self.t_anchor = list(pose4), now
+            return False
+        return (now - self.t_anchor >= c.superseded_pose_s
+                and self._differs(self.plan.pose4, self.anchor_pose4, m, deg))
+
     def _send(self, leg, now, out, inp):
         """The single place a leg leaves: inspection legs only with a good match."""
         if leg.kind in ("transfer", "join") and not self.match_ok(inp):
@@ -228,12 +264,16 @@ class Executive:
         st = self.plan.stations[index]
         try:
             if join_from is not None:
-                also = [self.prev_pose4] if self.prev_pose4 is not None else []
+                also = self._also(now)
                 leg = self.plan.join_leg(join_from, index, also)
             else:
                 leg = self.plan.station_leg(index)
         except PlanError as e:
             self.join_failures += 1
+            if join_from is not None and self.replans and self.replans[-1].get("join") is None:
+                self.replans[-1].setdefault("join_failures", []).append(
+                    {"t": round(now, 3), "station_id": st.station_id, "why": str(e)})
+                out.append(Action("replan", value=self.replans[-1]))
             if self.join_failures >= 3:
                 out.append(Action("hold", value=inp.odom_position))
                 self._to(State.FAILED, "no safe leg to station %d after %d tries (%s): holding, "
@@ -246,10 +286,26 @@ class Executive:
                 st.station_id, self.join_failures, e), inp, State.HOLD)
             return
         self.join_failures = 0
+        if join_from is not None and self.replans and self.replans[-1].get("join") is None:
+            self.replans[-1]["join"] = {
+                "t": round(now, 3), "station_id": st.station_id, "index": index,
+                "leg_length_m": round(leg.length_m(), 2),
+                "leg_min_clearance_m": round(float(leg.min_clearance_m), 3),
+                "checked_against": "new pose (safe_distance + margin) and the pose flown "
+                                   "before (safe_distance)"}
+            out.append(Action("replan", value=self.replans[-1]))
         self._send(leg, now, out, inp)
         self._to(State.TRANSFER, "to station %d (index %d of %d, %s/%s, r %.1f m)" % (
             st.station_id, index, len(self.plan.stations), st.side, st.level, st.radial_m),
             now, out)
+
+    def _also(self, now):
+        """The poses a path is also checked against: the one flown before the last re-plan,
+        until the matcher has confirmed the new one for superseded_pose_s."""
+        if self.prev_pose4 is None or (self.t_replan is not None and
+                                       now - self.t_replan >= self.cfg.superseded_pose_s):
+            return []
+        return [self.prev_pose4]
 
     def _disarm_hold(self, now, out, reason, inp, state=State.HOLD):
         if self.state == State.DWELL:
@@ -269,7 +325,7 @@ class Executive:
             self._to(State.ABORTED if kind == "abort" else State.FAILED,
                      "%s before any plan: holding where it is" % kind, now, out)
             return
-        also = [self.prev_pose4] if self.prev_pose4 is not None else []
+        also = self._also(now)
         try:
             leg = self.plan.path_to(inp.odom_position, self.start_point, kind, also)
         except PlanError as e:
@@ -355,6 +411,12 @@ class Executive:
                 self._replan(now, out, inp, "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]"
                              % (*inp.match_pose4[:3], math.degrees(inp.match_pose4[3])))
                 return out
+            if self.settled_off_plan(now, inp.match_pose4):
+                self._replan(now, out, inp, "turbine match settled at [%.2f, %.2f, %.2f, %.1f deg]"
+                             " for %.0f s, off the plan's pose" % (
+                                 *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]),
+                                 now - self.t_anchor))
+                return out
 
         if s == State.TRANSFER:
             st = self.plan.stations[self.current]
@@ -396,8 +458,15 @@ class Executive:
 
         if s == State.HOLD:
             why = self.why_not(inp)
-            if not why and self.join_failures == 0:
-                self._resume(now, out, inp, "conditions back")
+            confirmed = (self.join_failures > 0 and not self.retried_confirmed
+                         and self.prev_pose4 is not None and self.t_replan is not None
+                         and now - self.t_replan >= self.cfg.superseded_pose_s)
+            if not why and (self.join_failures == 0 or confirmed):
+                if confirmed:
+                    self.retried_confirmed = True
+                self._resume(now, out, inp, "conditions back" if not confirmed else
+                             "the re-planned pose confirmed for %.0f s (the pose before is "
+                             "refuted)" % (now - self.t_replan))
             elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
                     and inp.odom_position is not None:
                 try:
@@ -457,18 +526,52 @@ class Executive:
         if self.moved(inp.match_pose4):
             self.prev_pose4 = self.plan.pose4
             self.plan = self.make_plan(inp.match_pose4)
+            self.t_replan, self.retried_confirmed = now, False
+            k = self.next_undone()
+            self.replans.append(replan_record(
+                now, "turbine match moved while holding (%s)" % why, self.state,
+                None, self.prev_pose4, self.plan.pose4, inp.odom_position, list(self.done),
+                None if k is None else self.plan.stations[k].station_id))
+            out.append(Action("replan", value=self.replans[-1]))
         out.append(Action("log", text=why + ": continuing from the UAV's position"))
         self._continue(now, out, inp, join=True)
 
     def _replan(self, now, out, inp, why):
+        was, cur = self.state, self.current
+        cur_id = self.plan.stations[cur].station_id if cur >= 0 else None
         if self.state == State.DWELL:
             out.append(Action("disarm"))
             self.rec = None
         self.prev_pose4 = self.plan.pose4
         self.plan = self.make_plan(inp.match_pose4)
+        self.t_replan, self.retried_confirmed = now, False
         self._persist()
         k = self.next_undone()
+        self.replans.append(replan_record(
+            now, why, was, cur_id, self.prev_pose4, self.plan.pose4, inp.odom_position,
+            list(self.done), None if k is None else self.plan.stations[k].station_id))
+        out.append(Action("replan", value=self.replans[-1]))
         out.append(Action("log", text="re-plan (%s): %d of %d stations done, continuing at "
                           "station %s" % (why, len(self.done), len(self.plan.stations),
                                           "-" if k is None else self.plan.stations[k].station_id)))
         self._continue(now, out, inp, join=True)
+
+
+def replan_record(now, why, state, station_id, pose_from, pose_to, uav, done, join_id):
+    """What the report says about one re-plan: when (node clock, s), why, what the executive was
+    doing (state, station: a DWELL is interrupted and its station dwelt at again), the turbine
+    pose before / after ([x, y, z, yaw rad] world) and the yaw change, where the UAV was, the
+    stations already done (not flown again) and the station the join leg goes to (``join`` is
+    filled in when the leg is planned; ``join_failures`` lists the tries that found no safe leg)."""
+    dyaw = math.degrees(math.remainder(pose_to[3] - pose_from[3], 2 * math.pi))
+    return {"t": round(now, 3), "why": why, "state": state.name,
+            "from_station_id": station_id,
+            "interrupted_dwell": state == State.DWELL,
+            "pose_from": [round(float(v), 4) for v in pose_from],
+            "pose_to": [round(float(v), 4) for v in pose_to],
+            "yaw_change_deg": round(dyaw, 3),
+            "translation_m": round(math.dist(pose_from[:3], pose_to[:3]), 3),
+            "uav": None if uav is None else [round(float(v), 3) for v in uav],
+            "stations_done": list(done),
+            "skipped_already_done": list(done),
+            "join_station_id": join_id, "join": None}
