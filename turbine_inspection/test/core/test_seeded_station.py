@@ -29,7 +29,8 @@ def _tools():
     import roslib.packages
     rf = roslib.packages.find_node("turbine_sim", "make_rangefinder_stream")
     host = roslib.packages.find_node("turbine_inspection", "fw_host")
-    assert rf and host, "build turbine_sim (make_rangefinder_stream) and turbine_inspection (fw_host)"
+    assert rf and host, \
+        "build turbine_sim (make_rangefinder_stream) and turbine_inspection (fw_host)"
     return Tools(rf[0], "", "", host[0], "host")
 
 
