@@ -40,7 +40,7 @@ camera:
   shutter_lag_ms: 80          # ms, the shutter pulse -> exposure lag: the still shows the rotor at pulse + lag; the board is told `LAG` (0..2000)
 rotor_state:                  # issue 15: seeded prediction from turbine_matching/RotorState (~rotor_state_in)
   use: true                   # seed the board (MODE P + SEED) from a valid, fresh rotor state; false = the reactive mode (the old behaviour)
-  max_age_s: 1.0              # s, a rotor state older than this at the arrival is not used (reactive instead)
+  max_age_s: 2.0              # s, a rotor state older than this at the arrival is not used (reactive instead); the loaded demo machine delivers them up to ~1.2 s after their stamp, and 2 s x the estimate's <= 0.05 rpm error is < 1 deg
   seed_resend_period_s: 0.5   # s, SEED re-sent this often during the dwell (0.05..0.5: >= 2 Hz, CONTRACTS 6)
   reactive_baseline: true     # also run the reactive mode on each seeded station's stream (the report's reactive figure; no images stored)
 sim_start_timeout_s: 10.0     # s (wall) to wait for the live simulator's start time (~sim_start_time_in, latched) at the hand-over

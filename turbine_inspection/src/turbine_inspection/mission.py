@@ -36,7 +36,7 @@ class MissionConfig:
     # use_rotor_state the station seeds the firmware's prediction from the rotor state
     shutter_lag_ms: int = 80         # ms, pulse -> exposure (0..2000: the firmware's LAG range)
     use_rotor_state: bool = True     # seed the board (SEED) from a valid, fresh rotor state
-    rotor_state_max_age_s: float = 1.0  # s, an older rotor state at the arrival is not used
+    rotor_state_max_age_s: float = 2.0  # s, an older rotor state at the arrival is not used
     seed_resend_period_s: float = 0.5   # s, SEED re-sent this often (>= 2 Hz: CONTRACTS 6)
     reactive_baseline: bool = True   # also run the reactive mode on the same stream (report figure)
 
