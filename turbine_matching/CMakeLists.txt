@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs pcl_conversions pcl_ros rosbag message_generation param_loader)
+  tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs pcl_conversions pcl_ros rosbag message_generation param_loader turbine_description)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation registration io)
@@ -20,6 +20,7 @@ catkin_package(
   LIBRARIES turbine_matching_core
   CATKIN_DEPENDS roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs visualization_msgs
     diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_msgs nav_msgs param_loader pcl_conversions pcl_ros rosbag message_runtime
+    turbine_description
   DEPENDS EIGEN3 PCL)
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${PCL_INCLUDE_DIRS})

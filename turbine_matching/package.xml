@@ -17,6 +17,7 @@
 
   <depend>roscpp</depend>
   <depend>param_loader</depend>
+  <depend>turbine_description</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>std_msgs</depend>

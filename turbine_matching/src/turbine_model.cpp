@@ -2,6 +2,8 @@
 // Geometry and frame: docs/CONTRACTS.md sections 1-2 (see turbine_model.h).
 #include "turbine_matching/turbine_model.h"
 
+#include <turbine_description/geometry.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
@@ -16,11 +18,9 @@ namespace turbine_matching {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-/// Blade tips must clear the ground by this much (docs/CONTRACTS.md section 2).
-constexpr double kGroundClearance_m = 2.0;
-/// The nacelle box starts this far behind the hub centre (docs/CONTRACTS.md section 2).
-constexpr double kNacelleGap_m = 1.5;
-constexpr double kMaxTilt_deg = 30.0;
+using turbine_description::kNacelleGap_m;
+using turbine_description::rotorAxis;
+using turbine_description::towerTop_m;
 
 std::string fmt(double v) {
   std::ostringstream os;
@@ -44,21 +44,12 @@ void checkPointBudget(double expected_points, const char* what) {
   }
 }
 
-double towerTop_m(const TurbineDimensions& d) {
-  return d.hub_height - 0.5 * d.nacelle_height;
-}
-
-Eigen::Vector3d rotorAxis(const TurbineDimensions& d) {
-  const double t = d.rotor_tilt_deg * kPi / 180.0;
-  return {std::cos(t), 0.0, std::sin(t)};
-}
-
-/// Right-handed basis (e1, e2, axis) of the disc: e1 = y, e2 = axis x e1 ("up" in the disc plane).
+/// Right-handed basis (e1, e2, axis) of the disc: e1 = y (disc side), e2 = axis x e1 (disc up).
 void discBasis(const TurbineDimensions& d, Eigen::Vector3d* e1, Eigen::Vector3d* e2,
                Eigen::Vector3d* axis) {
   *axis = rotorAxis(d);
-  *e1 = Eigen::Vector3d::UnitY();
-  *e2 = axis->cross(*e1);
+  *e1 = turbine_description::discSide(d);
+  *e2 = turbine_description::discUp(d);
 }
 
 struct MeshBuilder {
@@ -111,59 +102,6 @@ const char* partName(ModelPart part) {
   return "unknown";
 }
 
-std::string validateDimensions(const TurbineDimensions& d) {
-  std::vector<std::string> errors;
-  const std::pair<const char*, double> lengths[] = {
-      {"hub_height", d.hub_height},
-      {"rotor_radius", d.rotor_radius},
-      {"rotor_width", d.rotor_width},
-      {"rotor_overhang", d.rotor_overhang},
-      {"tower_diameter_foot", d.tower_diameter_foot},
-      {"tower_diameter_top", d.tower_diameter_top},
-      {"nacelle_length", d.nacelle_length},
-      {"nacelle_width", d.nacelle_width},
-      {"nacelle_height", d.nacelle_height},
-  };
-  bool all_positive = true;
-  for (const auto& [name, value] : lengths) {
-    if (!std::isfinite(value) || value <= 0.0) {
-      errors.push_back(std::string(name) + " (" + fmt(value) + " m) must be a finite length > 0");
-      all_positive = false;
-    }
-  }
-  if (!std::isfinite(d.rotor_tilt_deg) || d.rotor_tilt_deg < 0.0 ||
-      d.rotor_tilt_deg >= kMaxTilt_deg) {
-    errors.push_back("rotor_tilt_deg (" + fmt(d.rotor_tilt_deg) + " deg) must be in [0, " +
-                     fmt(kMaxTilt_deg) + ") deg");
-  }
-  if (all_positive) {
-    if (!(d.rotor_radius + kGroundClearance_m < d.hub_height)) {
-      errors.push_back("rotor_radius (" + fmt(d.rotor_radius) +
-                       " m) + 2 m must be below hub_height (" + fmt(d.hub_height) +
-                       " m): the blades would hit the ground");
-    }
-    if (!(d.rotor_overhang > 0.5 * d.tower_diameter_top + 0.5 * d.rotor_width)) {
-      errors.push_back("rotor_overhang (" + fmt(d.rotor_overhang) +
-                       " m) must exceed tower_diameter_top/2 + rotor_width/2 (" +
-                       fmt(0.5 * d.tower_diameter_top + 0.5 * d.rotor_width) +
-                       " m): the disc would cut the tower");
-    }
-    if (!(d.tower_diameter_top <= d.tower_diameter_foot)) {
-      errors.push_back("tower_diameter_top (" + fmt(d.tower_diameter_top) +
-                       " m) must not exceed tower_diameter_foot (" + fmt(d.tower_diameter_foot) +
-                       " m)");
-    }
-    if (!(towerTop_m(d) > 0.0)) {
-      errors.push_back("nacelle_height/2 (" + fmt(0.5 * d.nacelle_height) +
-                       " m) must be below hub_height (" + fmt(d.hub_height) +
-                       " m): the tower would have no height");
-    }
-  }
-  std::string out;
-  for (const auto& e : errors) out += (out.empty() ? "" : "; ") + e;
-  return out;
-}
-
 TriangleMesh buildTurbineMesh(const TurbineDimensions& d, int segments) {
   const std::string err = validateDimensions(d);
   if (!err.empty()) throw std::invalid_argument("invalid turbine dimensions: " + err);
@@ -193,7 +131,7 @@ TriangleMesh buildTurbineMesh(const TurbineDimensions& d, int segments) {
   // Disc: closed cylinder centred at the hub, axis tilted up.
   Eigen::Vector3d e1, e2, axis;
   discBasis(d, &e1, &e2, &axis);
-  const Eigen::Vector3d hub(d.rotor_overhang, 0.0, d.hub_height);
+  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
   const Eigen::Vector3d back = hub - 0.5 * d.rotor_width * axis;
   const Eigen::Vector3d front = hub + 0.5 * d.rotor_width * axis;
   const int disc0 = static_cast<int>(mesh.vertices.size());
@@ -429,7 +367,7 @@ pcl::PointCloud<pcl::PointXYZL>::Ptr buildMatchingModel(const TurbineDimensions&
   // Disc: layers from the back face to the front face; each layer is concentric rings.
   Eigen::Vector3d e1, e2, axis;
   discBasis(d, &e1, &e2, &axis);
-  const Eigen::Vector3d hub(d.rotor_overhang, 0.0, d.hub_height);
+  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
   const int n_radial = std::max(1, static_cast<int>(std::lround(d.rotor_radius / s)));
   for (int l = 0; l < disc_layers; ++l) {
     const Eigen::Vector3d centre =

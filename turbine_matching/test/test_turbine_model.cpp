@@ -122,7 +122,7 @@ TEST(ValidateDimensions, EveryLengthMustBePositiveAndFinite) {
       d.*fields[f] = v;
       const std::string msg = tmod::validateDimensions(d);
       EXPECT_NE(msg.find(names[f]), std::string::npos) << names[f] << " = " << v << ": " << msg;
-      EXPECT_NE(msg.find("> 0"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("must be in (0, "), std::string::npos) << msg;
     }
   }
 }
@@ -156,15 +156,21 @@ TEST(ValidateDimensions, TowerTaperAndTiltAndNacelleHeight) {
   EXPECT_NE(tmod::validateDimensions(d).find("must not exceed tower_diameter_foot"),
             std::string::npos);
   d = {};
-  for (double tilt : {-1.0, 30.0, 90.0, std::nan("")}) {
+  for (double tilt : {-1.0, 15.5, 30.0, 90.0, std::nan("")}) {  // one range: [0, 15]
     d.rotor_tilt_deg = tilt;
     EXPECT_NE(tmod::validateDimensions(d).find("rotor_tilt_deg"), std::string::npos) << tilt;
   }
   d = {};
   d.rotor_tilt_deg = 0.0;
   EXPECT_EQ(tmod::validateDimensions(d), "");
-  d.nacelle_height = 100.0;
-  EXPECT_NE(tmod::validateDimensions(d).find("the tower would have no height"), std::string::npos);
+  d.rotor_tilt_deg = 15.0;
+  EXPECT_EQ(tmod::validateDimensions(d), "");
+  d.hub_height = 10.5;
+  d.rotor_radius = 5.0;
+  d.nacelle_height = 20.0;
+  EXPECT_NE(tmod::validateDimensions(d).find("the tower would be 1 m tall or less"),
+            std::string::npos)
+      << tmod::validateDimensions(d);
 }
 
 TEST(ValidateDimensions, ReportsAllProblemsAtOnce) {

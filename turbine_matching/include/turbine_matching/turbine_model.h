@@ -7,6 +7,7 @@
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <turbine_description/dimensions.h>
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -16,25 +17,18 @@
 
 namespace turbine_matching {
 
-/// Dimensions of the turbine (names, units and defaults as in docs/CONTRACTS.md).
-struct TurbineDimensions {
-  double hub_height = 45.0;          ///< m, ground to hub centre
-  double rotor_radius = 30.0;        ///< m, hub centre to blade tip
-  double rotor_width = 2.0;          ///< m, thickness of the model disc along the rotor axis
-  double rotor_overhang = 4.0;       ///< m, tower axis to disc plane (along +x)
-  double rotor_tilt_deg = 5.0;       ///< deg, upward tilt of the rotor axis
-  double tower_diameter_foot = 4.0;  ///< m
-  double tower_diameter_top = 2.5;   ///< m
-  bool with_nacelle = true;          ///< include the nacelle box in the model
-  double nacelle_length = 10.0;      ///< m, along -x, starting 1.5 m behind the hub centre
-  double nacelle_width = 3.5;        ///< m, along y
-  double nacelle_height = 3.5;       ///< m, along z, centred on hub_height
+/// The turbine's dimensions (the stack's one definition, turbine_description/dimensions.h: names,
+/// units, defaults, ranges as docs/CONTRACTS.md section 2) plus this package's model option.
+struct TurbineDimensions : turbine_description::TurbineDimensions {
+  bool with_nacelle = true;  ///< include the nacelle box in the model
 };
 
-/// Empty string if the dimensions are physically consistent, otherwise a message that names the
-/// offending value(s) (e.g. "rotor_radius (50 m) + 2 m must be below hub_height (45 m): the blades
-/// would hit the ground").
-std::string validateDimensions(const TurbineDimensions& dims);
+/// Empty string if the dimensions are physically consistent, otherwise every problem, naming the
+/// offending values (turbine_description::validate(), e.g. "rotor_radius (50 m) + 2 m must be
+/// below hub_height (45 m): the blade tips would hit the ground").
+inline std::string validateDimensions(const TurbineDimensions& dims) {
+  return turbine_description::validate(dims);
+}
 
 /// Which part of the turbine a triangle / point belongs to (stored in pcl::PointXYZL::label).
 enum class ModelPart : std::uint32_t { kTower = 0, kDisc = 1, kNacelle = 2 };
