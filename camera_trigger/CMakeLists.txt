@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs geometry_msgs message_generation param_loader roscpp sensor_msgs std_msgs
-  std_srvs tf2 tf2_eigen tf2_msgs tf2_ros turbine_matching)
+  std_srvs tf2 tf2_eigen tf2_msgs tf2_ros turbine_description turbine_matching)
 find_package(Eigen3 REQUIRED)
 
 catkin_python_setup()
@@ -19,7 +19,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES camera_trigger_core
   CATKIN_DEPENDS diagnostic_msgs geometry_msgs message_runtime param_loader roscpp sensor_msgs
-    std_msgs std_srvs tf2 tf2_eigen tf2_msgs tf2_ros turbine_matching
+    std_msgs std_srvs tf2 tf2_eigen tf2_msgs tf2_ros turbine_description turbine_matching
   DEPENDS EIGEN3)
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})

@@ -8,11 +8,11 @@ import bisect
 import csv
 import math
 from collections import deque
-from dataclasses import dataclass
 from typing import Any, Deque, Dict, List, Optional, Tuple
 
 import cv2
 import numpy as np
+import turbine_description as td
 
 
 # ---------------------------------------------------------------------------------------- sharpness
@@ -102,77 +102,11 @@ class ShotImagePairer:
 
 
 # ---------------------------------------------------------------------------------------- geometry
-@dataclass
-class Turbine:
-    hub_height: float = 45.0
-    rotor_radius: float = 30.0
-    rotor_width: float = 2.0
-    rotor_overhang: float = 4.0
-    rotor_tilt_deg: float = 5.0
-    hub_diameter: float = 3.0
-
-    def validate(self) -> str:
-        vals = [self.hub_height, self.rotor_radius, self.rotor_width, self.rotor_overhang,
-                self.hub_diameter]
-        if not all(math.isfinite(v) and v > 0 for v in vals):
-            return "all turbine lengths must be finite and > 0"
-        if not (math.isfinite(self.rotor_tilt_deg) and abs(self.rotor_tilt_deg) < 45):
-            return "rotor_tilt_deg must be in (-45, 45)"
-        if not self.rotor_radius + 2.0 < self.hub_height:
-            return "rotor_radius + 2 m must be < hub_height"
-        return ""
-
-    def hub(self) -> np.ndarray:
-        return np.array([self.rotor_overhang, 0.0, self.hub_height])
-
-    def axis(self) -> np.ndarray:
-        t = math.radians(self.rotor_tilt_deg)
-        return np.array([math.cos(t), 0.0, math.sin(t)])
-
-
-@dataclass
-class DiscHit:
-    hits: bool
-    reason: str = ""
-    distance_m: float = float("nan")
-    radial_m: float = float("nan")
-    blade_angle_rad: float = float("nan")  # 0 = up, +pi/2 toward turbine +y
-    front_side: bool = True
-
-
-def intersect_disc(turbine: Turbine, T_world_turbine: np.ndarray, origin_world, direction_world
-                   ) -> DiscHit:
-    """The gimbal ray (world) against the disc mid-plane; same conventions as the C++ core."""
-    o_w = np.asarray(origin_world, float)
-    d_w = np.asarray(direction_world, float)
-    n = float(np.linalg.norm(d_w))
-    if not (n > 1e-12 and np.all(np.isfinite(o_w)) and np.isfinite(n)):
-        return DiscHit(False, "invalid ray")
-    R, t = T_world_turbine[:3, :3], T_world_turbine[:3, 3]
-    o = R.T @ (o_w - t)
-    d = R.T @ (d_w / n)
-    c, a = turbine.hub(), turbine.axis()
-    axial = float((o - c) @ a)
-    front = axial >= 0
-    cos_inc = float(d @ a)
-    if abs(cos_inc) < 1e-9:
-        return DiscHit(False, "ray parallel to the disc", front_side=front)
-    s = -axial / cos_inc
-    if s <= 0:
-        return DiscHit(False, "disc behind the sensor", front_side=front)
-    p = o + s * d
-    rel = p - c
-    in_plane = rel - (rel @ a) * a
-    up = np.array([0.0, 0.0, 1.0]) - a[2] * a
-    up /= np.linalg.norm(up)
-    side = np.cross(up, a)
-    hit = DiscHit(True, "", s, float(np.linalg.norm(in_plane)),
-                  math.atan2(float(in_plane @ side), float(in_plane @ up)), front)
-    if hit.radial_m > turbine.rotor_radius:
-        hit.hits, hit.reason = False, "ray passes outside the rotor"
-    elif hit.radial_m < turbine.hub_diameter / 2:
-        hit.hits, hit.reason = False, "ray hits the hub"
-    return hit
+# The turbine and the ray-disc intersection are the stack's one definition (turbine_description,
+# the twin of the bridge's C++ core); the names stay for the tagger node.
+Turbine = td.TurbineDimensions
+DiscHit = td.DiscHit
+intersect_disc = td.intersect_disc
 
 
 def gimbal_ray(T_world_base: np.ndarray, offset_m, yaw_rad: float, pitch_rad: float):
@@ -295,7 +229,7 @@ def make_sidecar(*, shot: Dict[str, Any], image_file: Optional[str], image_stamp
     if T_world_base is not None and T_world_turbine is not None:
         T_turbine_base = np.linalg.inv(T_world_turbine) @ T_world_base
         pose_turbine = pose_dict(T_turbine_base)
-        axial = float((T_turbine_base[:3, 3] - turbine.hub()) @ turbine.axis())
+        axial = float((T_turbine_base[:3, 3] - td.hub_centre(turbine)) @ td.rotor_axis(turbine))
         side = "front" if axial >= 0 else "back"
         level = level_of(float(T_turbine_base[2, 3]), turbine, level_tolerance_m)
     on_disc = hit is not None and hit.hits

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional
 
 import numpy as np
+import turbine_description as td
 
 from . import rangefinder
 from .camera import CameraModel, Renderer, RotorModel, blade_nearest, visible_sections
@@ -172,7 +173,7 @@ class StationRunner:
                                        rotor_width=world.rotor_width_m,
                                        rotor_overhang=r.rotor_overhang,
                                        rotor_tilt_deg=r.rotor_tilt_deg, hub_diameter=r.hub_diameter)
-        err = self.turbine.validate()
+        err = td.validate(self.turbine)
         if err:
             raise ValueError("turbine: " + err)
         self.renderer = Renderer(cfg.camera, r, world.T_world_turbine_phys)

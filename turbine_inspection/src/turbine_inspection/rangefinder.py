@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import List
 
 import numpy as np
+import turbine_description as td
 
 
 class FirmwareUnavailable(RuntimeError):
@@ -36,7 +37,7 @@ def station_geometry(turbine, T_world_turbine, T_world_base, gimbal_pitch_rad, t
     origin, direction = tagging.gimbal_ray(T_world_base, [0.0, 0.0, 0.0], 0.0, gimbal_pitch_rad)
     hit = tagging.intersect_disc(turbine, T_world_turbine, origin, direction)
     d_t = np.asarray(T_world_turbine)[:3, :3].T @ (direction / np.linalg.norm(direction))
-    cos_inc = abs(float(d_t @ turbine.axis()))
+    cos_inc = abs(float(d_t @ td.rotor_axis(turbine)))
     return StationGeometry(bool(hit.hits), hit.reason, float(hit.distance_m), float(hit.radial_m),
                            math.degrees(hit.blade_angle_rad) if math.isfinite(hit.blade_angle_rad)
                            else float("nan"), cos_inc, bool(hit.front_side))
