@@ -20,6 +20,7 @@
   <depend>std_msgs</depend>
   <exec_depend>std_srvs</exec_depend>
   <depend>param_loader</depend>
+  <exec_depend>turbine_description</exec_depend>
 
   <exec_depend>rospy</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+import turbine_description as td
 
 
 @dataclass
@@ -41,38 +42,24 @@ class CameraModel:
         return self.height_px / 2.0
 
 
-@dataclass
-class RotorModel:
-    """What the renderer needs of the turbine (contract names, metres / degrees)."""
-    hub_height: float = 45.0
-    rotor_radius: float = 30.0
-    rotor_overhang: float = 4.0
-    rotor_tilt_deg: float = 5.0
-    hub_diameter: float = 3.0
-    blade_chord_root: float = 3.0
-    blade_chord_tip: float = 1.0
-    tower_diameter_foot: float = 4.0
-    tower_diameter_top: float = 2.5
-    nacelle_length: float = 10.0
-    nacelle_width: float = 3.5
-    nacelle_height: float = 3.5
-    blades: int = 3
+class RotorModel(td.TurbineDimensions):
+    """The turbine (turbine_description's TurbineDimensions, the stack's one definition) with the
+    blade geometry the renderer draws; no dimension of its own."""
 
     @classmethod
     def from_dict(cls, d):
-        keys = cls.__dataclass_fields__.keys()
-        return cls(**{k: (int(v) if k == "blades" else float(v)) for k, v in d.items() if k in keys})
+        """The dimensions found in d (a simulator truth or scenario mapping: other keys ignored),
+        the rest at the contract defaults."""
+        return cls(**{f.name: f.type(d[f.name]) for f in td.FIELDS if f.name in d})
 
     def hub(self):
-        return np.array([self.rotor_overhang, 0.0, self.hub_height])
+        return td.hub_centre(self)
 
     def axis(self):
-        t = math.radians(self.rotor_tilt_deg)
-        return np.array([math.cos(t), 0.0, math.sin(t)])
+        return td.rotor_axis(self)
 
     def disc_up(self):
-        t = math.radians(self.rotor_tilt_deg)
-        return np.array([-math.sin(t), 0.0, math.cos(t)])
+        return td.disc_up(self)
 
     def blade_direction(self, angle_deg):
         """Unit vector (turbine frame) from the hub along a blade at that angle."""
@@ -83,9 +70,7 @@ class RotorModel:
         return [(rotor_angle_deg + k * 360.0 / self.blades) % 360.0 for k in range(self.blades)]
 
     def chord(self, r):
-        r0 = self.hub_diameter / 2.0
-        f = np.clip((np.asarray(r, float) - r0) / (self.rotor_radius - r0), 0.0, 1.0)
-        return self.blade_chord_root + (self.blade_chord_tip - self.blade_chord_root) * f
+        return td.blade_chord(self, r)
 
     def blade_polygon(self, angle_deg):
         """The flat tapered blade (in the disc plane) as 4 turbine-frame corners."""
@@ -169,12 +154,9 @@ class Renderer:
         r = self.rotor
         items = []
         # tower: a quad facing the camera is added in render() (needs the view direction)
-        zt = r.hub_height - r.nacelle_height / 2.0
-        x0 = r.rotor_overhang - 1.5
-        bx = [x0 - r.nacelle_length, x0]
-        by = [-r.nacelle_width / 2, r.nacelle_width / 2]
-        bz = [zt, r.hub_height + r.nacelle_height / 2]
-        box = np.array([[x, y, z] for x in bx for y in by for z in bz])
+        lo, hi = td.nacelle_box(r)
+        box = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])
         faces = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
         for f in faces:
             items.append(("nacelle", self.to_world(box[list(f)]), self.NACELLE, None))
@@ -191,7 +173,7 @@ class Renderer:
         items = self._polys(rotor_angle_deg)
         # tower: frustum drawn as the quad of its silhouette seen from the camera
         foot_w = self.to_world([0.0, 0.0, 0.0])[0]
-        top_w = self.to_world([0.0, 0.0, r.hub_height - r.nacelle_height / 2.0])[0]
+        top_w = self.to_world([0.0, 0.0, td.tower_top_z(r)])[0]
         view = foot_w - cam_pos
         side = np.cross(view, [0.0, 0.0, 1.0])
         if np.linalg.norm(side) > 1e-6:

@@ -10,9 +10,11 @@ import csv
 import math
 from typing import Dict, List
 
-DIMENSIONS = ("hub_height", "rotor_radius", "rotor_width", "rotor_overhang", "rotor_tilt_deg",
-              "tower_diameter_foot", "tower_diameter_top", "nacelle_length", "nacelle_width",
-              "nacelle_height", "hub_diameter", "blade_chord_root", "blade_chord_tip")
+import turbine_description as td
+
+# Every real-valued dimension of docs/CONTRACTS.md section 2 (turbine_description's field table);
+# `blades` is read as an integer.
+DIMENSIONS = tuple(f.name for f in td.FIELDS if f.type is float)
 POSITION = ("latitude_deg", "longitude_deg", "ground_ellipsoidal_height_m")
 COLUMNS = ("farm", "turbine_id") + POSITION + DIMENSIONS + ("blades", "position_note")
 
@@ -23,23 +25,14 @@ class FarmError(ValueError):
 
 def _check(row: Dict, where: str) -> None:
     d = row
-    for k in DIMENSIONS:
-        if not d[k] > 0 and k != "rotor_tilt_deg":
-            raise FarmError("%s: %s must be > 0, got %r" % (where, k, d[k]))
-    if not 0.0 <= d["rotor_tilt_deg"] <= 15.0:
-        raise FarmError("%s: rotor_tilt_deg must be in [0, 15], got %r" % (where, d["rotor_tilt_deg"]))
-    if not d["rotor_radius"] + 2.0 < d["hub_height"]:
-        raise FarmError("%s: rotor_radius + 2 m must be < hub_height" % where)
-    if not d["rotor_overhang"] > d["tower_diameter_top"] / 2 + d["rotor_width"] / 2:
-        raise FarmError("%s: rotor_overhang must be > tower_diameter_top/2 + rotor_width/2" % where)
-    if not d["tower_diameter_top"] <= d["tower_diameter_foot"]:
-        raise FarmError("%s: tower_diameter_top must be <= tower_diameter_foot" % where)
+    problems = td.problems(td.TurbineDimensions(**{k: d[k] for k in DIMENSIONS},
+                                                blades=d["blades"]))
+    if problems:
+        raise FarmError("%s: %s" % (where, "; ".join(problems)))
     if not abs(d["latitude_deg"]) <= 89.0 or not abs(d["longitude_deg"]) <= 180.0:
         raise FarmError("%s: latitude/longitude out of range" % where)
     if not -500.0 <= d["ground_ellipsoidal_height_m"] <= 9000.0:
         raise FarmError("%s: ground_ellipsoidal_height_m out of range" % where)
-    if not 1 <= d["blades"] <= 6:
-        raise FarmError("%s: blades must be in [1, 6]" % where)
 
 
 def load(path: str) -> List[Dict]:

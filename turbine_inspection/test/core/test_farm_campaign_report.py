@@ -23,10 +23,11 @@ def test_example_farm_file_loads_and_is_labelled():
 
 
 @pytest.mark.parametrize("col,value,msg", [
-    ("hub_height", "31.0", "rotor_radius + 2 m must be < hub_height"),
-    ("rotor_tilt_deg", "20", "rotor_tilt_deg must be in [0, 15]"),
+    ("hub_height", "31.0", "the blade tips would hit the ground"),
+    ("rotor_tilt_deg", "20", "rotor_tilt_deg (20 deg) must be in [0, 15] deg"),
     ("latitude_deg", "nan", "latitude_deg must be finite"),
-    ("tower_diameter_top", "5.0", "tower_diameter_top must be <= tower_diameter_foot"),
+    ("tower_diameter_top", "5.0", "tower_diameter_top (5 m) must not exceed tower_diameter_foot"),
+    ("blades", "7", "blades (7) must be in [1, 6]"),
     ("blades", "3.5", "blades is not an integer"),
     ("rotor_radius", "30x", "rotor_radius is not a number"),
 ])
