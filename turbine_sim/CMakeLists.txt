@@ -6,7 +6,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  geometry_msgs nav_msgs param_loader rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros)
+  geometry_msgs nav_msgs param_loader rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros
+  turbine_description)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
@@ -14,6 +15,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core
   CATKIN_DEPENDS geometry_msgs nav_msgs param_loader rosbag roscpp rosgraph_msgs roslib sensor_msgs tf2_eigen tf2_msgs tf2_ros
+    turbine_description
   DEPENDS EIGEN3)
 
 include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})

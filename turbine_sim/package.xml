@@ -14,6 +14,7 @@
   <buildtool_depend>catkin</buildtool_depend>
 
   <depend>param_loader</depend>
+  <depend>turbine_description</depend>
   <depend>roscpp</depend>
   <depend>roslib</depend>
   <depend>rosbag</depend>

@@ -167,19 +167,9 @@ Scenario fromNode(const YAML::Node& root, const std::string& origin) {
     {
       MapReader t(r.sub("turbine"), "turbine");
       TurbineParams& p = s.turbine;
-      t.num("hub_height", &p.hub_height);
-      t.num("rotor_radius", &p.rotor_radius);
-      t.num("rotor_width", &p.rotor_width);
-      t.num("rotor_overhang", &p.rotor_overhang);
-      t.num("rotor_tilt_deg", &p.rotor_tilt_deg);
-      t.num("tower_diameter_foot", &p.tower_diameter_foot);
-      t.num("tower_diameter_top", &p.tower_diameter_top);
-      t.num("nacelle_length", &p.nacelle_length);
-      t.num("nacelle_width", &p.nacelle_width);
-      t.num("nacelle_height", &p.nacelle_height);
-      t.num("hub_diameter", &p.hub_diameter);
-      t.num("blade_chord_root", &p.blade_chord_root);
-      t.num("blade_chord_tip", &p.blade_chord_tip);
+      for (const turbine_description::FieldSpec& f : turbine_description::fields()) {
+        if (f.real) t.num(f.name, &(p.*f.real));  // `blades` is not a scenario key: 3 are drawn
+      }
       t.num("blade_pitch_deg", &p.blade_pitch_deg);
       t.num("rpm", &p.rpm);
       t.num("blade_angle_at_start_deg", &p.blade_angle_at_start_deg);
@@ -342,34 +332,9 @@ std::string lidarDriver(const LidarParams& l) {
 
 void validateScenario(const Scenario& s) {
   const TurbineParams& t = s.turbine;
-  const std::pair<const char*, double> lengths[] = {
-      {"turbine.hub_height", t.hub_height},
-      {"turbine.rotor_radius", t.rotor_radius},
-      {"turbine.rotor_width", t.rotor_width},
-      {"turbine.rotor_overhang", t.rotor_overhang},
-      {"turbine.tower_diameter_foot", t.tower_diameter_foot},
-      {"turbine.tower_diameter_top", t.tower_diameter_top},
-      {"turbine.nacelle_length", t.nacelle_length},
-      {"turbine.nacelle_width", t.nacelle_width},
-      {"turbine.nacelle_height", t.nacelle_height},
-      {"turbine.hub_diameter", t.hub_diameter},
-      {"turbine.blade_chord_root", t.blade_chord_root},
-      {"turbine.blade_chord_tip", t.blade_chord_tip}};
-  for (const auto& kv : lengths) {
-    require(kv.second > 0,
-            std::string(kv.first) + " must be > 0 m (got " + std::to_string(kv.second) + ")");
-  }
-  require(t.rotor_radius + 2.0 < t.hub_height,
-          "rotor_radius + 2 m must be < hub_height (blade tips must clear the ground): " +
-              std::to_string(t.rotor_radius) + " + 2 >= " + std::to_string(t.hub_height));
-  require(t.rotor_overhang > t.tower_diameter_top / 2 + t.rotor_width / 2,
-          "rotor_overhang must exceed tower_diameter_top/2 + rotor_width/2 (the disc would cut "
-          "the tower)");
-  require(t.tower_diameter_top <= t.tower_diameter_foot,
-          "tower_diameter_top must be <= tower_diameter_foot");
-  require(t.hub_diameter / 2 < t.rotor_radius, "hub_diameter/2 must be < rotor_radius");
-  require(t.nacelle_height / 2 < t.hub_height - 1.0, "nacelle_height/2 must be < hub_height - 1 m");
-  require(t.rotor_tilt_deg >= 0 && t.rotor_tilt_deg <= 15, "rotor_tilt_deg must be in [0, 15]");
+  const std::string dims = turbine_description::validate(t);
+  require(dims.empty(), "turbine: " + dims);
+  require(t.blades == 3, "turbine.blades must be 3 (the simulator draws three blades)");
   require(t.blade_pitch_deg >= 0 && t.blade_pitch_deg <= 60, "blade_pitch_deg must be in [0, 60]");
   require(std::fabs(t.rpm) <= 40, "|rpm| must be <= 40");
   require(t.nacelle_yaw_start_s >= 0, "turbine.nacelle_yaw_start_s must be >= 0 s");

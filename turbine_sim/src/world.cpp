@@ -1,5 +1,7 @@
 #include "turbine_sim/world.h"
 
+#include <turbine_description/geometry.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -145,7 +147,7 @@ double intersectCylinder(const Cylinder& c, const Eigen::Vector3d& o, const Eige
 
 World::World(const Scenario& scenario) : sc_(scenario) {
   const TurbineParams& t = sc_.turbine;
-  tower_top_z_ = t.hub_height - t.nacelle_height / 2;
+  tower_top_z_ = turbine_description::towerTop_m(t);
   r_foot_ = t.tower_diameter_foot / 2;
   taper_ = (t.tower_diameter_top / 2 - r_foot_) / tower_top_z_;
   const double slope = std::tan(sc_.ground.slope_deg * kDeg);
@@ -154,11 +156,10 @@ World::World(const Scenario& scenario) : sc_(scenario) {
   // The tower is sunk below the lowest ground around its foot so no gap ever shows.
   tower_bottom_z_ = -(slope * r_foot_ + sc_.ground.roughness_m + 1.0);
 
-  nacelle_min_ = Eigen::Vector3d(t.rotor_overhang - 1.5 - t.nacelle_length, -t.nacelle_width / 2,
-                                 t.hub_height - t.nacelle_height / 2);
-  nacelle_max_ = Eigen::Vector3d(t.rotor_overhang - 1.5, t.nacelle_width / 2,
-                                 t.hub_height + t.nacelle_height / 2);
-  hub_ = Eigen::Vector3d(t.rotor_overhang, 0, t.hub_height);
+  const turbine_description::Box nacelle = turbine_description::nacelleBox(t);
+  nacelle_min_ = nacelle.min;
+  nacelle_max_ = nacelle.max;
+  hub_ = turbine_description::hubCentre(t);
   hub_radius_ = t.hub_diameter / 2;
   const double ct = std::cos(t.rotor_tilt_deg * kDeg), st = std::sin(t.rotor_tilt_deg * kDeg);
   R_turbine_rotor_.col(0) = Eigen::Vector3d(ct, 0, st);   // rotor axis (front)

@@ -270,7 +270,7 @@ def test_bad_arguments_and_scenarios_fail_clearly(bags):
         f.write("base: paper_os1_64\nturbine: {rotor_radius: 50}\n")
     p = run([tool("make_bag"), "--scenario", bad, "--out", os.path.join(tmp, "x.bag")],
             check=False)
-    assert p.returncode == 1 and "blade tips must clear the ground" in p.stderr
+    assert p.returncode == 1 and "the blade tips would hit the ground" in p.stderr
     p = run([tool("make_bag"), "--scenario", "nonexistent_name", "--out",
              os.path.join(tmp, "x.bag")], check=False)
     assert p.returncode == 1 and "cannot open scenario file" in p.stderr

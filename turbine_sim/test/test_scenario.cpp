@@ -70,10 +70,12 @@ TEST(Scenario, BadFilesAreRejectedWithClearMessages) {
     const char* expect;  ///< substring of the message
   };
   const Case cases[] = {
-      {"turbine: {rotor_radius: -3}", "turbine.rotor_radius must be > 0"},
-      {"turbine: {rotor_radius: 44}", "blade tips must clear the ground"},
+      {"turbine: {rotor_radius: -3}", "turbine: rotor_radius (-3 m) must be in (0, 200] m"},
+      {"turbine: {rotor_radius: 44}", "the blade tips would hit the ground"},
+      {"turbine: {rotor_tilt_deg: 16}", "turbine: rotor_tilt_deg (16 deg) must be in [0, 15] deg"},
       {"turbine: {rotor_overhang: 1.0}", "disc would cut"},
-      {"turbine: {tower_diameter_top: 5}", "tower_diameter_top must be <="},
+      {"turbine: {tower_diameter_top: 5}",
+       "tower_diameter_top (5 m) must not exceed tower_diameter_foot"},
       {"turbine: {hub_height: .nan}", "'turbine.hub_height' must be finite"},
       {"turbine: {hub_height: tall}", "'turbine.hub_height' must be a number"},
       {"turbine: {hub_hieght: 45}", "unknown key 'turbine.hub_hieght'"},

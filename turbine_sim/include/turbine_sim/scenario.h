@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "turbine_description/dimensions.h"
+
 namespace turbine_sim {
 
 /// Thrown for an unreadable, malformed or physically inconsistent scenario.
@@ -19,23 +21,11 @@ class ScenarioError : public std::runtime_error {
   explicit ScenarioError(const std::string& what) : std::runtime_error(what) {}
 };
 
-/// Turbine dimensions (docs/CONTRACTS.md section 2) plus the simulator-only blade details.
-struct TurbineParams {
-  double hub_height = 45.0;          ///< m, ground to hub centre
-  double rotor_radius = 30.0;        ///< m, hub centre to blade tip
-  double rotor_width = 2.0;          ///< m, thickness of the swept disc used by the model
-  double rotor_overhang = 4.0;       ///< m, tower axis to hub centre (along +x)
-  double rotor_tilt_deg = 5.0;       ///< deg, upward tilt of the rotor axis
-  double tower_diameter_foot = 4.0;  ///< m
-  double tower_diameter_top = 2.5;   ///< m, at hub_height - nacelle_height/2
-  double nacelle_length = 10.0;      ///< m, along x
-  double nacelle_width = 3.5;        ///< m, along y
-  double nacelle_height = 3.5;       ///< m, along z, centred on hub_height
-  double hub_diameter = 3.0;         ///< m, spinner sphere
-  double blade_chord_root = 3.0;     ///< m, chord at the hub
-  double blade_chord_tip = 1.0;      ///< m, chord at the tip
-  double blade_pitch_deg = 15.0;     ///< deg, angle of the flat blade's chord out of the disc plane
-  double rpm = 12.0;                 ///< rev/min, clockwise seen from the front (+x); 0 = stopped
+/// The turbine's dimensions (the stack's one definition, turbine_description/dimensions.h,
+/// docs/CONTRACTS.md section 2; the simulator draws `blades` = 3) plus the simulator-only state.
+struct TurbineParams : turbine_description::TurbineDimensions {
+  double blade_pitch_deg = 15.0;  ///< deg, angle of the flat blade's chord out of the disc plane
+  double rpm = 12.0;              ///< rev/min, clockwise seen from the front (+x); 0 = stopped
   double blade_angle_at_start_deg = 0.0;  ///< deg, blade 0 from straight up, clockwise from front
   double yaw_world_deg = 30.0;            ///< deg, yaw of the turbine frame in world
   // Nacelle yaw during the flight (issue 12): nacelle, hub and rotor turn about the tower axis,
