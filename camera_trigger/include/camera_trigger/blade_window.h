@@ -41,4 +41,13 @@ struct DistanceWindow {
 /// invalid when the ray misses, grazes (incidence below min_incidence_cos) or is out of range.
 DistanceWindow computeWindow(const DiscHit& hit, const WindowConfig& config);
 
+/// Hub centre and rotor axis (unit) in the turbine frame (turbine_description's hubCentre and
+/// rotorAxis under the names this package's callers use).
+inline Eigen::Vector3d hubCentreTurbine(const TurbineDimensions& d) {
+  return turbine_description::hubCentre(d);
+}
+inline Eigen::Vector3d rotorAxisTurbine(const TurbineDimensions& d) {
+  return turbine_description::rotorAxis(d);
+}
+
 }  // namespace camera_trigger
