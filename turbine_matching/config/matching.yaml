@@ -76,6 +76,12 @@ matcher:
   ground_max_correction_m: 3.0  # m, ground and ICP heights disagreeing more: keep ICP's
   rotor_from_recent: true       # rotor and nacelle from the map builder's recent points, not the whole map (a yawing nacelle)
   recent_neighbourhood_m: 4.0   # m, recent points within about this (cells) of a candidate's map points belong to it
+  current_frame:                # the accepted pose in the CURRENT odometry frame (odometry drift; README "Odometry drift")
+    enabled: true               # refine the map's pose (x, y, yaw; z from the ground kept) on the recent points alone
+    min_height_m: 1.0           # m, recent points lower than this above the tower foot (ground) are not used
+    min_tower_points: 15        # tower inliers (any height) the recent points must hold, else the map's pose is used
+    max_shift_m: 2.0            # m, a larger horizontal correction is not used (the map's pose is kept)
+    max_shift_deg: 3.0          # deg, a larger yaw correction is not used
   icp:
     max_iterations: 40
     max_correspondence_start_m: 6.0   # m, correspondence gate, first iteration

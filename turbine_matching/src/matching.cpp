@@ -313,6 +313,15 @@ std::string validate(const MatcherConfig& c) {
   if (c.lost_after_evaluations < 1) e << "lost_after_evaluations must be >= 1; ";
   if (c.recheck_every_evaluations < 0) e << "recheck_every_evaluations must be >= 0; ";
   if (!(c.better_elsewhere_margin_m2 >= 0)) e << "better_elsewhere_margin_m2 must be >= 0 m^2; ";
+  if (!(c.current_min_height_m >= 0 && c.current_min_height_m < c.turbine.hub_height))
+    e << "current_frame min_height_m must be in [0, hub_height) m (got " << c.current_min_height_m
+      << "); ";
+  if (c.current_min_tower_points < 0) e << "current_frame min_tower_points must be >= 0; ";
+  if (!(c.current_max_shift_m > 0 && c.current_max_shift_m <= 20))
+    e << "current_frame max_shift_m must be in (0, 20] m (got " << c.current_max_shift_m << "); ";
+  if (!(c.current_max_shift_deg > 0 && c.current_max_shift_deg <= 30))
+    e << "current_frame max_shift_deg must be in (0, 30] deg (got " << c.current_max_shift_deg
+      << "); ";
   return e.str();
 }
 
@@ -428,8 +437,9 @@ bool TurbineMatcher::checkClock(double now_s) {
   return state_ != before;
 }
 
-bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
-                                    const Pose4D& T_world_turbine, std::string* reason) const {
+void TurbineMatcher::countStructure(const pcl::PointCloud<pcl::PointXYZ>& pts,
+                                    const Pose4D& T_world_turbine, double tower_z_min,
+                                    double tower_z_max, int* tower_points, int* sectors) const {
   const TurbineDimensions& d = cfg_.turbine;
   const Pose4D T_turbine_world = T_world_turbine.inverse();
   std::vector<int> nearest;
@@ -440,18 +450,15 @@ bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
   const Eigen::Vector3d hub(d.rotor_overhang, 0, d.hub_height);
   const Eigen::Vector3d up_in_disc = (Eigen::Vector3d::UnitZ() - axis * axis.z()).normalized();
   const Eigen::Vector3d side_in_disc = up_in_disc.cross(axis);
-  const double lowest_tip = d.hub_height - d.rotor_radius - 1.0;
-  const double tower_band_top =
-      lowest_tip > 3.0 ? lowest_tip : d.hub_height - d.nacelle_height / 2 - 1.0;
   const float inl2 = float(cfg_.inlier_distance_m * cfg_.inlier_distance_m);
-  int tower_points = 0;
+  int towers = 0;
   int sector_count[12] = {0};
   const Eigen::Isometry3d T = T_turbine_world.isometry();
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (nearest[i] < 0 || sq[i] > inl2) continue;
     const auto label = ModelPart((*model_)[nearest[i]].label);
     const Eigen::Vector3d p = T * Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z);
-    if (label == ModelPart::kTower && p.z() < tower_band_top && p.z() > 0.5) ++tower_points;
+    if (label == ModelPart::kTower && p.z() < tower_z_max && p.z() > tower_z_min) ++towers;
     if (label == ModelPart::kDisc) {
       const Eigen::Vector3d v = p - hub;
       const double u = v.dot(up_in_disc), s = v.dot(side_in_disc);
@@ -461,8 +468,20 @@ bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
       }
     }
   }
-  int sectors = 0;
-  for (int s : sector_count) sectors += s >= 3;
+  int n = 0;
+  for (int c : sector_count) n += c >= 3;
+  *tower_points = towers;
+  *sectors = n;
+}
+
+bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
+                                    const Pose4D& T_world_turbine, std::string* reason) const {
+  const TurbineDimensions& d = cfg_.turbine;
+  const double lowest_tip = d.hub_height - d.rotor_radius - 1.0;
+  const double tower_band_top =
+      lowest_tip > 3.0 ? lowest_tip : d.hub_height - d.nacelle_height / 2 - 1.0;
+  int tower_points = 0, sectors = 0;
+  countStructure(pts, T_world_turbine, 0.5, tower_band_top, &tower_points, &sectors);
   std::ostringstream r;
   bool ok = true;
   if (tower_points < cfg_.min_tower_points) {
@@ -493,7 +512,7 @@ double groundHeightNear(const pcl::PointCloud<pcl::PointXYZ>& ground, double x, 
 }
 
 Pose4D TurbineMatcher::refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
-                                        const Pose4D& T0, int iterations) const {
+                                        const Pose4D& T0, int iterations, bool hold_z) const {
   const TurbineDimensions& d = cfg_.turbine;
   const double tilt = d.rotor_tilt_deg * M_PI / 180.0;
   const Eigen::Vector3d axis(std::cos(tilt), 0, std::sin(tilt));
@@ -532,12 +551,136 @@ Pose4D TurbineMatcher::refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& so
     }
     Pose4D next;
     if (src.size() < 3 || !estimateRigid4Dof(src, dst, &next)) break;
+    // The rotation is about z only, so z separates: holding it leaves the optimal x, y, yaw.
+    if (hold_z) next.z = T0.z;
     const bool converged = std::hypot(next.x - T.x, next.y - T.y) < 1e-4 &&
                            std::abs(next.z - T.z) < 1e-4 && angleDiff(next.yaw, T.yaw) < 1e-6;
     T = next;
     if (converged) break;
   }
   return T;
+}
+
+Pose4D TurbineMatcher::alignToSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
+                                       const Pose4D& T0, int iterations, bool hold_z) const {
+  const TurbineDimensions& d = cfg_.turbine;
+  const double tilt = d.rotor_tilt_deg * M_PI / 180.0;
+  const Eigen::Vector3d axis(std::cos(tilt), 0, std::sin(tilt));
+  const Eigen::Vector3d hub(d.rotor_overhang, 0, d.hub_height);
+  const double z_top = d.hub_height - d.nacelle_height / 2;
+  const double r_foot = d.tower_diameter_foot / 2, r_top = d.tower_diameter_top / 2;
+  const double gate2 = cfg_.icp.max_correspondence_end_m * cfg_.icp.max_correspondence_end_m;
+  constexpr double kHuber = 0.5;  // m
+  const NearestGrid& grid = icp_->grid();
+  Pose4D T = T0;
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d b = Eigen::Vector4d::Zero();
+    int used = 0;
+    const Eigen::Isometry3d M = T.isometry();
+    for (const auto& p : source) {
+      const Eigen::Vector3d q = M * Eigen::Vector3d(p.x, p.y, p.z);
+      const int ni = grid.nearest(q.cast<float>());
+      if (ni < 0 || ((*model_)[ni].getVector3fMap() - q.cast<float>()).squaredNorm() > gate2)
+        continue;
+      // One row per residual r = n . (q - target): d r / d(x, y, z, yaw) for q' = Rz(dyaw) q + dt.
+      const auto row = [&](const Eigen::Vector3d& n, double r) {
+        const Eigen::Vector4d j(n.x(), n.y(), n.z(), -q.y() * n.x() + q.x() * n.y());
+        const double w = std::abs(r) <= kHuber ? 1.0 : kHuber / std::abs(r);
+        A += w * j * j.transpose();
+        b += w * r * j;
+      };
+      const auto part = ModelPart((*model_)[ni].label);
+      if (part == ModelPart::kDisc) {
+        row(axis, (q - hub).dot(axis));
+      } else if (part == ModelPart::kTower && q.z() > 0 && q.z() < z_top) {
+        const double h = std::hypot(q.x(), q.y());
+        if (h < 1e-6) continue;
+        row(Eigen::Vector3d(q.x() / h, q.y() / h, 0),
+            h - (r_foot + (r_top - r_foot) * q.z() / z_top));
+      } else {
+        const Eigen::Vector3d r = q - (*model_)[ni].getVector3fMap().cast<double>();
+        row(Eigen::Vector3d::UnitX(), r.x());
+        row(Eigen::Vector3d::UnitY(), r.y());
+        row(Eigen::Vector3d::UnitZ(), r.z());
+      }
+      ++used;
+    }
+    if (used < 10) break;
+    if (hold_z) {
+      A.row(2).setZero();
+      A.col(2).setZero();
+      A(2, 2) = 1;
+      b(2) = 0;
+    }
+    const Eigen::Vector4d delta = A.ldlt().solve(-b);
+    if (!delta.allFinite()) break;
+    Pose4D inc;
+    inc.x = delta(0);
+    inc.y = delta(1);
+    inc.z = hold_z ? 0.0 : delta(2);
+    inc.yaw = delta(3);
+    T = inc.compose(T);
+    if (delta.head<3>().norm() < 1e-4 && std::abs(delta(3)) < 1e-6) break;
+  }
+  return T;
+}
+
+TurbineMatcher::CurrentRefinement TurbineMatcher::refineOnCurrent(
+    const pcl::PointCloud<pcl::PointXYZ>& recent, const Pose4D& P) const {
+  CurrentRefinement r;
+  r.pose = P;
+  // The recent points near the model at P (the surface refinement's own gate), above the ground.
+  const Eigen::Isometry3f T_turbine_world = P.inverse().isometry().cast<float>();
+  const float gate2 = float(cfg_.icp.max_correspondence_end_m * cfg_.icp.max_correspondence_end_m);
+  pcl::PointCloud<pcl::PointXYZ> near, thin;
+  for (const auto& q : recent) {
+    const Eigen::Vector3f t = T_turbine_world * q.getVector3fMap();
+    if (!(t.z() > float(cfg_.current_min_height_m))) continue;
+    const int ni = icp_->grid().nearest(t);
+    if (ni < 0 || ((*model_)[ni].getVector3fMap() - t).squaredNorm() > gate2) continue;
+    near.push_back(q);
+  }
+  thinCloud(near, cfg_.icp_voxel_m, cfg_.fine_max_points, &thin);
+  r.points = int(thin.size());
+  std::ostringstream why;
+  if (thin.size() < 20) {
+    why << "too few recent points at the turbine (" << thin.size() << ")";
+    r.reason = why.str();
+    return r;
+  }
+  const Pose4D refined = alignToSurfaces(thin, P.inverse(), 20, true).inverse();
+  countStructure(thin, refined, cfg_.current_min_height_m, 1e9, &r.tower_points, &r.disc_sectors);
+  r.shift_m = std::hypot(refined.x - P.x, refined.y - P.y);
+  r.shift_deg = angleDiff(refined.yaw, P.yaw) * 180 / M_PI;
+  if (r.tower_points < cfg_.current_min_tower_points)
+    why << "too little tower in the recent points (" << r.tower_points << " < "
+        << cfg_.current_min_tower_points << "); ";
+  if (r.disc_sectors < cfg_.min_disc_sectors)
+    why << "too little disc in the recent points (" << r.disc_sectors << " < "
+        << cfg_.min_disc_sectors << " sectors); ";
+  if (r.shift_m > cfg_.current_max_shift_m || r.shift_deg > cfg_.current_max_shift_deg)
+    why << "correction " << r.shift_m << " m / " << r.shift_deg << " deg beyond "
+        << cfg_.current_max_shift_m << " m / " << cfg_.current_max_shift_deg << " deg; ";
+  r.reason = why.str();
+  if (r.reason.empty()) {
+    r.used = true;
+    r.pose = refined;
+  }
+  return r;
+}
+
+void TurbineMatcher::setAcceptedPose(const Pose4D& p, const pcl::PointCloud<pcl::PointXYZ>* recent,
+                                     Evaluation* ev) {
+  accepted_pose_ = p;
+  if (!cfg_.track_current_frame || !recent) return;
+  const CurrentRefinement c = refineOnCurrent(*recent, p);
+  ev->current_tried = true;
+  ev->current_used = c.used;
+  ev->current_shift_m = c.shift_m;
+  ev->current_shift_deg = c.shift_deg;
+  ev->current_reason = c.reason;
+  if (c.used) accepted_pose_ = c.pose;
 }
 
 std::vector<Pose4D> TurbineMatcher::initialGuesses(const pcl::PointCloud<pcl::PointXYZ>& cluster,
@@ -862,8 +1005,10 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                     const std::vector<std::vector<int>>& clusters,
                                     const pcl::PointCloud<pcl::PointXYZ>* ground,
                                     double map_stamp_s,
-                                    const pcl::PointCloud<pcl::PointXYZ>* recent) {
-  if (!cfg_.rotor_from_recent) recent = nullptr;
+                                    const pcl::PointCloud<pcl::PointXYZ>* recent_points) {
+  // The rotor from the recent points (rotor_from_recent); the accepted pose refined on them
+  // (track_current_frame, setAcceptedPose).
+  const pcl::PointCloud<pcl::PointXYZ>* recent = cfg_.rotor_from_recent ? recent_points : nullptr;
   Evaluation ev;
   ev.clusters_total = int(clusters.size());
   noteScan(map_stamp_s);
@@ -884,7 +1029,7 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
          << angleDiff(p.yaw, track.yaw) * 180 / M_PI << " deg past the tracking gate";
     } else if (track_ok) {
       failed_verifications_ = 0;
-      accepted_pose_ = p;
+      setAcceptedPose(p, recent_points, &ev);
       accepted_score_ = ev.best.score_m2;
       evidence_s_ = std::max(evidence_s_, map_stamp_s);
       ev.new_evidence = true;
@@ -935,7 +1080,7 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       lost_reason_ = LostReason::kNone;
       if (stable_count_ >= cfg_.stable_evaluations) {
         accepted_ = true;
-        accepted_pose_ = p;  // the newest evaluation uses the most data
+        setAcceptedPose(p, recent_points, &ev);  // the newest evaluation uses the most data
         accepted_score_ = ev.best.score_m2;
         evidence_s_ = map_stamp_s;
         ev.new_evidence = true;
@@ -959,9 +1104,14 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
   ev.lost_reason = lost_reason_;
   ev.evidence_stamp_s = evidence_s_;
   if (st.str().empty()) {
-    if (accepted_ && ev.new_evidence)
+    if (accepted_ && ev.new_evidence) {
       st << "accepted";
-    else if (accepted_)
+      if (ev.current_used)
+        st << " (current frame: corrected " << ev.current_shift_m << " m, " << ev.current_shift_deg
+           << " deg)";
+      else if (ev.current_tried)
+        st << " (map frame: " << ev.current_reason << ")";
+    } else if (accepted_)
       st << "accepted, re-verification failed " << failed_verifications_ << "/"
          << cfg_.lost_after_evaluations << ": "
          << (ev.have_match ? ev.best.reason : std::string("no cluster at the track"));

@@ -777,6 +777,58 @@ TEST(States, AYawingNacelleInAnAccumulatedMapIsFollowedFromTheRecentPoints) {
   }
 }
 
+TEST(States, OdometryDriftIsFollowedInTheCurrentFrame) {
+  // The odometry drifts: each evaluation's scans see the turbine 0.13 m further along a line (1.4 m
+  // in all, and 0.05 deg of yaw each). The accumulated map holds every drifted copy (its fit sits
+  // in the flight-averaged frame); the recent points hold the current one. With
+  // track_current_frame the accepted pose follows the current frame; without, it lags by about
+  // half the drift history.
+  const std::uint32_t seed = 11;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  TurbineDimensions d;
+  double final_error[2] = {0, 0};
+  for (const bool current : {true, false}) {
+    MatcherConfig cfg = matcherConfig();
+    cfg.track_current_frame = current;
+    TurbineMatcher matcher(cfg);
+    std::mt19937 rng(seed);
+    const Pose4D start{-30, 25, 0, 0.4};
+    Cloud map;
+    addGround(&map, start.x, start.y, start.z, 0, 0.05, 60, rng, 0.7);
+    double t = 0, worst_current = 0;
+    Pose4D now = start;
+    Evaluation ev;
+    for (int k = 0; k < 12; ++k) {
+      now.x = start.x + 0.13 * k * std::cos(1.0);  // the apparent pose drifts
+      now.y = start.y + 0.13 * k * std::sin(1.0);
+      now.yaw = start.yaw + 0.05 * k * M_PI / 180;
+      const Cloud scan = transformed(syntheticTurbine(d, rng, 0.05, 0.7), now);
+      map += scan;
+      Cloud recent = scan;
+      const Scene s = segment(map);
+      ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, t += 1.0, &recent);
+      if (k < cfg.stable_evaluations) continue;
+      ASSERT_TRUE(ev.accepted) << "evaluation " << k << ": " << ev.status;
+      const double e = std::hypot(ev.T_world_turbine.x - now.x, ev.T_world_turbine.y - now.y);
+      if (current) {
+        EXPECT_TRUE(ev.current_used) << "evaluation " << k << ": " << ev.current_reason;
+        worst_current = std::max(worst_current, e);
+      }
+    }
+    final_error[current ? 0 : 1] =
+        std::hypot(ev.T_world_turbine.x - now.x, ev.T_world_turbine.y - now.y);
+    std::printf("[seed %u] track_current_frame %d: final error %.3f m (drift history 1.4 m)%s\n",
+                seed, int(current), final_error[current ? 0 : 1],
+                current ? (", worst " + std::to_string(worst_current) + " m").c_str() : "");
+    if (current) {
+      EXPECT_LT(worst_current, 0.1);
+      EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, now.yaw) * 180 / M_PI, 0.3);
+    }
+  }
+  EXPECT_GT(final_error[1], 0.2) << "the map alone should lag the drift";
+  EXPECT_LT(final_error[0], 0.1);
+}
+
 TEST(States, AWrongLockIsDroppedAndTheTurbineReacquired) {
   // A decoy (the same shape, rougher: scores worse) is accepted while the turbine is hidden; once
   // the turbine is in the map, the periodic whole-map search finds the clearly better match.

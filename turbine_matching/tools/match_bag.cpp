@@ -399,16 +399,23 @@ int main(int argc, char** argv) {
         pose = r.evaluation.T_world_turbine;
         evidence = r.evaluation.evidence_stamp_s;
         score = r.evaluation.have_match ? r.evaluation.best.score_m2 : 0;
-        if (a.verbose)
+        if (a.verbose) {
+          char err[96] = "";
+          if (acc && truth.have) {  // the accepted pose against the truth at its evidence stamp
+            const Errors e = errorsOf(pose, truth.apparentAt(evidence));
+            std::snprintf(err, sizeof err, " | err %.3f m %.3f m %.2f deg", e.horizontal,
+                          e.vertical, e.yaw_deg);
+          }
           std::fprintf(stderr,
                        "t=%6.1f map %6zu free %6zu clusters %3zu | %s | best %.2f %.2f %.2f yaw "
-                       "%.1f score %.3f | ms %.0f/%.0f/%.0f/%.0f\n",
+                       "%.1f score %.3f%s | ms %.0f/%.0f/%.0f/%.0f\n",
                        stamp - truth.start, r.map.size(), r.ground_free.size(), r.clusters.size(),
                        r.evaluation.status.c_str(), r.evaluation.best.T_world_turbine.x,
                        r.evaluation.best.T_world_turbine.y, r.evaluation.best.T_world_turbine.z,
                        r.evaluation.best.T_world_turbine.yaw * 180 / M_PI,
-                       r.evaluation.best.score_m2, r.ms_extract, r.ms_ground, r.ms_cluster,
+                       r.evaluation.best.score_m2, err, r.ms_extract, r.ms_ground, r.ms_cluster,
                        r.ms_match);
+        }
         map_ms.push_back(r.ms_extract);
         ground_ms.push_back(r.ms_ground);
         cluster_ms.push_back(r.ms_cluster);

@@ -81,6 +81,11 @@ void loadMatcher(Src& p, MatcherConfig* c) {
   p.get("states/better_elsewhere_margin_m2", &c->better_elsewhere_margin_m2);
   p.get("rotor_from_recent", &c->rotor_from_recent);
   p.get("recent_neighbourhood_m", &c->recent_neighbourhood_m);
+  p.get("current_frame/enabled", &c->track_current_frame);
+  p.get("current_frame/min_height_m", &c->current_min_height_m);
+  p.get("current_frame/min_tower_points", &c->current_min_tower_points);
+  p.get("current_frame/max_shift_m", &c->current_max_shift_m);
+  p.get("current_frame/max_shift_deg", &c->current_max_shift_deg);
   p.get("merge_gap_m", &c->merge_gap_m);
   p.get("ground_ring_min_m", &c->ground_ring_min_m);
   p.get("ground_ring_max_m", &c->ground_ring_max_m);

@@ -138,6 +138,16 @@ struct MatcherConfig {
   /// tower below the lowest blade tip (and the ground) still come from the map.
   bool rotor_from_recent = true;
   double recent_neighbourhood_m = 4.0;  ///< recent points this close (cells) to the candidate
+  /// The accepted pose in the CURRENT odometry frame (refineOnCurrent): the map keeps the whole
+  /// odometry-drift history, so a fit on it sits in the flight-averaged frame. When given the
+  /// recent points, the pose the map gives is refined (x, y, yaw; z from the map's ground kept) on
+  /// the recent points alone and that is the accepted pose, if they hold enough structure and the
+  /// refinement moved it less than current_max_shift_m / current_max_shift_deg.
+  bool track_current_frame = true;
+  double current_min_height_m = 1.0;   ///< recent points lower above the tower foot are not used
+  int current_min_tower_points = 15;   ///< tower inliers (any height) needed in the recent points
+  double current_max_shift_m = 2.0;    ///< a larger horizontal correction is not used
+  double current_max_shift_deg = 3.0;  ///< a larger yaw correction is not used
   double merge_gap_m = 4.0;        ///< clusters whose footprints are closer are also tried together
   double ground_ring_min_m = 1.0;  ///< tower-foot height: median of ground points between the tower
   double ground_ring_max_m = 15.0;  ///< ... surface + min and the axis + max (horizontal distance)
@@ -224,6 +234,12 @@ struct Evaluation {
   bool new_evidence = false;    ///< this evaluation (at its map stamp) supports the accepted pose
   double evidence_stamp_s = 0;  ///< stamp of the newest scan that supports the accepted pose
   bool searched_globally = false;  ///< the whole map was searched (not only the track)
+  /// refineOnCurrent in this evaluation: tried, used (the accepted pose is the refined one), the
+  /// correction it made and, when not used, why.
+  bool current_tried = false;
+  bool current_used = false;
+  double current_shift_m = 0, current_shift_deg = 0;
+  std::string current_reason;
   std::string status;
 };
 
@@ -282,7 +298,34 @@ class TurbineMatcher {
   /// mid-plane; tower: the cone), so the swept slab is centred instead of floating inside the
   /// rotor_width-thick model disc. Still the closed-form 4-DoF step each iteration.
   Pose4D refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
-                          const Pose4D& T_model_source, int iterations = 10) const;
+                          const Pose4D& T_model_source, int iterations = 10,
+                          bool hold_z = false) const;
+
+  /// Gauss-Newton on the point-to-surface distances (disc: to its mid-plane along the axis; tower:
+  /// radially to the cone; nacelle and the rest: to the nearest model point), Huber-weighted
+  /// (0.5 m), correspondences within icp.max_correspondence_end_m. Unlike refineOnSurfaces (whose
+  /// point-to-projection steps move along a surface only by the share of the points constraining
+  /// that direction), each step solves every direction at once: the few tower points fix the
+  /// lateral position against the many disc points. `hold_z` keeps T_model_source.z.
+  Pose4D alignToSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D& T_model_source,
+                         int iterations = 10, bool hold_z = false) const;
+
+  /// Result of refineOnCurrent.
+  struct CurrentRefinement {
+    bool used = false;  ///< `pose` is the refined one (else the input pose)
+    Pose4D pose;
+    double shift_m = 0, shift_deg = 0;  ///< refined - input, horizontal and yaw
+    int points = 0, tower_points = 0, disc_sectors = 0;
+    std::string reason;  ///< why not used
+  };
+  /// The pose as the LiDAR sees the turbine now: `T_world_turbine` (from the map) refined on the
+  /// surfaces with the recent points alone (those more than current_min_height_m above the tower
+  /// foot), z held (it comes from the ground). Used only when the recent points hold
+  /// current_min_tower_points tower inliers and disc inliers beyond min_disc_radius_fraction R in
+  /// min_disc_sectors sectors, and the correction is within current_max_shift_m /
+  /// current_max_shift_deg.
+  CurrentRefinement refineOnCurrent(const pcl::PointCloud<pcl::PointXYZ>& recent,
+                                    const Pose4D& T_world_turbine) const;
 
   /// Replaces the 4-DoF ICP of the coarse, fine and flip stages (and the coarse ranking) by another
   /// aligner, for the benchmark's fair PCL baseline (pcl::IterativeClosestPoint with the same
@@ -308,6 +351,14 @@ class TurbineMatcher {
  private:
   bool structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts, const Pose4D& T_world_turbine,
                       std::string* reason) const;
+  /// Inliers on the tower between z_min and z_max (turbine frame) and the 12 disc sectors holding
+  /// >= 3 inliers beyond min_disc_radius_fraction R.
+  void countStructure(const pcl::PointCloud<pcl::PointXYZ>& pts, const Pose4D& T_world_turbine,
+                      double tower_z_min, double tower_z_max, int* tower_points,
+                      int* sectors) const;
+  /// accepted_pose_ = refineOnCurrent(p) when possible (else p); fills ev's current_* fields.
+  void setAcceptedPose(const Pose4D& p, const pcl::PointCloud<pcl::PointXYZ>* recent,
+                       Evaluation* ev);
   /// Best candidate over the clusters; `hint` restricts to the track (gate) and seeds ICP.
   void search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
               const std::vector<std::vector<int>>& clusters,

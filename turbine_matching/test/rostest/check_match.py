@@ -6,9 +6,8 @@ near the truth (no wrong TF ever), and the final one within 0.5 m horizontally a
 2 deg in yaw (full circle: front and back are resolved) of the pose a perfect matcher sees through
 the drifting odometry. Every TF is scored against that pose at its own stamp (the truth file's
 turbine_pose_series: the nacelle may yaw during the flight; older truth files: the constant
-turbine_pose_world_apparent). Each TF stamp is sent once (docs/CONTRACTS.md 8.2). Known limit: the map
-keeps the odometry-drift history, so the final bar is widened by the drift between the
-flight-averaged and the current apparent pose (printed).
+turbine_pose_world_apparent). Each TF stamp is sent once (docs/CONTRACTS.md 8.2). No widening for
+odometry drift: the matcher refines the pose on the recent points (the current odometry frame).
 loop mode: the first 12 s are played twice; the jump back in time must reset the pipeline (no TF
 from the first pass survives, the match is found again).
 """
@@ -112,31 +111,22 @@ class CheckMatch(unittest.TestCase):
         for t in self.tfs:
             h, v, dyaw = errors(t, pose_at(truth, t.header.stamp.to_sec()))
             worst_h, worst_yaw = max(worst_h, h), max(worst_yaw, dyaw)
-            self.assertLess(h, WRONG_H_M, f"{where}: wrong TF published at {t.header.stamp.to_sec():.2f}: {h:.2f} m off")
-            self.assertLess(dyaw, WRONG_YAW_DEG, f"{where}: wrong TF published: yaw {dyaw:.1f} deg off")
+            at = t.header.stamp.to_sec() - truth["start_time"]
+            self.assertLess(h, WRONG_H_M, f"{where}: wrong TF published at {at:.1f} s: {h:.2f} m off (bar {WRONG_H_M} m)")
+            self.assertLess(dyaw, WRONG_YAW_DEG, f"{where}: wrong TF published at {at:.1f} s: yaw {dyaw:.1f} deg off "
+                            f"(bar {WRONG_YAW_DEG} deg)")
         h, v, dyaw = errors(self.tfs[-1], pose_at(truth, self.tfs[-1].header.stamp.to_sec()))
         rospy.loginfo("%s: %d TFs, first at %.1f s, final errors %.3f m horizontal, %.3f m vertical, %.2f deg; "
                       "worst %.3f m / %.2f deg", where, len(self.tfs), first - truth["start_time"], h, v, dyaw,
                       worst_h, worst_yaw)
         print(f"[{where}] final error: {h:.3f} m horizontal, {v:.3f} m vertical, {dyaw:.2f} deg yaw; "
-              f"first TF at {first - truth['start_time']:.1f} s (climb ends {truth['climb_end_time'] - truth['start_time']:.1f} s)")
-        # Known limit (README "Accuracy"): the map keeps the whole odometry-drift history, so with
-        # strong drift the tower (from the map) sits in the flight-averaged frame, not the current
-        # one. The bar is widened by exactly that drift history, measured from the truth: the
-        # distance between the flight-averaged apparent pose and the apparent pose at the final
-        # stamp (printed; ~0.1 m in the mild-drift scenarios, 0.87 m in `drift`).
-        now = pose_at(truth, self.tfs[-1].header.stamp.to_sec())
-        avg = truth["turbine_pose_world_apparent"]
-        dh, dv = math.hypot(now[0] - avg[0], now[1] - avg[1]), abs(now[2] - avg[2])
-        dy = math.degrees(abs(math.remainder(now[3] - avg[3], 2 * math.pi)))
-        if (truth.get("nacelle_yaw") or {}).get("total_deg", 0):
-            dy = 0.0  # the yaw of a yawing nacelle's flight average means nothing
-        print(f"[{where}] drift history (flight average vs now): {dh:.3f} m horizontal, {dv:.3f} m "
-              f"vertical, {dy:.2f} deg: bars {FINAL_H_M + dh:.3f} m, {FINAL_V_M + dv:.3f} m, "
-              f"{FINAL_YAW_DEG + dy:.2f} deg")
-        self.assertLessEqual(h, FINAL_H_M + dh, f"{where}: horizontal error {h:.3f} m")
-        self.assertLessEqual(v, FINAL_V_M + dv, f"{where}: vertical error {v:.3f} m")
-        self.assertLessEqual(dyaw, FINAL_YAW_DEG + dy, f"{where}: yaw error {dyaw:.2f} deg")
+              f"first TF at {first - truth['start_time']:.1f} s (climb ends {truth['climb_end_time'] - truth['start_time']:.1f} s); "
+              f"worst while published {worst_h:.3f} m / {worst_yaw:.2f} deg")
+        # The plain bars in every scenario, strong drift included: the matcher follows the pose in
+        # the current odometry frame (README "Odometry drift").
+        self.assertLessEqual(h, FINAL_H_M, f"{where}: final horizontal error {h:.3f} m > {FINAL_H_M} m")
+        self.assertLessEqual(v, FINAL_V_M, f"{where}: final vertical error {v:.3f} m > {FINAL_V_M} m")
+        self.assertLessEqual(dyaw, FINAL_YAW_DEG, f"{where}: final yaw error {dyaw:.2f} deg > {FINAL_YAW_DEG} deg")
 
 
 if __name__ == "__main__":
