@@ -31,6 +31,7 @@ add_library(camera_trigger_core
   src/board_session.cpp
   src/clock_mapping.cpp
   src/line_protocol.cpp
+  src/seed_planner.cpp
   src/serial_port.cpp
   src/turbine_guard.cpp)
 
@@ -74,7 +75,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(${PROJECT_NAME}_test_core
     test/gtest_main.cpp test/test_arming_policy.cpp test/test_blade_window.cpp
     test/test_board_session.cpp
-    test/test_clock_mapping.cpp test/test_line_protocol.cpp test/test_turbine_guard.cpp)
+    test/test_clock_mapping.cpp test/test_line_protocol.cpp test/test_seed_planner.cpp
+    test/test_turbine_guard.cpp)
   target_link_libraries(${PROJECT_NAME}_test_core camera_trigger_core)
 
   roslaunch_add_file_check(launch)
@@ -113,6 +115,12 @@ if(CATKIN_ENABLE_TESTING)
   # The same test against fake_board.py, which always runs in real time: the stamps' accuracy is
   # checked to 20 ms here even when a loaded machine slows fw_sim down.
   add_rostest(test/bridge/bridge_board.test ARGS board:=fake DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
+  # Seeded prediction: the bridge seeds the firmware (its library in real time on a pty) from
+  # RotorState, and falls back to reactive when the rotor state goes invalid or the board drops it.
+  if(TARGET firmware_pty_host)
+    add_rostest(test/bridge/bridge_seed.test ARGS fw_pty_host:=${FW_BUILD_DIR}/fw_pty_host
+      DEPENDENCIES ${PROJECT_NAME}_trigger_bridge firmware_pty_host)
+  endif()
   # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart, crash.
   add_rostest(test/bridge/faults.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
 endif()
