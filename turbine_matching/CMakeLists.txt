@@ -108,6 +108,9 @@ if(CATKIN_ENABLE_TESTING)
   # the nacelle yaws 20 deg at 1.5 deg/s during the flight: every TF scored at its own stamp
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=yaw_20deg)
   add_rostest(test/rostest/bad_input.test)
+  # a wrong lock forced by a fixture (decoy first, then the real turbine): LOST, TF withdrawn,
+  # re-acquired on the turbine (issue 12)
+  add_rostest(test/rostest/wrong_lock.test)
   # rotor state (issue 15) against the simulator's rotor truth
   add_rostest(test/rostest/rotor_bag.test ARGS scenario:=paper_os1_64)
   add_rostest(test/rostest/rotor_bag.test ARGS scenario:=stopped_rotor)
