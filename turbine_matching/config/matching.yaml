@@ -76,6 +76,11 @@ matcher:
   ground_max_correction_m: 3.0  # m, ground and ICP heights disagreeing more: keep ICP's
   rotor_from_recent: true       # rotor and nacelle from the map builder's recent points, not the whole map (a yawing nacelle)
   recent_neighbourhood_m: 4.0   # m, recent points within about this (cells) of a candidate's map points belong to it
+  prior:                        # the turbine's farm position in world (issue 18; launch/matching.launch prior_* args)
+    enabled: false              # true: candidates searched nearest first, farther than radius_m refused (reason in TurbineMatch.status)
+    x_m: 0.0                    # m, tower foot in world
+    y_m: 0.0                    # m
+    radius_m: 30.0              # m, a candidate's footprint / matched tower axis farther than this is refused
   current_frame:                # the accepted pose in the CURRENT odometry frame (odometry drift; README "Odometry drift")
     enabled: true               # refine the map's pose (x, y, yaw; z from the ground kept) on the recent points alone
     min_height_m: 1.0           # m, recent points lower than this above the tower foot (ground) are not used

@@ -313,6 +313,10 @@ std::string validate(const MatcherConfig& c) {
   if (c.lost_after_evaluations < 1) e << "lost_after_evaluations must be >= 1; ";
   if (c.recheck_every_evaluations < 0) e << "recheck_every_evaluations must be >= 0; ";
   if (!(c.better_elsewhere_margin_m2 >= 0)) e << "better_elsewhere_margin_m2 must be >= 0 m^2; ";
+  if (c.prior_enabled && !(std::isfinite(c.prior_x_m) && std::isfinite(c.prior_y_m) &&
+                           c.prior_radius_m > 0 && c.prior_radius_m <= 10000))
+    e << "prior: x_m and y_m must be finite and radius_m in (0, 10000] m (got " << c.prior_x_m
+      << ", " << c.prior_y_m << ", " << c.prior_radius_m << "); ";
   if (!(c.current_min_height_m >= 0 && c.current_min_height_m < c.turbine.hub_height))
     e << "current_frame min_height_m must be in [0, hub_height) m (got " << c.current_min_height_m
       << "); ";
@@ -361,6 +365,8 @@ const char* toString(Rejection r) {
       return "inlier fraction below min_inlier_fraction";
     case Rejection::kFrontBackAmbiguous:
       return "front/back ambiguous";
+    case Rejection::kFarFromPrior:
+      return "farther than prior_radius_m from the farm position";
   }
   return "?";
 }
@@ -905,8 +911,41 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
     for (auto& g : groups)
       if (g.second.size() > 1) candidates.push_back(g.second);
   }
+  // Horizontal distance from the farm position to a candidate's footprint (0 inside it).
+  const auto prior_distance = [&](const std::vector<int>& cand) {
+    float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+    for (int ci : cand) {
+      x0 = std::min(x0, box[std::size_t(ci)][0]);
+      y0 = std::min(y0, box[std::size_t(ci)][1]);
+      x1 = std::max(x1, box[std::size_t(ci)][2]);
+      y1 = std::max(y1, box[std::size_t(ci)][3]);
+    }
+    const double dx = std::max({double(x0) - cfg_.prior_x_m, 0.0, cfg_.prior_x_m - double(x1)});
+    const double dy = std::max({double(y0) - cfg_.prior_y_m, 0.0, cfg_.prior_y_m - double(y1)});
+    return std::hypot(dx, dy);
+  };
+  if (cfg_.prior_enabled)  // near the farm position first
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [&](const std::vector<int>& a, const std::vector<int>& b) {
+                       return prior_distance(a) < prior_distance(b);
+                     });
   pcl::PointCloud<pcl::PointXYZ> pts;
   for (const auto& cand : candidates) {
+    if (cfg_.prior_enabled && prior_distance(cand) > cfg_.prior_radius_m) {
+      ClusterMatch far;
+      far.cluster_indices = cand;
+      for (int ci : cand) far.cluster_size += clusters[std::size_t(ci)].size();
+      far.rejection = Rejection::kFarFromPrior;
+      std::ostringstream r;
+      r << "footprint " << prior_distance(cand) << " m from the farm position (" << cfg_.prior_x_m
+        << ", " << cfg_.prior_y_m << ") > prior_radius_m " << cfg_.prior_radius_m << "; ";
+      far.reason = r.str();
+      if (!ev->have_match) {
+        ev->best = far;
+        ev->have_match = true;
+      }
+      continue;
+    }
     pts.clear();
     for (int ci : cand)
       for (int i : clusters[std::size_t(ci)]) pts.push_back(cloud[i]);
@@ -926,6 +965,18 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
     }
     ClusterMatch m = matchCluster(pts, hint, ground);
     m.cluster_indices = cand;
+    if (cfg_.prior_enabled && m.plausible) {
+      const double dp =
+          std::hypot(m.T_world_turbine.x - cfg_.prior_x_m, m.T_world_turbine.y - cfg_.prior_y_m);
+      if (dp > cfg_.prior_radius_m) {
+        std::ostringstream r;
+        r << "tower axis " << dp << " m from the farm position > prior_radius_m "
+          << cfg_.prior_radius_m << "; ";
+        m.plausible = false;
+        m.rejection = Rejection::kFarFromPrior;
+        m.reason = r.str();
+      }
+    }
     if (!rejectedBeforeIcp(m.rejection)) ++ev->candidates_evaluated;
     if (m.plausible) {
       std::ostringstream r;

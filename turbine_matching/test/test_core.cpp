@@ -869,6 +869,42 @@ TEST(States, AWrongLockIsDroppedAndTheTurbineReacquired) {
   EXPECT_LT(angleDiff(ev.T_world_turbine.yaw, truth.yaw) * 180 / M_PI, 0.5);
 }
 
+TEST(States, AFarmPriorRefusesATurbineFarFromItsPosition) {
+  // issue 18: the farm file's position of the inspected turbine. The turbine in the map stands
+  // 120 m from the prior: refused with the reason (the inspected one is elsewhere); at the prior:
+  // accepted as without one.
+  SCOPED_TRACE("seed 12");
+  const Pose4D truth{-20, 35, 0, 0.8};
+  const Scene s = turbineScene(truth, 12);
+  for (const bool at_turbine : {false, true}) {
+    MatcherConfig cfg = matcherConfig();
+    cfg.prior_enabled = true;
+    cfg.prior_radius_m = 30.0;
+    cfg.prior_x_m = at_turbine ? truth.x + 5 : truth.x + 120;
+    cfg.prior_y_m = truth.y;
+    ASSERT_EQ(validate(cfg), "");
+    TurbineMatcher matcher(cfg);
+    Evaluation ev;
+    for (int k = 1; k <= cfg.stable_evaluations; ++k)
+      ev = matcher.evaluate(s.cloud, s.clusters, &s.ground, double(k));
+    if (at_turbine) {
+      ASSERT_EQ(ev.state, MatchState::kTracking) << ev.status;
+      EXPECT_LT(std::hypot(ev.T_world_turbine.x - truth.x, ev.T_world_turbine.y - truth.y), 0.3);
+    } else {
+      EXPECT_EQ(ev.state, MatchState::kSearching) << ev.status;
+      EXPECT_FALSE(ev.accepted);
+      EXPECT_EQ(ev.best.rejection, Rejection::kFarFromPrior) << ev.status;
+      EXPECT_NE(ev.status.find("farm position"), std::string::npos) << ev.status;
+      EXPECT_EQ(ev.candidates_evaluated, 0) << "refused before any ICP";
+      std::printf("[seed 12] prior 120 m away: %s\n", ev.status.c_str());
+    }
+  }
+  MatcherConfig bad = matcherConfig();
+  bad.prior_enabled = true;
+  bad.prior_radius_m = -1;
+  EXPECT_NE(validate(bad).find("prior"), std::string::npos);
+}
+
 TEST(States, RejectionsAreEnumsWithAHumanString) {
   TurbineMatcher matcher(matcherConfig());
   Cloud tiny;

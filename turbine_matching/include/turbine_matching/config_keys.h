@@ -86,6 +86,10 @@ void loadMatcher(Src& p, MatcherConfig* c) {
   p.get("current_frame/min_tower_points", &c->current_min_tower_points);
   p.get("current_frame/max_shift_m", &c->current_max_shift_m);
   p.get("current_frame/max_shift_deg", &c->current_max_shift_deg);
+  p.get("prior/enabled", &c->prior_enabled);
+  p.get("prior/x_m", &c->prior_x_m);
+  p.get("prior/y_m", &c->prior_y_m);
+  p.get("prior/radius_m", &c->prior_radius_m);
   p.get("merge_gap_m", &c->merge_gap_m);
   p.get("ground_ring_min_m", &c->ground_ring_min_m);
   p.get("ground_ring_max_m", &c->ground_ring_max_m);

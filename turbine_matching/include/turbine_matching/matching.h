@@ -148,6 +148,12 @@ struct MatcherConfig {
   int current_min_tower_points = 15;   ///< tower inliers (any height) needed in the recent points
   double current_max_shift_m = 2.0;    ///< a larger horizontal correction is not used
   double current_max_shift_deg = 3.0;  ///< a larger yaw correction is not used
+  /// The farm's position of the turbine (world frame, issue 18): candidates are searched nearest
+  /// first, and a candidate whose footprint (or matched tower axis) lies farther than
+  /// prior_radius_m from it is refused (Rejection::kFarFromPrior) before any ICP.
+  bool prior_enabled = false;
+  double prior_x_m = 0, prior_y_m = 0;  ///< tower foot in world [m]
+  double prior_radius_m = 30.0;         ///< [m]
   double merge_gap_m = 4.0;        ///< clusters whose footprints are closer are also tried together
   double ground_ring_min_m = 1.0;  ///< tower-foot height: median of ground points between the tower
   double ground_ring_max_m = 15.0;  ///< ... surface + min and the axis + max (horizontal distance)
@@ -182,12 +188,14 @@ enum class Rejection : std::uint8_t {
   kScore,
   kInliers,
   kFrontBackAmbiguous,
+  kFarFromPrior,  ///< farther than prior_radius_m from the farm position (prior_enabled)
 };
 const char* toString(Rejection r);
 /// The extent checks reject before any ICP runs.
 inline bool rejectedBeforeIcp(Rejection r) {
   return r == Rejection::kTooFewPoints || r == Rejection::kTallerThanTurbine ||
-         r == Rejection::kTooLow || r == Rejection::kWiderThanTurbine;
+         r == Rejection::kTooLow || r == Rejection::kWiderThanTurbine ||
+         r == Rejection::kFarFromPrior;
 }
 
 /// Why an accepted track was dropped (state LOST).
