@@ -43,6 +43,18 @@ def test_matching_launch_loads(args):
     assert cfg.params["/turbine_matching/matcher/acceptance/max_score_m2"].value == 1.0
 
 
+@pytest.mark.parametrize("given", [False, True])
+def test_matching_launch_farm_prior(given):
+    """The farm prior (issue 18) reaches the matcher's prior/* keys only when enabled; otherwise the
+    YAML's (disabled) values stand."""
+    args = ["prior_enabled:=true", "prior_x_m:=-60.5", "prior_y_m:=-35", "prior_radius_m:=25"] if given else []
+    p = load("matching.launch", args).params
+    assert p["/turbine_matching/matcher/prior/enabled"].value is given
+    assert p["/turbine_matching/matcher/prior/x_m"].value == (-60.5 if given else 0.0)
+    assert p["/turbine_matching/matcher/prior/y_m"].value == (-35.0 if given else 0.0)
+    assert p["/turbine_matching/matcher/prior/radius_m"].value == (25.0 if given else 30.0)
+
+
 @pytest.mark.skipif(not os.path.exists(os.path.join(LAUNCH, "replay.launch")), reason="no replay.launch")
 def test_replay_launch_loads():
     cfg = load("replay.launch", ["bag:=/tmp/none.bag", "rviz:=false"])
