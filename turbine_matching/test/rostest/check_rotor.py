@@ -53,6 +53,14 @@ class CheckRotor(unittest.TestCase):
         az0 = truth["blade_azimuth_at_start_rad"]
         true_rpm = abs(w_true) * 60 / (2 * math.pi)
         rpm_bar = max(0.01 * true_rpm, 0.1) if true_rpm > 0 else 0.2
+        # the matcher's state changes (a LOST resets the rotor stage): said in every failure message
+        changes, last = [], None
+        for m in self.matches:
+            if m.state_name != last:
+                changes.append(f"{m.header.stamp.to_sec() - truth['start_time']:.1f} s {m.state_name}"
+                               + (f" ({m.status[:80]})" if m.state_name == "LOST" else ""))
+                last = m.state_name
+        where += "; matcher states: " + ", ".join(changes[:12]) + (" ..." if len(changes) > 12 else "")
         accepted = [m for m in self.matches if m.accepted]
         self.assertTrue(accepted, f"{where}: the match was never accepted")
         t_accept = accepted[0].header.stamp.to_sec()
