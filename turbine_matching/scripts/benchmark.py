@@ -20,6 +20,8 @@ hyper-threads): run it when the machine is quiet, twice, and compare.
 
   rosrun turbine_matching benchmark.py [--scenarios paper_os1_64,vlp16,clutter_mast]
       [--naive-scans 150] [--launched] [--long] [--no-stages] [--bags DIR]
+      [--launched-only] [--perf-record FILE]  (perf record -g of the manager during the first
+      scenario's launched flight; read it with `perf report -i FILE --no-children`)
 """
 import argparse
 import os
@@ -139,7 +141,9 @@ def pct(v, q):
     return v[min(len(v) - 1, max(0, int(-(-q * len(v) // 1)) - 1))] if v else 0.0
 
 
-def launched(scenario, bag, points_topic, scans):
+def launched(scenario, bag, points_topic, scans, topics=None, perf_out=None):
+    """Plays `bag` (only `topics` when given) through launch/matching.launch; returns the manager's
+    CPU per scan of the flight, per thread, its peak RSS, and the diagnostics' samples."""
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}")
     procs = []
@@ -180,7 +184,15 @@ def launched(scenario, bag, points_topic, scans):
         reader.start()
         time.sleep(1.0)
         c0, t0 = stat_cpu_s(f"/proc/{pid}/stat"), threads(pid)
-        subprocess.run(["rosbag", "play", "--clock", "-q", bag], env=env, check=True, stdout=subprocess.DEVNULL)
+        play = ["rosbag", "play", "--clock", "-q", bag] + (["--topics"] + topics if topics else [])
+        perf = None
+        if perf_out:  # software clock sampling (this VM has no hardware counters)
+            perf = subprocess.Popen(["perf", "record", "-e", "cpu-clock", "-F", "999", "-g", "-p", str(pid),
+                                     "-o", perf_out], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run(play, env=env, check=True, stdout=subprocess.DEVNULL)
+        if perf:
+            perf.send_signal(2)
+            perf.wait(60)
         time.sleep(3.0)  # the last evaluation
         c1, t1 = stat_cpu_s(f"/proc/{pid}/stat"), threads(pid)
         rss = vmhwm_mib(pid)
@@ -221,6 +233,27 @@ rospy.spin()
 """
 
 
+def loadavg():
+    with open("/proc/loadavg") as fh:
+        return " ".join(fh.read().split()[:3])
+
+
+def scan_count(bag):
+    """Scans (PointCloud2 messages) in the bag and its sensor, without running a pipeline."""
+    import rosbag  # Debian's python3-rosbag
+    with rosbag.Bag(bag) as b:
+        info = b.get_type_and_topic_info().topics
+    n = sum(v.message_count for v in info.values() if v.msg_type == "sensor_msgs/PointCloud2")
+    sensor = "vlp16" if "/velodyne_points" in info else "os1_64"
+    return {"scans": str(n), "sensor": sensor}
+
+
+def rotor_buffers(bag):
+    """The rotor stage's buffers (window, de-skewed scan), rotor_bag with the true pose."""
+    r = run(["rosrun", "turbine_matching", "rotor_bag", "--bag", bag, "--config", CONFIG, "--pose", "true"])
+    return float(r.get("peak_rotor_buffers_MiB", "nan"))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenarios", default="paper_os1_64,vlp16,clutter_mast")
@@ -228,14 +261,24 @@ def main():
     ap.add_argument("--launched", action="store_true", help="also play each bag through launch/matching.launch")
     ap.add_argument("--no-stages", action="store_true", help="skip the stage microbenchmark")
     ap.add_argument("--long", action="store_true", help="also the 10-minute memory run (ours, VLP-16 hovering)")
+    ap.add_argument("--launched-only", action="store_true", help="only the launched runs (no offline, no stages)")
+    ap.add_argument("--perf-record", default="", help="perf record the manager during the first launched flight")
     ap.add_argument("--bags", default=os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags"))
     a = ap.parse_args()
     os.makedirs(a.bags, exist_ok=True)
-    with open("/proc/loadavg") as fh:
-        print(f"load average at start: {fh.read().split()[0]} (2 cores); all figures are CPU time")
+    print(f"load average (1/5/15 min) at start: {loadavg()} (2 cores); all figures are CPU time", flush=True)
     scenarios = a.scenarios.split(",")
     bags = {s: make_bag(s, a.bags) for s in scenarios}
-    results = {s: offline(s, bags[s], a.naive_scans) for s in scenarios}
+    if a.launched_only:
+        a.launched, a.no_stages = True, True
+        results = {s: {"ours": scan_count(bags[s])} for s in scenarios}
+    else:
+        results = {s: offline(s, bags[s], a.naive_scans) for s in scenarios}
+        rb = rotor_buffers(bags[scenarios[0]])
+        r0 = results[scenarios[0]]["ours"]
+        print(f"\n{scenarios[0]}: ours' buffers {float(r0['peak_buffers_MiB']):.1f} MiB (map, recent points, "
+              f"clouds, model, kd-tree, grid) + the rotor stage's {rb:.1f} MiB (rotor_bag) = "
+              f"**{float(r0['peak_buffers_MiB']) + rb:.1f} MiB**", flush=True)
     if not a.no_stages:
         print(f"\n#### Stages on identical inputs ({scenarios[0]}, end of the flight; bench_stages)\n", flush=True)
         out = subprocess.run(["rosrun", "turbine_matching", "bench_stages", "--bag", bags[scenarios[0]], "--config",
@@ -244,17 +287,26 @@ def main():
     if a.launched:
         print("\n#### As launched: launch/matching.launch + rosbag play --clock, whole flight\n")
         print("| scenario | scans | manager process CPU ms/scan | busiest threads ms/scan | peak RSS MiB | "
+              "scan callback CPU ms p50 / p95 / max (1 Hz samples) | "
               "matcher evaluation CPU ms p50 / p95 / max (n) |")
-        print("|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|")
         for s in scenarios:
             r = results[s]["ours"]
             topic = "/velodyne_points" if "vlp16" in r["sensor"] else "/os_cloud_node/points"
             scans = int(r["scans"])
-            L = launched(s, bags[s], topic, scans)
+            L = launched(s, bags[s], topic, scans,
+                         perf_out=(a.perf_record or None) if s == scenarios[0] else None)
             ev = L["evals"]
+            sc = L["scan_samples"]
             print(f"| {s} | {scans} | **{L['cpu_ms_per_scan']:.2f}** | "
                   f"{', '.join(f'{x:.2f}' for x in L['threads'][:4])} | {L['rss']:.0f} | "
+                  f"{pct(sc, 0.5):.1f} / {pct(sc, 0.95):.1f} / {max(sc) if sc else 0:.1f} | "
                   f"{pct(ev, 0.5):.1f} / {pct(ev, 0.95):.1f} / {max(ev) if ev else 0:.1f} ({len(ev)}) |", flush=True)
+        # the same flight with only /tf and /tf_static (and /clock): what the manager costs with no scan
+        s = scenarios[0]
+        L = launched(s, bags[s], "/unused_points", int(results[s]["ours"]["scans"]), topics=["/tf", "/tf_static"])
+        print(f"\n{s} with only /tf, /tf_static and /clock played (no scan): manager "
+              f"**{L['cpu_ms_per_scan']:.2f} ms per scan period** of the same flight", flush=True)
     if a.long:
         b = make_bag("vlp16", a.bags, hover_s=570)  # 30 s climb + 9.5 min hover
         r = run(["rosrun", "turbine_matching", "match_bag", "--bag", b, "--config", CONFIG])
@@ -263,6 +315,7 @@ def main():
               f"at the end; all buffers {r['peak_buffers_MiB']} MiB; peak RSS {r['peak_rss_MiB']} MiB; accepted "
               f"{r['accepted']}, error {r['horizontal_error_m']} m / {r['yaw_error_deg']} deg, "
               f"wrong TF {r['wrong_tf_evaluations']}", flush=True)
+    print(f"\nload average (1/5/15 min) at the end: {loadavg()}", flush=True)
     return 0
 
 

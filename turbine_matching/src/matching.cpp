@@ -429,12 +429,21 @@ bool TurbineMatcher::checkClock(double now_s) {
 }
 
 bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
-                                    const Pose4D& T_world_turbine, std::string* reason) const {
+                                    const Pose4D& T_world_turbine, std::string* reason,
+                                    const std::vector<int>* nearest_at_pose,
+                                    const std::vector<float>* sq_at_pose) const {
   const TurbineDimensions& d = cfg_.turbine;
   const Pose4D T_turbine_world = T_world_turbine.inverse();
-  std::vector<int> nearest;
-  std::vector<float> sq;
-  icp_->fitness(pts, T_turbine_world, cfg_.inlier_distance_m, nullptr, &nearest, &sq);
+  std::vector<int> nearest_own;
+  std::vector<float> sq_own;
+  if (!nearest_at_pose || !sq_at_pose || nearest_at_pose->size() != pts.size() ||
+      sq_at_pose->size() != pts.size()) {
+    icp_->fitness(pts, T_turbine_world, cfg_.inlier_distance_m, nullptr, &nearest_own, &sq_own);
+    nearest_at_pose = &nearest_own;
+    sq_at_pose = &sq_own;
+  }
+  const std::vector<int>& nearest = *nearest_at_pose;
+  const std::vector<float>& sq = *sq_at_pose;
   const double tilt = d.rotor_tilt_deg * M_PI / 180.0;
   const Eigen::Vector3d axis(std::cos(tilt), 0, std::sin(tilt));
   const Eigen::Vector3d hub(d.rotor_overhang, 0, d.hub_height);
@@ -717,10 +726,14 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
       T_model_cluster = m.T_world_turbine.inverse();
     }
   }
-  m.score_m2 = icp_->fitness(fine, T_model_cluster, cfg_.inlier_distance_m, &m.inlier_fraction);
+  // One exact kd-tree pass at the final pose serves the score and the structural check.
+  std::vector<int> nearest;
+  std::vector<float> sq;
+  m.score_m2 = icp_->fitness(fine, T_model_cluster, cfg_.inlier_distance_m, &m.inlier_fraction,
+                             &nearest, &sq);
   m.flipped_score_m2 = std::max(m.flipped_score_m2, m.score_m2);
   std::string reason;
-  m.plausible = structureCheck(fine, m.T_world_turbine, &reason);
+  m.plausible = structureCheck(fine, m.T_world_turbine, &reason, &nearest, &sq);
   if (!m.plausible) m.rejection = Rejection::kStructure;
   m.reason = reason;
   return m;

@@ -122,7 +122,46 @@ std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points) {
   return n;
 }
 
-void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& pts) {
+namespace {
+/// Cell of a point at leaf 1 / inv (21 bits per axis; never all ones, the empty slot).
+std::uint64_t recentCell(const pcl::PointXYZ& p, float inv) {
+  const auto k = [inv](float v) { return std::int64_t(std::floor(v * inv)) & 0x1FFFFF; };
+  return std::uint64_t(k(p.x)) | (std::uint64_t(k(p.y)) << 21) | (std::uint64_t(k(p.z)) << 42);
+}
+}  // namespace
+
+bool RecentPoints::CellSet::insert(std::uint64_t k) {
+  std::uint64_t h = k * 0x9E3779B97F4A7C15ull;  // Fibonacci hashing, then linear probing
+  for (std::size_t i = std::size_t(h >> 20) & mask;; i = (i + 1) & mask) {
+    if (slots[i] == kEmpty) {
+      slots[i] = k;
+      return true;
+    }
+    if (slots[i] == k) return false;
+  }
+}
+
+void RecentPoints::CellSet::reset(std::size_t n) {
+  std::size_t cap = 64;
+  while (cap < 2 * n) cap <<= 1;  // load <= 1/2
+  if (slots.size() != cap)
+    slots.assign(cap, kEmpty);
+  else
+    std::fill(slots.begin(), slots.end(), kEmpty);
+  mask = cap - 1;
+}
+
+void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& all) {
+  // Thinned on the way in: the first point of each leaf cell, in scan order, is the only one
+  // extract() could ever return of this scan (the same output, a fraction of the work and memory).
+  const float inv = float(1.0 / leaf_m_);
+  cells_.reset(all.size());
+  pcl::PointCloud<pcl::PointXYZ> pts;
+  pts.reserve(all.size() / 4);
+  for (const auto& p : all)
+    if (cells_.insert(recentCell(p, inv))) pts.push_back(p);
+  pts.width = std::uint32_t(pts.size());
+  pts.height = 1;
   scans_.emplace_back(stamp_s, std::move(pts));
   double newest = stamp_s;
   for (const auto& s : scans_) newest = std::max(newest, s.first);
@@ -131,17 +170,22 @@ void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& pts) {
                scans_.end());
 }
 
+std::size_t RecentPoints::memoryBytes() const {
+  std::size_t b = scans_.capacity() * sizeof(scans_[0]) + cells_.slots.capacity() * 8;
+  for (const auto& s : scans_) b += s.second.points.capacity() * sizeof(pcl::PointXYZ);
+  return b;
+}
+
 void RecentPoints::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
   out->clear();
-  std::unordered_set<std::uint64_t> seen;
   const float inv = float(1.0 / leaf_m_);
+  std::size_t n = 0;
+  for (const auto& s : scans_) n += s.second.size();
+  cells_.reset(n);
+  out->reserve(n);
   for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)  // newest first: they win
-    for (const auto& p : it->second) {
-      const auto k = [inv](float v) { return std::int64_t(std::floor(v * inv)) & 0x1FFFFF; };
-      const std::uint64_t key =
-          std::uint64_t(k(p.x)) | (std::uint64_t(k(p.y)) << 21) | (std::uint64_t(k(p.z)) << 42);
-      if (seen.insert(key).second) out->push_back(p);
-    }
+    for (const auto& p : it->second)
+      if (cells_.insert(recentCell(p, inv))) out->push_back(p);
   out->width = std::uint32_t(out->size());
   out->height = 1;
   out->is_dense = true;
@@ -199,6 +243,7 @@ void Pipeline::evaluate(double stamp_s, PipelineResult* out) {
   const auto t3 = now();
   pcl::PointCloud<pcl::PointXYZ> recent;
   recent_.extract(&recent);
+  out->recent_points = recent.size();
   out->evaluation =
       matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points, stamp_s, &recent);
   const auto t4 = now();

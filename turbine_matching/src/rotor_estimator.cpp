@@ -145,6 +145,13 @@ std::size_t RotorEstimator::storedPoints() const {
   return n;
 }
 
+std::size_t RotorEstimator::memoryBytes() const {
+  std::size_t b = 0;
+  for (const auto& s : scans_) b += sizeof(Scan) + s.points.capacity() * sizeof(Point);
+  for (const auto& s : sightings_) b += sizeof(s) + s.capacity() * sizeof(Sighting);
+  return b;
+}
+
 void RotorEstimator::setTurbinePose(const Eigen::Isometry3d& T) {
   if (have_pose_) {
     const double dt = (T.translation() - T_world_turbine_.translation()).norm();

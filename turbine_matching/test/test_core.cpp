@@ -886,6 +886,51 @@ TEST(ScanGuard, CountsValidPoints) {
   EXPECT_EQ(countValidPoints(c), 1u);
 }
 
+TEST(RecentPoints, NewestScanWinsEachCellAndOldScansExpire) {
+  // Reference: the definition (newest scan first, first point of a leaf cell wins, scans older than
+  // the window dropped), written out plainly; the class thins on add() and must return the same
+  // points in the same order.
+  const std::uint32_t seed = 11;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-6.f, 6.f);
+  const double window_s = 2.0, leaf_m = 0.5;
+  RecentPoints recent(window_s, leaf_m);
+  std::vector<std::pair<double, Cloud>> all;
+  for (int k = 0; k < 40; ++k) {
+    Cloud c;
+    for (int i = 0; i < 3000; ++i) c.push_back(pcl::PointXYZ(u(rng), u(rng), 0.2f * u(rng)));
+    const double t = 0.1 * k;
+    all.emplace_back(t, c);
+    recent.add(t, std::move(c));
+  }
+  std::set<std::uint64_t> seen;
+  Cloud want;
+  std::size_t kept = 0;
+  for (auto it = all.rbegin(); it != all.rend(); ++it) {
+    if (it->first < all.back().first - window_s) continue;
+    ++kept;
+    for (const auto& p : it->second) {
+      const auto k = [&](float v) { return std::int64_t(std::floor(v / leaf_m)) & 0x1FFFFF; };
+      const std::uint64_t key =
+          std::uint64_t(k(p.x)) | (std::uint64_t(k(p.y)) << 21) | (std::uint64_t(k(p.z)) << 42);
+      if (seen.insert(key).second) want.push_back(p);
+    }
+  }
+  Cloud got;
+  recent.extract(&got);
+  EXPECT_EQ(recent.scans(), kept);
+  EXPECT_GE(kept, 20u);  // a 2 s window at 10 Hz
+  EXPECT_LT(kept, all.size());
+  ASSERT_EQ(got.size(), want.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < got.size(); ++i)
+    differ += got[i].x != want[i].x || got[i].y != want[i].y || got[i].z != want[i].z;
+  EXPECT_EQ(differ, 0u) << differ << " of " << got.size() << " points differ from the reference";
+  recent.extract(&got);  // the reused scratch gives the same again
+  EXPECT_EQ(got.size(), want.size());
+}
+
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();

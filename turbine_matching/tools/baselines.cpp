@@ -29,8 +29,9 @@ std::size_t oursMemoryBytes(const Pipeline& p, const PipelineResult& r) {
   const auto& icp = p.matcher().icp();
   std::size_t cluster_idx = 0;
   for (const auto& c : r.clusters) cluster_idx += c.size() * sizeof(int);
-  return p.map().memoryBytes() +
-         (r.map.size() + r.ground_free.size() + r.ground_points.size()) * sizeof(pcl::PointXYZ) +
+  return p.map().memoryBytes() + p.recent().memoryBytes() +
+         (r.map.size() + r.ground_free.size() + r.ground_points.size() + r.recent_points) *
+             sizeof(pcl::PointXYZ) +
          cluster_idx + icp.target().size() * sizeof(pcl::PointXYZL) +
          kdTreeBytes(icp.target().size()) + icp.grid().cells() * sizeof(int);
 }

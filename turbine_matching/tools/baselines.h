@@ -83,8 +83,9 @@ inline std::size_t kdTreeBytes(std::size_t n) {
   return n * 32 + (2 * n / 15) * 40;
 }
 
-/// Our pipeline's buffers after an evaluation: the map, the evaluation's clouds and clusters, the
-/// model, its kd-tree and the nearest-point grid.
+/// Our pipeline's buffers after an evaluation: the map, the recent points (stored scans and the
+/// extracted cloud), the evaluation's clouds and clusters, the model, its kd-tree and the
+/// nearest-point grid. (The rotor stage's window: rotor_bag's peak_rotor_buffers_MiB.)
 std::size_t oursMemoryBytes(const Pipeline& p, const PipelineResult& r);
 
 }  // namespace bench

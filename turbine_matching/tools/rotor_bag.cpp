@@ -15,6 +15,7 @@
 #include <tf2_msgs/TFMessage.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -196,6 +197,8 @@ int main(int argc, char** argv) {
   if (accepted) first_accept = start;
   Stats rpm_err, az_err, add_ms, est_ms;  // errors; CPU ms of addScan / estimate
   long estimates = 0, valid_estimates = 0, invalid_after_valid = 0, scans = 0;
+  // the rotor stage's buffers: its window, the de-skewed scan it is fed and its absolute times
+  std::size_t peak_rotor_bytes = 0;
   RotorEstimate last;
   double last_true_az = 0;
   rosbag::View view(bag, rosbag::TopicQuery(topic));
@@ -250,6 +253,10 @@ int main(int argc, char** argv) {
     const double c0 = threadCpuMs();
     rotor.addScan(ds.points_world, abs_times);
     add_ms.add(threadCpuMs() - c0);
+    peak_rotor_bytes =
+        std::max(peak_rotor_bytes,
+                 rotor.memoryBytes() + ds.points_world.points.capacity() * sizeof(pcl::PointXYZ) +
+                     ds.time_s.capacity() * sizeof(float) + abs_times.capacity() * sizeof(double));
     if (stamp - last_pub < publish_period_s) continue;
     last_pub = stamp;
     const double c1 = threadCpuMs();
@@ -302,6 +309,7 @@ int main(int argc, char** argv) {
       << "\ncpu_ms_add_scan_mean: " << (add_ms.n ? add_ms.sum / double(add_ms.n) : 0.0)
       << "\ncpu_ms_estimate_mean: " << (est_ms.n ? est_ms.sum / double(est_ms.n) : 0.0)
       << "\ncpu_ms_estimate_max: " << est_ms.max
+      << "\npeak_rotor_buffers_MiB: " << double(peak_rotor_bytes) / (1 << 20)
       << "\nfinal_why: " << (last.why.empty() ? "-" : last.why) << "\nmeets_bars: "
       << (first_valid >= 0 && first_valid - first_accept <= 10.0 && rpm_err.max <= rpm_bar &&
                   az_err.max <= 5.0 && (true_rpm > 0 || rpm_err.max < 0.2)

@@ -306,8 +306,11 @@ class TurbineMatcher {
   const MatcherConfig& config() const { return cfg_; }
 
  private:
+  /// `nearest_at_pose` / `sq_at_pose` (optional): the exact nearest model points of `pts` at this
+  /// pose and their squared distances, when the caller already has them (no second kd-tree pass).
   bool structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts, const Pose4D& T_world_turbine,
-                      std::string* reason) const;
+                      std::string* reason, const std::vector<int>* nearest_at_pose = nullptr,
+                      const std::vector<float>* sq_at_pose = nullptr) const;
   /// Best candidate over the clusters; `hint` restricts to the track (gate) and seeds ICP.
   void search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
               const std::vector<std::vector<int>>& clusters,

@@ -16,7 +16,7 @@ namespace turbine_matching {
 
 /// The world points of the scans of the last `window_s` (scan time), thinned to one per voxel of
 /// `leaf_m` at extraction: what the LiDAR sees now. The matcher takes the rotor and nacelle from
-/// them (MatcherConfig::rotor_from_recent).
+/// them (MatcherConfig::rotor_from_recent). Not thread-safe (extract() uses a scratch buffer).
 class RecentPoints {
  public:
   RecentPoints(double window_s = 3.0, double leaf_m = 0.5) : window_s_(window_s), leaf_m_(leaf_m) {}
@@ -25,9 +25,20 @@ class RecentPoints {
   void extract(pcl::PointCloud<pcl::PointXYZ>* out) const;
   void clear() { scans_.clear(); }
   std::size_t scans() const { return scans_.size(); }
+  /// Bytes held by the stored scans' points and the cell set (capacity).
+  std::size_t memoryBytes() const;
 
  private:
+  /// Open-addressing set of leaf cells, reused between calls (no allocation per point).
+  struct CellSet {
+    static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+    std::vector<std::uint64_t> slots;
+    std::size_t mask = 0;
+    void reset(std::size_t n);
+    bool insert(std::uint64_t k);  ///< true when k was not in the set
+  };
   double window_s_, leaf_m_;
+  mutable CellSet cells_;  // scratch of add() / extract()
   std::vector<std::pair<double, pcl::PointCloud<pcl::PointXYZ>>> scans_;
 };
 
@@ -114,6 +125,7 @@ struct PipelineResult {
   pcl::PointCloud<pcl::PointXYZ> ground_free;    ///< world frame
   pcl::PointCloud<pcl::PointXYZ> ground_points;  ///< world frame, the removed ground
   std::vector<std::vector<int>> clusters;        ///< indices into ground_free
+  std::size_t recent_points = 0;  ///< the recent points handed to the matcher (memory figure)
   double ms_extract = 0, ms_ground = 0, ms_cluster = 0, ms_match = 0;  ///< thread CPU time [ms]
 };
 
@@ -129,6 +141,7 @@ class Pipeline {
   void evaluate(double stamp_s, PipelineResult* out);
   void reset();
   const VoxelMap& map() const { return map_; }
+  const RecentPoints& recent() const { return recent_; }
   const TurbineMatcher& matcher() const { return matcher_; }
   const PipelineConfig& config() const { return cfg_; }
 

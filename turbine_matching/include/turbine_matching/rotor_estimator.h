@@ -131,6 +131,8 @@ class RotorEstimator {
   void reset();
   const RotorEstimatorConfig& config() const { return cfg_; }
   std::size_t storedPoints() const;
+  /// Bytes held by the window (slab points and sightings, capacity).
+  std::size_t memoryBytes() const;
 
  private:
   struct Point {

@@ -15,14 +15,17 @@
 #include <turbine_matching/TurbineMatch.h>
 
 #include <pcl/io/pcd_io.h>
+#include <algorithm>
 #include <boost/make_shared.hpp>
 #include <chrono>
+#include <condition_variable>
 #include <ctime>
 #include <deque>
 #include <memory>
 #include <mutex>
 #include <pluginlib/class_list_macros.hpp>
 #include <set>
+#include <thread>
 
 #include "cloud_conversion.h"
 #include "deskewed_cloud.h"
@@ -183,7 +186,12 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     time_unit_ = conv.hasTime() ? conv.time_field + " (" + toString(conv.unit) + ")" : "none";
     time_out_of_scan_ += conv.time_out_of_scan;
     const bool has_time = conv.hasTime() && deskew_;
-    if (countValidPoints(points_) == 0)
+    // Any valid point at all (stops at the first one: no extra pass over the scan; the map's
+    // insert filters each point again).
+    if (std::none_of(points_.begin(), points_.end(), [](const pcl::PointXYZ& q) {
+          return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) &&
+                 !(q.x == 0.f && q.y == 0.f && q.z == 0.f);
+        }))
       return refuse(ScanVerdict::kNoValidPoints,
                     std::to_string(points_.size()) + " points, none valid");
     const std::string& frame = msg->header.frame_id;
@@ -273,6 +281,7 @@ class MapBuilderNodelet : public nodelet::Nodelet {
                 kv("newest_scan_stamp", guard_.newest() > 0 ? guard_.newest() : 0.0),
                 kv("voxels", map_->size()),
                 kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
+                kv("recent_memory_MiB", double(recent_.memoryBytes()) / (1 << 20)),
                 kv("last_scan_cpu_ms", last_ms_),
                 kv("mean_scan_cpu_ms", scans_ ? ms_sum_ / double(scans_) : 0.0),
                 kv("lidar_driver", lidar_driver_),
@@ -404,7 +413,30 @@ class ClusterNodelet : public nodelet::Nodelet {
 };
 
 // ============================================================== stage 5 + 6: matcher
+//
+// Threading (README "Threads"): the subscriber callbacks and the state timer run on the manager's
+// worker threads and never wait for an evaluation. callback() only stores the newest map's
+// clusters (with its ground and recent points) in `pending_` and wakes the evaluation thread; a
+// map not yet evaluated when the next one arrives is replaced (counted: maps_skipped). The
+// evaluation thread owns the core while it evaluates:
+//   - `input_mutex_` (held for microseconds): pending_, ground_, recent_, pending_scan_s_;
+//   - `matcher_mutex_` (held for a whole evaluation): matcher_ and everything published from it.
+// The scan callback records the newest scan stamp under input_mutex_ only; whoever next holds
+// matcher_mutex_ (the evaluation thread, or the state timer) hands it to the core first. The state
+// timer only try_locks matcher_mutex_: while an evaluation runs it skips that tick (the evaluation
+// publishes the state itself; the next tick repeats the clock check). Lock order: matcher_mutex_
+// before input_mutex_, never the other way.
 class MatcherNodelet : public nodelet::Nodelet {
+ public:
+  ~MatcherNodelet() override {
+    {
+      std::lock_guard<std::mutex> lock(input_mutex_);
+      stop_ = true;
+    }
+    input_cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
@@ -445,18 +477,19 @@ class MatcherNodelet : public nodelet::Nodelet {
     last_msg_.header.frame_id = world_frame_;
     last_msg_.state_name = toString(MatchState::kSearching);
     last_msg_.status = "no map yet";
+    worker_ = std::thread(&MatcherNodelet::evaluationLoop, this);
     // Wall timer, ROS time inside: the scan-gap check must run even when no map arrives.
     state_timer_ = nh.createWallTimer(ros::WallDuration(1.0 / state_check_rate_hz_),
                                       &MatcherNodelet::stateTimer, this);
   }
 
   void groundCallback(const boost::shared_ptr<const CloudXYZ>& in) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(input_mutex_);
     ground_ = in;
   }
 
   void recentCallback(const boost::shared_ptr<const CloudXYZ>& in) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(input_mutex_);
     // kept for a few maps: the clusters of a map arrive after ground removal and clustering, when
     // the map builder may already have published the next map's recent points
     recent_.push_back(in);
@@ -464,8 +497,61 @@ class MatcherNodelet : public nodelet::Nodelet {
   }
 
   void scanCallback(const std_msgs::HeaderConstPtr& h) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    matcher_->noteScan(h->stamp.toSec());
+    std::lock_guard<std::mutex> lock(input_mutex_);  // never waits for an evaluation
+    pending_scan_s_ = std::max(pending_scan_s_, h->stamp.toSec());
+  }
+
+  /// Hands the newest scan stamp seen by scanCallback to the core. Caller holds matcher_mutex_.
+  void syncScans() {
+    double t;
+    {
+      std::lock_guard<std::mutex> lock(input_mutex_);
+      t = pending_scan_s_;
+    }
+    if (t > -1e299) matcher_->noteScan(t);  // the core keeps the newest
+  }
+
+  /// One map to evaluate: the clusters and, looked up when it arrived, its ground and recent
+  /// points.
+  struct PendingMap {
+    boost::shared_ptr<const CloudXYZL> clusters;
+    boost::shared_ptr<const CloudXYZ> ground, recent;
+  };
+
+  /// Subscriber callback: stores the newest map and returns (no evaluation here).
+  void callback(const boost::shared_ptr<const CloudXYZL>& in) {
+    {
+      std::lock_guard<std::mutex> lock(input_mutex_);
+      PendingMap m;
+      m.clusters = in;
+      // The ground of the same map (published just before the clusters).
+      if (ground_ && ground_->header.stamp == in->header.stamp) m.ground = ground_;
+      // The recent points of the same map: rotor and nacelle as they are now.
+      for (const auto& r : recent_)
+        if (r->header.stamp == in->header.stamp) m.recent = r;
+      if (pending_.clusters) ++maps_skipped_;  // not evaluated in time: replaced by this one
+      pending_ = std::move(m);
+    }
+    input_cv_.notify_one();
+  }
+
+  void evaluationLoop() {
+    for (;;) {
+      PendingMap m;
+      {
+        std::unique_lock<std::mutex> lock(input_mutex_);
+        input_cv_.wait(lock, [this] { return stop_ || pending_.clusters; });
+        if (stop_) return;
+        m = std::move(pending_);
+        pending_ = PendingMap();
+      }
+      std::lock_guard<std::mutex> lock(matcher_mutex_);
+      try {
+        evaluateMap(m);
+      } catch (const std::exception& e) {  // never take the manager down
+        NODELET_ERROR_THROTTLE(5.0, "evaluation failed: %s", e.what());
+      }
+    }
   }
 
   /// Fills the state fields of `m` from the matcher (and `accepted`, which follows the state).
@@ -478,11 +564,13 @@ class MatcherNodelet : public nodelet::Nodelet {
     m->evidence_age_s = matcher_->evidenceAge();
   }
 
-  void callback(const boost::shared_ptr<const CloudXYZL>& in) {
+  /// The evaluation thread, holding matcher_mutex_.
+  void evaluateMap(const PendingMap& pm) {
     const double t0 = threadCpuMs();
+    const boost::shared_ptr<const CloudXYZL>& in = pm.clusters;
     ros::Time stamp;
     pcl_conversions::fromPCL(in->header.stamp, stamp);
-    std::lock_guard<std::mutex> lock(mutex_);
+    syncScans();
     if (jump_.jumpedBack(stamp.toSec())) {  // the map builder reset on a confirmed time jump
       NODELET_WARN("map stamps went back (time jump): match reset, TF %s -> %s withdrawn",
                    world_frame_.c_str(), turbine_frame_.c_str());
@@ -500,17 +588,13 @@ class MatcherNodelet : public nodelet::Nodelet {
         std::remove_if(clusters.begin(), clusters.end(), [](const auto& c) { return c.empty(); }),
         clusters.end());
     const MatchState before = matcher_->state();
-    // The ground of the same map (published just before the clusters) fixes the tower-foot height.
-    const bool ground_ok = ground_ && ground_->header.stamp == in->header.stamp;
-    // The recent points of the same map: rotor and nacelle as they are now (a yawing nacelle).
-    boost::shared_ptr<const CloudXYZ> recent;
-    for (const auto& r : recent_)
-      if (r->header.stamp == in->header.stamp) recent = r;
-    if (!recent && cfg_.rotor_from_recent)
+    // The ground of the same map fixes the tower-foot height; the recent points of the same map
+    // are the rotor and nacelle as they are now (a yawing nacelle).
+    if (!pm.recent && cfg_.rotor_from_recent)
       NODELET_WARN_THROTTLE(10.0, "no recent points for the map at %.3f: rotor from the map",
                             stamp.toSec());
-    const Evaluation ev = matcher_->evaluate(pts, clusters, ground_ok ? ground_.get() : nullptr,
-                                             stamp.toSec(), recent.get());
+    const Evaluation ev =
+        matcher_->evaluate(pts, clusters, pm.ground.get(), stamp.toSec(), pm.recent.get());
     ++evaluations_;
     const double ms = cpuMs(t0);
     if (ev.state != before) logTransition(before, ev);
@@ -587,17 +671,26 @@ class MatcherNodelet : public nodelet::Nodelet {
       NODELET_INFO("%s -> %s: %s", toString(before), toString(ev.state), ev.status.c_str());
   }
 
+  /// Caller holds matcher_mutex_.
   void resetMatch() {
     matcher_->reset();
     last_tf_stamp_ = -1e300;
-    recent_.clear();
+    {
+      std::lock_guard<std::mutex> lock(input_mutex_);
+      recent_.clear();
+      pending_ = PendingMap();  // a map of the old timeline is never evaluated after the reset
+      pending_scan_s_ = -1e300;
+    }
     last_msg_ = turbine_matching::TurbineMatch();  // nothing of the old map survives
     last_msg_.header.frame_id = world_frame_;
     last_msg_.status = "reset (time jump)";
   }
 
   void stateTimer(const ros::WallTimerEvent&) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    // Never wait for an evaluation on a manager thread: it publishes the state itself, and the
+    // next tick repeats this check (last_clock_ is only advanced here, under the lock).
+    std::unique_lock<std::mutex> lock(matcher_mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) return;
     const ros::Time now = ros::Time::now();
     if (now.isZero()) return;
     bool changed = false;
@@ -609,6 +702,7 @@ class MatcherNodelet : public nodelet::Nodelet {
       changed = true;
     }
     last_clock_ = now.toSec();
+    syncScans();
     const MatchState before = matcher_->state();
     if (matcher_->checkClock(now.toSec())) {
       changed = true;
@@ -657,6 +751,7 @@ class MatcherNodelet : public nodelet::Nodelet {
                 kv("candidates", last_msg_.candidates_evaluated),
                 kv("clusters", last_msg_.clusters_total),
                 kv("evaluations", evaluations_),
+                kv("maps_skipped", maps_skipped()),
                 kv("evaluation_cpu_ms", last_eval_ms_),
                 kv("scans_used", last_msg_.scans_used)};
     arr.status.push_back(s);
@@ -668,13 +763,27 @@ class MatcherNodelet : public nodelet::Nodelet {
          last_eval_ms_ = 0;
   ros::Time last_diag_;
   MatcherConfig cfg_;
+  std::size_t maps_skipped() {
+    std::lock_guard<std::mutex> lock(input_mutex_);
+    return maps_skipped_;
+  }
+
+  // guarded by matcher_mutex_ (the evaluation thread, or the state timer when it gets the lock)
+  std::mutex matcher_mutex_;
   std::unique_ptr<TurbineMatcher> matcher_;
-  std::mutex mutex_;
   StampJump jump_;
   std::size_t evaluations_ = 0;
   turbine_matching::TurbineMatch last_msg_;
+  // guarded by input_mutex_ (subscriber callbacks; held for microseconds)
+  std::mutex input_mutex_;
+  std::condition_variable input_cv_;
+  bool stop_ = false;
+  PendingMap pending_;
+  std::size_t maps_skipped_ = 0;
+  double pending_scan_s_ = -1e300;
   boost::shared_ptr<const CloudXYZ> ground_;
   std::deque<boost::shared_ptr<const CloudXYZ>> recent_;
+  std::thread worker_;  // the evaluation thread (last member: joined in the destructor)
   ros::Subscriber sub_, ground_sub_, scans_sub_, recent_sub_;
   ros::Publisher match_pub_, best_pub_, model_pub_, diag_pub_;
   ros::WallTimer state_timer_;
