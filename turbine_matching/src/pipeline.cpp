@@ -131,8 +131,13 @@ std::uint64_t recentCell(const pcl::PointXYZ& p, float inv) {
 }  // namespace
 
 bool RecentPoints::CellSet::insert(std::uint64_t k) {
-  std::uint64_t h = k * 0x9E3779B97F4A7C15ull;  // Fibonacci hashing, then linear probing
-  for (std::size_t i = std::size_t(h >> 20) & mask;; i = (i + 1) & mask) {
+  // splitmix64's finalizer (every key bit reaches the slot bits: a tower's cells differ only in
+  // z, the top bits of the key), then linear probing
+  std::uint64_t h = k;
+  h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+  h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+  h ^= h >> 31;
+  for (std::size_t i = std::size_t(h) & mask;; i = (i + 1) & mask) {
     if (slots[i] == kEmpty) {
       slots[i] = k;
       return true;
