@@ -357,13 +357,18 @@ class TurbineMatcher {
   const MatcherConfig& config() const { return cfg_; }
 
  private:
+  /// `nearest_at_pose` / `sq_at_pose` (optional): the exact nearest model points of `pts` at this
+  /// pose and their squared distances, when the caller already has them (no second kd-tree pass).
   bool structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts, const Pose4D& T_world_turbine,
-                      std::string* reason) const;
+                      std::string* reason, const std::vector<int>* nearest_at_pose = nullptr,
+                      const std::vector<float>* sq_at_pose = nullptr) const;
   /// Inliers on the tower between z_min and z_max (turbine frame) and the 12 disc sectors holding
-  /// >= 3 inliers beyond min_disc_radius_fraction R.
+  /// >= 3 inliers beyond min_disc_radius_fraction R (nearest / sq at the pose as for
+  /// structureCheck).
   void countStructure(const pcl::PointCloud<pcl::PointXYZ>& pts, const Pose4D& T_world_turbine,
-                      double tower_z_min, double tower_z_max, int* tower_points,
-                      int* sectors) const;
+                      double tower_z_min, double tower_z_max, int* tower_points, int* sectors,
+                      const std::vector<int>* nearest_at_pose = nullptr,
+                      const std::vector<float>* sq_at_pose = nullptr) const;
   /// accepted_pose_ = refineOnCurrent(p) when possible (else p); fills ev's current_* fields.
   void setAcceptedPose(const Pose4D& p, const pcl::PointCloud<pcl::PointXYZ>* recent,
                        Evaluation* ev);
