@@ -158,15 +158,27 @@ TEST(Geometry, SharedRayCases) {
     const YAML::Node e = c["expect"];
     const double tol = 1e-9;
     EXPECT_EQ(h.hits, e["hits"].as<bool>());
-    if (e["reason"]) EXPECT_EQ(h.reason, e["reason"].as<std::string>());
-    if (e["distance_m"]) EXPECT_NEAR(h.distance_m, e["distance_m"].as<double>(), tol);
-    if (e["radial_m"]) EXPECT_NEAR(h.radial_m, e["radial_m"].as<double>(), tol);
+    if (e["reason"]) {
+      EXPECT_EQ(h.reason, e["reason"].as<std::string>());
+    }
+    if (e["distance_m"]) {
+      EXPECT_NEAR(h.distance_m, e["distance_m"].as<double>(), tol);
+    }
+    if (e["radial_m"]) {
+      EXPECT_NEAR(h.radial_m, e["radial_m"].as<double>(), tol);
+    }
     if (e["blade_angle_deg"]) {
       EXPECT_NEAR(h.blade_angle_rad * 180.0 / M_PI, e["blade_angle_deg"].as<double>(), 1e-7);
     }
-    if (e["slab_length_m"]) EXPECT_NEAR(h.slab_length_m, e["slab_length_m"].as<double>(), tol);
-    if (e["incidence_cos"]) EXPECT_NEAR(h.incidence_cos, e["incidence_cos"].as<double>(), tol);
-    if (e["front_side"]) EXPECT_EQ(h.front_side, e["front_side"].as<bool>());
+    if (e["slab_length_m"]) {
+      EXPECT_NEAR(h.slab_length_m, e["slab_length_m"].as<double>(), tol);
+    }
+    if (e["incidence_cos"]) {
+      EXPECT_NEAR(h.incidence_cos, e["incidence_cos"].as<double>(), tol);
+    }
+    if (e["front_side"]) {
+      EXPECT_EQ(h.front_side, e["front_side"].as<bool>());
+    }
     if (e["point_turbine"]) {
       const auto p = e["point_turbine"].as<std::vector<double>>();
       EXPECT_LT((h.point_turbine - Eigen::Vector3d(p[0], p[1], p[2])).norm(), 1e-9);
