@@ -28,7 +28,12 @@ turbine:
 
 inspection:
   safe_distance: 15.0         # m, required clearance from rotor slab, hub, tower, nacelle
-  margin: 1.0                 # m, planning buffer on top of safe_distance
+  # m, planning buffer on top of safe_distance. Budget (measured in the full demo, 5 m/s gusts):
+  # tracking error of the TOPP emulator + multirotor <= 0.6 m, the plan lagging a drifting match by
+  # up to the executive's replan_translation_m (0.5 m) before it re-plans, and the match's own error
+  # against the physical turbine (acceptance bar 0.5 m; 0.06-0.5 m seen): with 1.0 m the demo flew
+  # 14.85-14.86 m against the required 15 m in two runs, so 2.0 m.
+  margin: 2.0
   camera_hfov_deg: 40.0       # deg, along the inspected line
   camera_vfov_deg: 30.0       # deg, across the blade
   overlap: 0.3                # fraction [0, 1) of the footprint shared by neighbouring stations
