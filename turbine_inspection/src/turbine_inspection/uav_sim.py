@@ -66,6 +66,12 @@ def retime(points, yaws, vel_axis, a_max, f):
     grid = np.union1d(s0, np.arange(0.0, s0[-1], GRID_M))
     p = np.stack([np.interp(grid, s0, p[:, c]) for c in range(3)], axis=1)
     y = np.interp(grid, s0, y)
+    # a knot a rounding error off a grid point survives union1d as a ~0 m segment: drop it (its
+    # tangent would be 0/0 and the whole retiming NaN)
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-9])
+    p, y = p[keep], y[keep]
+    if len(p) < 2:
+        return p[-1:].copy(), y[-1:].copy(), np.zeros((1, 3))
     d = np.diff(p, axis=0)
     ds = np.linalg.norm(d, axis=1)
     s = np.concatenate([[0.0], np.cumsum(ds)])

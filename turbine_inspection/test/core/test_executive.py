@@ -309,3 +309,26 @@ def test_no_safe_join_holds_retreats_then_fails_without_spinning():
     f.until(lambda: f.ex.state in (State.FAILED,), 300)
     assert len(calls) == 3 and "pilot" in f.ex.reason
     assert [leg.kind for _, leg in f.legs].count("retreat") >= 1
+
+
+def test_retime_survives_a_knot_a_rounding_error_off_the_speed_grid():
+    """Found by the executive_timejump rostest: a leg whose cumulative length lands a rounding
+    error off a GRID_M point gave a 0 m segment after the grid merge, a 0/0 tangent and
+    'arange: cannot compute length' in the tracker emulator (the leg was dropped, the UAV held).
+    The path below is one such case (found by a seeded random search)."""
+    p = np.array([[-1.14635297, -3.88944127, 4.91915292],
+                  [-1.38401947, -3.53073656, 5.53343752],
+                  [2.40101891, -1.22353294, 9.05563046]])
+    rng = np.random.default_rng(1)
+    paths = [p]
+    for _ in range(300):  # more knots snapped near the grid (seed 1)
+        q = np.cumsum(rng.normal(0, 3, (4, 3)), axis=0)
+        d = q[2] - q[1]
+        s1 = np.linalg.norm(q[1] - q[0])
+        L = np.round((s1 + np.linalg.norm(d)) / 0.05) * 0.05 - s1 + rng.choice([0, 1e-15, -1e-15])
+        q[2:] += d / np.linalg.norm(d) * L - d
+        paths.append(q)
+    for k, q in enumerate(paths):
+        pos, yaw, vel = retime(q, np.zeros(len(q)), [2.0, 2.0, 1.0], 1.0, 100.0)
+        assert np.isfinite(pos).all() and np.isfinite(vel).all(), f"path {k} (seed 1)"
+        assert np.linalg.norm(pos[-1] - q[-1]) < 1e-6 and np.linalg.norm(pos[0] - q[0]) < 1e-6
