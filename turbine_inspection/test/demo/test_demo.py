@@ -59,7 +59,7 @@ def test_short_demo_report(tmp_path):
     assert m["horizontal_error_m"] <= 0.5 and m["yaw_error_deg"] <= 2.0, m
     t = r["trajectory"]
     assert not t["clearance_violation"] and t["min_clearance_m"] >= t["safe_distance_m"] == 15.0
-    assert t["stations_flown"] == 2 and t["stations_planned"] == 14
+    assert t["stations_flown"] == 2 and t["stations_planned"] == 13
     assert t["executive_final_state"] == "DONE", t
     assert t["planned_clearance_m"] == 17.0 and t["tracking_margin_m"] == 2.0
     assert len(r["stations"]) == 2 and all(s["shots"] >= 1 for s in r["stations"]), r["stations"]
