@@ -31,9 +31,13 @@ def match_section(match_pose, true_pose, apparent_pose, accept_time_s, extra=Non
 
 def build(*, scenario, trigger_source, match, trajectory, stations, coverage, timing, notes=()):
     shots = [s["shots"] for s in stations]
+    # a dwell interrupted by a re-plan keeps its images on disk, listed in stations[].earlier_dwells
+    # (its pulses may not count as shots: the disarm came early): counted here
+    earlier = sum(len(d.get("images") or []) for s in stations for d in s.get("earlier_dwells", []))
     return {"scenario": scenario, "trigger_source": trigger_source, "match": match,
             "trajectory": trajectory, "stations": stations,
             "shots_total": int(sum(shots)),
+            "images_in_interrupted_dwells": int(earlier),
             "stations_without_shot": [s["id"] for s in stations if s["shots"] < 1],
             "coverage_fraction": coverage["coverage_fraction"], "coverage": coverage,
             "timing": timing, "notes": list(notes)}
@@ -126,7 +130,10 @@ def markdown(r):
             _f(s.get("distance_m")), "-".join(str(v) for v in s.get("window_cm", [])) or "-",
             s.get("blade_passes_in_stream", "-"), _f(s.get("arrival_error_m")),
             _f(s.get("dwell_planned_s")), _f(s.get("dwell_held_s")), s["shots"]))
-    L += ["", "Shots: %d in total." % r["shots_total"], ""]
+    L += ["", "Shots: %d in total%s." % (r["shots_total"], (
+        " (+ %d images from dwells interrupted by a re-plan, kept in images/ and listed under "
+        "their station's earlier_dwells)" % r["images_in_interrupted_dwells"])
+        if r.get("images_in_interrupted_dwells") else ""), ""]
     from . import report_prediction  # issue 15: its own section
     L += report_prediction.markdown(r.get("prediction"), r["stations"])
     L += ["## Coverage", "",

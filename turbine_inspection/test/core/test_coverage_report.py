@@ -174,3 +174,19 @@ def test_report_files_are_written_atomically_and_never_replaced(tmp_path, monkey
         report.write(str(tmp_path), r)
     assert (tmp_path / "report.json").read_text() == first
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json", "report.md"]
+
+
+def test_images_of_a_dwell_interrupted_by_a_replan_are_counted(tmp_path):
+    """A re-plan can interrupt a dwell: its images stay on disk (never deleted) and its shots are
+    counted in images_in_interrupted_dwells, said in report.md (found by the short demo test:
+    11-12 images on disk, 7-8 listed under the stations)."""
+    r = _report()
+    assert r["images_in_interrupted_dwells"] == 0
+    st = [_station(0, 3), _station(1, 4)]
+    st[1]["earlier_dwells"] = [{"board_session": 2, "shots": 0, "images": [{}] * 4,
+                               "images_not_stored": []}]
+    r = report.build(scenario="unit", trigger_source="test", match=r["match"],
+                     trajectory=r["trajectory"], stations=st, coverage=r["coverage"],
+                     timing={"wall_total_s": 1.0})
+    assert r["shots_total"] == 7 and r["images_in_interrupted_dwells"] == 4
+    assert "+ 4 images from dwells interrupted by a re-plan" in report.markdown(r)

@@ -105,7 +105,10 @@ def test_short_demo_report(tmp_path):
     # position reprojected to world lands within 0.1 m of the sidecar's camera position
     from camera_trigger import tag_check
     chk = tag_check.check_folder(str(out / "images"), tol_m=0.1)
-    assert chk["images"] == r["shots_total"] and not chk["problems"], chk
+    # every image on disk is listed: under its station, or under a dwell a re-plan interrupted
+    listed = sum(len(s["images"]) for s in r["stations"]) + r["images_in_interrupted_dwells"]
+    assert chk["images"] == listed, (chk, listed, r["stations"])
+    assert not chk["problems"], chk
     # the page in a real headless browser: renders, every image loads, every link resolves
     from turbine_inspection import report_browser
     page = report_browser.check(str(out / "report.html"), str(tmp_path / "shot.png"))
