@@ -318,7 +318,7 @@ def test_committed_obj_is_regenerated_by_the_documented_command(tmp_path):
 @pytest.mark.parametrize("args,message,code", [
     (["--obj", "/no/such.obj", "--density", "1"], "cannot open OBJ file '/no/such.obj'", 2),
     (["--hub-height", "45", "--rotor-radius", "50", "--rotor-width", "2", "--density", "1"],
-     "the blades would hit the ground", 2),
+     "the blade tips would hit the ground", 2),  # turbine_description's message
     (["--obj", "X.obj", "--density", "0"], "--density must be > 0", 2),
     (["--obj", "X.obj", "--density", "nan"], "--density expects a finite number, got 'nan'", 2),
     (["--obj", "X.obj"], "--density PTS_PER_M2 is required", 2),
