@@ -1,5 +1,6 @@
 #include "turbine_matching/matching.h"
 
+#include <turbine_description/geometry.h>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -460,9 +461,8 @@ void TurbineMatcher::countStructure(const pcl::PointCloud<pcl::PointXYZ>& pts,
   }
   const std::vector<int>& nearest = *nearest_at_pose;
   const std::vector<float>& sq = *sq_at_pose;
-  const double tilt = d.rotor_tilt_deg * M_PI / 180.0;
-  const Eigen::Vector3d axis(std::cos(tilt), 0, std::sin(tilt));
-  const Eigen::Vector3d hub(d.rotor_overhang, 0, d.hub_height);
+  const Eigen::Vector3d axis = turbine_description::rotorAxis(d);
+  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
   const Eigen::Vector3d up_in_disc = (Eigen::Vector3d::UnitZ() - axis * axis.z()).normalized();
   const Eigen::Vector3d side_in_disc = up_in_disc.cross(axis);
   const float inl2 = float(cfg_.inlier_distance_m * cfg_.inlier_distance_m);
@@ -532,10 +532,9 @@ double groundHeightNear(const pcl::PointCloud<pcl::PointXYZ>& ground, double x, 
 Pose4D TurbineMatcher::refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
                                         const Pose4D& T0, int iterations, bool hold_z) const {
   const TurbineDimensions& d = cfg_.turbine;
-  const double tilt = d.rotor_tilt_deg * M_PI / 180.0;
-  const Eigen::Vector3d axis(std::cos(tilt), 0, std::sin(tilt));
-  const Eigen::Vector3d hub(d.rotor_overhang, 0, d.hub_height);
-  const double z_top = d.hub_height - d.nacelle_height / 2;
+  const Eigen::Vector3d axis = turbine_description::rotorAxis(d);
+  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
+  const double z_top = turbine_description::towerTop_m(d);
   const double r_foot = d.tower_diameter_foot / 2, r_top = d.tower_diameter_top / 2;
   const double gate2 = cfg_.icp.max_correspondence_end_m * cfg_.icp.max_correspondence_end_m;
   Pose4D T = T0;
@@ -582,10 +581,9 @@ Pose4D TurbineMatcher::refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& so
 Pose4D TurbineMatcher::alignToSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
                                        const Pose4D& T0, int iterations, bool hold_z) const {
   const TurbineDimensions& d = cfg_.turbine;
-  const double tilt = d.rotor_tilt_deg * M_PI / 180.0;
-  const Eigen::Vector3d axis(std::cos(tilt), 0, std::sin(tilt));
-  const Eigen::Vector3d hub(d.rotor_overhang, 0, d.hub_height);
-  const double z_top = d.hub_height - d.nacelle_height / 2;
+  const Eigen::Vector3d axis = turbine_description::rotorAxis(d);
+  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
+  const double z_top = turbine_description::towerTop_m(d);
   const double r_foot = d.tower_diameter_foot / 2, r_top = d.tower_diameter_top / 2;
   const double gate2 = cfg_.icp.max_correspondence_end_m * cfg_.icp.max_correspondence_end_m;
   constexpr double kHuber = 0.5;  // m
