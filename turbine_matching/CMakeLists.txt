@@ -99,6 +99,11 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/launch --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-launch_files.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/launch)
 
+  # the rostests' bag cache (test/sim_bags.py): a bag another simulator build made is never reused
+  catkin_run_tests_target("pytest" "fixtures" "pytest-fixtures.xml"
+    COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/fixtures --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-fixtures.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/fixtures)
+
   # rostests: simulator bags (made on the fly by turbine_sim's make_bag) through launch/matching.launch
   find_package(rostest REQUIRED)
   foreach(_scenario paper_os1_64 off_axis_60 clutter_mast stopped_rotor drift)

@@ -34,6 +34,8 @@ import xmlrpc.client
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 CONFIG = os.path.join(HERE, "..", "config", "matching.yaml")
+sys.path.insert(0, os.path.join(HERE, "..", "test"))
+import sim_bags  # noqa: E402  (the tests' bag cache)
 try:
     from param_loader import cli
 except ImportError:  # run from the source tree without the workspace sourced
@@ -47,14 +49,18 @@ def run(cmd):
 
 
 def make_bag(scenario, bags, hover_s=None):
+    """The scenario's bag in the tests' cache (test/sim_bags.py: named with the simulator's
+    fingerprint, so a bag an older simulator made is never measured)."""
+    sim_bags.BAG_DIR = bags
     name = f"{scenario}_seed1" + (f"_hover{int(hover_s)}s" if hover_s else "")
-    path = os.path.join(bags, name + ".bag")
+    path = sim_bags.cache_path(name)
     if not os.path.exists(path):
         print(f"generating {path} ...", flush=True)
+        sim_bags.drop_other_generations()
         tmp = path + ".tmp.bag"
         spec = scenario
         if hover_s:  # the same scenario, hovering in front of the rotor after the climb
-            spec = os.path.join(bags, name + ".yaml")
+            spec = sim_bags.cache_path(name, ".yaml")
             with open(spec, "w") as fh:
                 fh.write(f"base: {scenario}\nname: {name}\nflight:\n  hover_s: {hover_s}\n")
         subprocess.run(["rosrun", "turbine_sim", "make_bag", "--scenario", spec, "--out", tmp, "--seed", "1"],

@@ -14,6 +14,7 @@ tower axis (world frame, through the bag's odometry TF).
 Each rewritten cloud keeps its layout, stamp and per-point times. Written to a temporary name and
 renamed; cached in TURBINE_TEST_BAGS by the parameters in its name.
 """
+import hashlib
 import math
 import os
 
@@ -68,8 +69,12 @@ def decoy_pose(pose, angle_deg):
 
 
 def make_wrong_lock_bag(bag_in, truth, switch_s=12.0, angle_deg=100.0, noise_m=0.4, seed=1):
+    # the base bag's name carries the simulator's fingerprint; _w<hash> is this script's own, so an
+    # edited decoy maker never reuses a bag an older one wrote
     name = os.path.splitext(os.path.basename(bag_in))[0]
-    out = os.path.join(BAG_DIR, f"{name}_wronglock_s{switch_s:g}_a{angle_deg:g}_n{noise_m:g}_r{seed}.bag")
+    with open(os.path.abspath(__file__), "rb") as f:
+        mine = hashlib.sha256(f.read()).hexdigest()[:6]
+    out = os.path.join(BAG_DIR, f"{name}_wronglock_s{switch_s:g}_a{angle_deg:g}_n{noise_m:g}_r{seed}_w{mine}.bag")
     if os.path.exists(out):
         return out
     rng = np.random.default_rng(seed)
