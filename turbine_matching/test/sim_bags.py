@@ -9,18 +9,21 @@ Every cached file name carries the generator's fingerprint (`_g<10 hex>`): a has
 made by another build of the simulator (an older checkout, a cache left in /tmp by an earlier run)
 is therefore never read as this build's fixture: CI once failed on exactly that, a cached truth file
 without the keys the tests read and a drift bag from an older simulator. Cached files of another
-fingerprint are deleted when a bag is made, so the cache holds one generation.
+fingerprint older than an hour are deleted when a bag is made, so the cache holds about one
+generation.
 """
 import glob
 import hashlib
 import os
 import re
 import subprocess
+import time
 
 import yaml
 
 BAG_DIR = os.environ.get("TURBINE_TEST_BAGS", "/tmp/turbine_matching_test_bags")
 _FINGERPRINT = None
+OTHER_GENERATION_MIN_AGE_S = 3600.0
 _TAGGED = re.compile(r"_g([0-9a-f]{10})(?=[._])")
 
 
@@ -76,11 +79,12 @@ def cache_path(stem, suffix=".bag"):
     return os.path.join(BAG_DIR, f"{stem}_g{fingerprint()}{suffix}")
 
 
-def drop_other_generations():
+def drop_other_generations(min_age_s=OTHER_GENERATION_MIN_AGE_S):
     """Deletes cached bags and truth files of another fingerprint, and untagged ones (written before
     names carried a fingerprint), so stale fixtures neither get read nor fill the disk. Files of
-    this fingerprint (other tests' bags, possibly being written right now) are kept."""
-    mine = fingerprint()
+    this fingerprint are kept, and so are other generations' files younger than `min_age_s`: another
+    workspace (another fingerprint) may be running its tests from the same folder right now."""
+    mine, now = fingerprint(), time.time()
     for path in glob.glob(os.path.join(BAG_DIR, "*")):
         base = os.path.basename(path)
         if not (base.endswith((".bag", ".truth.yaml")) or ".tmp." in base):
@@ -90,7 +94,8 @@ def drop_other_generations():
             continue
         if m or re.search(r"_seed\d+", base):  # ours: another generation, or untagged
             try:
-                os.remove(path)
+                if now - os.path.getmtime(path) >= min_age_s:
+                    os.remove(path)
             except FileNotFoundError:
                 pass  # another test removed it first
 
