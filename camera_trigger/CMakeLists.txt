@@ -63,14 +63,6 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   find_package(roslaunch REQUIRED)
 
-  # Host, fuzz and simavr tests of the firmware (firmware/ is not a catkin package; its owner
-  # writes this file; it lies outside this package on purpose, a sibling folder of this repository).
-  # It also provides the target that builds the ELF and fw_sim into ${FW_BUILD_DIR}.
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/../firmware/host_tests.cmake")
-    #catkin_lint: ignore_once external_file
-    include(${CMAKE_CURRENT_SOURCE_DIR}/../firmware/host_tests.cmake)
-  endif()
-
   # Unit tests link the core alone.
   catkin_add_gtest(${PROJECT_NAME}_test_core
     test/gtest_main.cpp test/test_arming_policy.cpp test/test_blade_window.cpp
@@ -96,19 +88,11 @@ if(CATKIN_ENABLE_TESTING)
   # fault "disk full for the tagger": a tmpfs on its output folder (needs mount; skipped without)
   add_rostest(test/tagger/disk_full.test DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
 
-  # The bridge against the real firmware in simavr through a pty, built into this build tree by the
-  # firmware's own target (or by its Makefile entry points if host_tests.cmake is absent); a
-  # firmware that does not build fails this test with a clear message, not the workspace build.
-  if(TARGET firmware_sim_build)
-    set(_fw_build ${FW_BUILD_DIR})
-    set(_fw_target firmware_sim_build)
-  else()
-    set(_fw_build ${CMAKE_CURRENT_BINARY_DIR}/firmware)
-    set(_fw_target ${PROJECT_NAME}_firmware_for_tests)
-    add_custom_target(${_fw_target}
-      COMMAND sh -c "make -s -C ${CMAKE_CURRENT_SOURCE_DIR}/../firmware elf sim BUILD_DIR=${_fw_build} || echo 'camera_trigger: building the firmware for the bridge test failed'"
-      COMMENT "Building the trigger firmware ELF and fw_sim for the bridge test")
-  endif()
+  # The bridge against the real firmware in simavr through a pty: the ELF and fw_sim are built by
+  # the trigger_firmware package (firmware/, a test_depend, so configured before this one) into
+  # TRIGGER_FIRMWARE_BUILD_DIR (only when the tests are built).
+  set(_fw_build ${TRIGGER_FIRMWARE_BUILD_DIR})
+  set(_fw_target firmware_sim_build)
   add_rostest(test/bridge/bridge_board.test ARGS board:=fw_sim fw_sim:=${_fw_build}/fw_sim
     elf:=${_fw_build}/camera_trigger.elf
     DEPENDENCIES ${PROJECT_NAME}_trigger_bridge ${_fw_target})
@@ -117,10 +101,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/bridge/bridge_board.test ARGS board:=fake DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
   # Seeded prediction: the bridge seeds the firmware (its library in real time on a pty) from
   # RotorState, and falls back to reactive when the rotor state goes invalid or the board drops it.
-  if(TARGET firmware_pty_host)
-    add_rostest(test/bridge/bridge_seed.test ARGS fw_pty_host:=${FW_BUILD_DIR}/fw_pty_host
-      DEPENDENCIES ${PROJECT_NAME}_trigger_bridge firmware_pty_host)
-  endif()
+  add_rostest(test/bridge/bridge_seed.test ARGS fw_pty_host:=${TRIGGER_FIRMWARE_BUILD_DIR}/fw_pty_host
+    DEPENDENCIES ${PROJECT_NAME}_trigger_bridge firmware_pty_host)
   # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart, crash.
   add_rostest(test/bridge/faults.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
 endif()

@@ -45,5 +45,6 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>rosbash</test_depend>
   <test_depend>trajectory_gen</test_depend>
-  <test_depend>turbine_sim</test_depend>  <!-- make_rangefinder_stream: bridge_seed rostest, firmware sim tests -->  <!-- matcher_fixture.py, static_tf_publisher.py -->
+  <test_depend>trigger_firmware</test_depend>  <!-- the ELF + fw_sim and fw_pty_host of the bridge rostests -->
+  <test_depend>turbine_sim</test_depend>  <!-- make_rangefinder_stream: bridge_seed rostest -->  <!-- matcher_fixture.py, static_tf_publisher.py -->
 </package>

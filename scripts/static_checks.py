@@ -44,8 +44,8 @@ def main() -> int:
                        str(pkg)])
         cases.append((f"catkin_lint.{pkg.name}", rc == 0, out))
     sources = []
-    # Every package's C/C++ plus the firmware (which is not a catkin package).
-    for d in [p.name for p in packages] + ["firmware"]:
+    # Every package's C/C++ (the firmware is package trigger_firmware, folder firmware/).
+    for d in [p.name for p in packages]:
         for ext in ("*.h", "*.hpp", "*.cpp", "*.c", "*.ino"):
             sources += [p for p in (ROOT / d).rglob(ext) if not SKIP_PARTS & set(p.parts)]
     for src in sorted(sources):

@@ -2,8 +2,8 @@ cmake_minimum_required(VERSION 3.0.2)
 project(turbine_inspection)
 
 # The ROS-free mission core (Python, src/turbine_inspection), a rospy node, and fw_host: the
-# firmware's portable library (firmware/lib/trigger, not a catkin package) built for the host as
-# the mission's fallback when simavr or the AVR ELF is missing.
+# firmware's portable library (firmware/lib/trigger of package trigger_firmware, which exports no
+# library) built for the host as the mission's fallback when simavr or the AVR ELF is missing.
 find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation param_loader std_msgs)
 catkin_python_setup()
 # The executive's state message (~state): code + name + reason + station progress.
@@ -31,25 +31,20 @@ catkin_install_python(PROGRAMS nodes/mission_node nodes/executive_node nodes/uav
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  # The real ELF and its simavr harness for the tests, built into this build tree (firmware/build
-  # in the source tree is not in git: a fresh checkout has none).
-  set(TI_FW_BUILD_DIR ${CMAKE_CURRENT_BINARY_DIR}/firmware)
-  find_program(TI_MAKE NAMES make gmake)
-  add_custom_target(${PROJECT_NAME}_firmware
-    COMMAND ${TI_MAKE} --no-print-directory -C ${CMAKE_CURRENT_SOURCE_DIR}/../firmware BUILD_DIR=${TI_FW_BUILD_DIR} elf sim
-    COMMENT "turbine_inspection: building camera_trigger.elf (arduino-mk) and fw_sim for the tests"
-    VERBATIM)
+  # The real ELF and its simavr harness for the tests: built by the trigger_firmware package
+  # (firmware/, a test_depend, so configured before this one) into TRIGGER_FIRMWARE_BUILD_DIR.
+  set(TI_FW_BUILD_DIR ${TRIGGER_FIRMWARE_BUILD_DIR})
   # Core tests (pytest, no roscore): camera projection, coverage, report, station geometry,
   # the range finder + firmware at one station.
   catkin_run_tests_target("pytest" "turbine_inspection_core" "pytest-turbine_inspection_core.xml"
     COMMAND "${CMAKE_COMMAND} -E env TI_FW_BUILD_DIR=${TI_FW_BUILD_DIR} /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/core --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-turbine_inspection_core.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/core
-    DEPENDENCIES ${PROJECT_NAME}_fw_host ${PROJECT_NAME}_firmware)
+    DEPENDENCIES ${PROJECT_NAME}_fw_host firmware_sim_build)
   # The demo itself, short variant (own roscore on a free port): report.json checked.
   catkin_run_tests_target("pytest" "turbine_inspection_demo" "pytest-turbine_inspection_demo.xml"
     COMMAND "${CMAKE_COMMAND} -E env TI_FW_BUILD_DIR=${TI_FW_BUILD_DIR} /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/demo --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-turbine_inspection_demo.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/demo
-    DEPENDENCIES ${PROJECT_NAME}_fw_host ${PROJECT_NAME}_firmware)
+    DEPENDENCIES ${PROJECT_NAME}_fw_host firmware_sim_build)
   # Launch files: launch/demo.launch and launch/drone.launch at the repository root are outside any
   # package, and Debian's roslaunch-check (roslaunch_add_file_check) then fails in its dependency
   # step (rospkg.get_package_name -> None). test/launch runs roslaunch's own loader on them and on

@@ -44,6 +44,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>simavr</exec_depend>
 
+  <test_depend>trigger_firmware</test_depend>  <!-- the ELF + fw_sim for the core and demo tests -->
   <test_depend>roslaunch</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>diagnostic_msgs</test_depend>

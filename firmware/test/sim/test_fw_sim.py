@@ -1,6 +1,6 @@
 """The real camera_trigger ELF in simavr (fw_sim): pin-8 pulses and UART0 lines.
 
-FW_BUILD_DIR (set by firmware/host_tests.cmake) holds camera_trigger.elf and fw_sim; without it
+FW_BUILD_DIR (set by firmware/CMakeLists.txt) holds camera_trigger.elf and fw_sim; without it
 the test builds both into firmware/build with `make -C firmware elf sim`.
 """
 import os
