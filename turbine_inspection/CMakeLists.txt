@@ -45,11 +45,10 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "${CMAKE_COMMAND} -E env TI_FW_BUILD_DIR=${TI_FW_BUILD_DIR} /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/demo --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-turbine_inspection_demo.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/demo
     DEPENDENCIES ${PROJECT_NAME}_fw_host firmware_sim_build)
-  # Launch files: launch/demo.launch and launch/drone.launch at the repository root are outside any
-  # package, and Debian's roslaunch-check (roslaunch_add_file_check) then fails in its dependency
-  # step (rospkg.get_package_name -> None). test/launch runs roslaunch's own loader on them and on
-  # this package's launch/ wrappers (args, includes, $(find), $(eval)), checks every node's
-  # executable exists, the arg docs and the wiring.
+  # Launch files: launch/demo.launch and launch/drone.launch at the repository root (package
+  # turbine_bringup, which runs roslaunch-check on them): test/launch runs roslaunch's own loader on
+  # them with the argument combinations that change what is included (args, includes, $(find),
+  # $(eval)), checks every node's executable exists, the arg docs and the wiring.
   # The executive running against the TOPP tracker emulator, the test as matcher and trigger:
   # re-plan mid-inspection, pause/resume, abort, no leg without an accepted fresh match.
   find_package(rostest REQUIRED)

@@ -142,11 +142,4 @@ if(CATKIN_ENABLE_TESTING)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
   catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_rotor.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-
-  # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.
-  set(_models_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-models.xml)
-  catkin_run_tests_target("pytest" "models" "pytest-models.xml"
-    COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/../models/test --junitxml=${_models_xml}"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../models
-    DEPENDENCIES sample_model)
 endif()

@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "launch"))
-PKG = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "launch"))
+TI_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
 
 def _load(name, args, root=ROOT):
@@ -28,7 +28,7 @@ def _load(name, args, root=ROOT):
                                        ("drone.launch", ["rviz:=true"])])
 def test_loads_and_every_node_executable_exists(name, args):
     """What roslaunch-check does for a file in a package (that one also checks the package.xml
-    dependencies: done on turbine_inspection/launch/, which includes these files)."""
+    dependencies: done by turbine_bringup's roslaunch_add_file_check on these files)."""
     import roslib.packages
     cfg = _load(name, args)
     assert cfg.nodes
@@ -50,8 +50,13 @@ def test_loads_and_every_node_executable_exists(name, args):
 
 @pytest.mark.parametrize("name,args", [("demo.launch", ["max_stations:=3", "output:=/tmp/x"]),
                                        ("drone.launch", ["lidar_driver:=velodyne"])])
-def test_package_wrappers_include_the_root_files(name, args):
-    cfg = _load(name, args, PKG)
+def test_found_by_package_name(name, args):
+    """`roslaunch turbine_bringup NAME` finds the repository-root file (the package owns launch/
+    through its link) and it loads with its includes."""
+    import roslaunch.rlutil
+    path = roslaunch.rlutil.resolve_launch_arguments(["turbine_bringup", name])[0]
+    assert os.path.realpath(path) == os.path.realpath(os.path.join(ROOT, name)), path
+    cfg = _load(name, args, os.path.dirname(path))
     names = {n.name for n in cfg.nodes}
     assert "map_builder" in names and "trajectory_node" in names
     if name == "demo.launch":
@@ -61,9 +66,7 @@ def test_package_wrappers_include_the_root_files(name, args):
 
 @pytest.mark.parametrize("path", [os.path.join(ROOT, "demo.launch"),
                                   os.path.join(ROOT, "drone.launch"),
-                                  os.path.join(ROOT, "ground.launch"),
-                                  os.path.join(PKG, "demo.launch"),
-                                  os.path.join(PKG, "drone.launch")])
+                                  os.path.join(ROOT, "ground.launch")])
 def test_every_arg_documented(path):
     args = ET.parse(path).getroot().findall("arg")  # the file's own
     undocumented = [a.get("name") for a in args if not (a.get("doc") or "").strip()]
@@ -170,7 +173,7 @@ def test_relative_output_is_relative_to_the_callers_directory(monkeypatch):
 def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     """turbine_id:= selects a row of the farm file; its dimensions reach the matcher and
     trajectory_gen (a farm row with other dimensions than the defaults shows it)."""
-    src = os.path.join(os.path.dirname(PKG), "config", "farms", "pometeno_brdo_example.csv")
+    src = os.path.join(TI_DIR, "config", "farms", "pometeno_brdo_example.csv")
     lines = open(src).read().splitlines()
     row = [ln for ln in lines if ln.startswith("pometeno_brdo,T02,")][0].split(",")
     row[1], row[5], row[6] = "BIG", "80.0", "45.0"  # hub_height, rotor_radius

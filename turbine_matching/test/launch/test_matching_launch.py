@@ -1,5 +1,5 @@
-"""launch/matching.launch and launch/replay.launch (repository root, outside any package, where
-Debian's roslaunch-check fails): roslaunch's own loader with the argument combinations that matter,
+"""launch/matching.launch and launch/replay.launch (package turbine_bringup, whose roslaunch-check
+runs them with their default arguments): roslaunch's own loader with the argument combinations that matter,
 every node's executable found, every <arg> documented, the args reaching the nodelets."""
 import os
 import sys

@@ -22,10 +22,10 @@
   <arg name="trajectory_config" default="$(find trajectory_gen)/config/trajectory.yaml" doc="trajectory_node parameters; the turbine dimensions above override its turbine/* entries"/>
   <arg name="trajectory_output_dir" default="/tmp/trajectory_gen" doc="where trajectory_node writes its CSVs (empty: do not write)"/>
   <arg name="rviz" default="true" doc="true: start RVIZ with rviz_config"/>
-  <arg name="rviz_config" default="$(dirname)/../rviz/inspection.rviz" doc="RVIZ configuration file"/>
+  <arg name="rviz_config" default="$(find turbine_bringup)/rviz/inspection.rviz" doc="RVIZ configuration file"/>
 
   <!-- The pipeline, on simulated time from the bag's clock. -->
-  <include file="$(dirname)/matching.launch">
+  <include file="$(find turbine_bringup)/launch/matching.launch">
     <arg name="use_sim_time" value="true"/>
     <arg name="points" value="$(arg points)"/>
     <arg name="hub_height" value="$(arg hub_height)"/>

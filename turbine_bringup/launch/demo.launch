@@ -1,6 +1,6 @@
 <launch>
   <!-- The simulated inspection mission, end to end, headless by default:
-         roslaunch launch/demo.launch output:=/tmp/turbine_demo
+         roslaunch turbine_bringup demo.launch output:=/tmp/turbine_demo   (or launch/demo.launch)
        Phase 1 (real time): turbine_sim's live simulator flies the climb in front of the turning
        turbine, the matching pipeline locks on (TF world -> turbine, TurbineMatch accepted).
        Phase 2 (real time): the mission node hands the UAV over to the demo's simulated UAV
@@ -14,7 +14,7 @@
        matching.bag (record_bag) into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ and exits, which ends this launch
        (required="true"). The LiDAR simulator and the matcher keep running (fresh evidence). -->
   <arg name="output" default="/tmp/turbine_demo" doc="campaign root: the run files into OUTPUT/FARM/TURBINE_ID/UTC-DATE-TIME/ (report.html, report.json, report.md, coverage.png, images/, trajectory/), never over an earlier inspection"/>
-  <arg name="farm_file" default="$(dirname)/../turbine_inspection/config/farms/pometeno_brdo_example.csv" doc="farm layout CSV (turbine id, WGS 84 position, ground height, dimensions); the default is an EXAMPLE with made-up positions"/>
+  <arg name="farm_file" default="$(find turbine_inspection)/config/farms/pometeno_brdo_example.csv" doc="farm layout CSV (turbine id, WGS 84 position, ground height, dimensions); the default is an EXAMPLE with made-up positions"/>
   <arg name="turbine_id" default="T01" doc="the inspected turbine in farm_file: its dimensions configure the matcher, the trajectory and the executive, its position is the matcher's prior"/>
   <arg name="simulated_turbine_id" default="T01" doc="the farm row the simulator's turbine stands at (georeferences the simulated world); turbine_id:=T02 with this T01 shows the refusal of a turbine far from its farm position"/>
   <arg name="rviz" default="false" doc="start RVIZ with rviz/inspection.rviz"/>
@@ -30,7 +30,7 @@
   <arg name="gust_amplitude_mps" default="5.0" doc="m/s, peak wind gust of the simulated UAV (0 = calm)"/>
   <arg name="record_bag" default="true" doc="record the matching topics (/tf, /tf_static, TurbineMatch, RotorState, /diagnostics, odometry, executive state and re-plans, the simulator's true poses; not the LiDAR clouds: ~6-7 MB/s) into the inspection folder's matching.bag (turbine_inspection config/mission.yaml bag_topics)"/>
   <arg name="accept_timeout_s" default="300.0" doc="s of wall time to wait for an accepted match before the mission gives up (and still writes a report)"/>
-  <arg name="firmware_dir" default="$(dirname)/../firmware" doc="firmware/ folder: build/camera_trigger.elf and build/fw_sim (built with make if missing)"/>
+  <arg name="firmware_dir" default="$(find trigger_firmware)" doc="the firmware sources (package trigger_firmware, folder firmware/): build/camera_trigger.elf and build/fw_sim (built with make if missing)"/>
   <arg name="firmware_build_dir" default="$(arg firmware_dir)/build" doc="where camera_trigger.elf and fw_sim are (or are built to)"/>
   <arg name="rotor_state" default="true" doc="true: the simulated trigger seeds the firmware's prediction from /turbine_matching/rotor_state (valid only; reactive otherwise) so the pulse leads the blade by the shutter lag; false: the reactive mode at every station (the old behaviour)"/>
   <arg name="shutter_lag_ms" default="80" doc="ms, the demo camera's shutter lag (pulse -> exposure; the board is told LAG)"/>
@@ -50,7 +50,7 @@
   <!-- The turbine's dimensions from the farm file (one value per argument, read by
        turbine_inspection's farm_turbine tool; a missing id or a bad row stops the launch). -->
   <arg name="farm_turbine" value="$(find turbine_inspection)/scripts/farm_turbine $(arg farm_file) $(arg turbine_id)" doc="the lookup command (not to be set)"/>
-  <include file="$(dirname)/matching.launch">
+  <include file="$(find turbine_bringup)/launch/matching.launch">
     <arg name="points" value="$(arg points_topic)"/>
     <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
   </include>
@@ -120,5 +120,5 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find turbine_inspection)/../rviz/inspection.rviz"/>
+        args="-d $(find turbine_bringup)/rviz/inspection.rviz"/>
 </launch>

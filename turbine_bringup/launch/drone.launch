@@ -51,7 +51,7 @@
     <param name="base_frame" value="$(arg base_frame)"/>
   </node>
 
-  <include file="$(dirname)/matching.launch">
+  <include file="$(find turbine_bringup)/launch/matching.launch">
     <arg name="points" value="$(arg points)"/>
     <arg name="lidar_driver" value="$(arg lidar_driver)"/>
     <arg name="use_sim_time" value="$(arg use_sim_time)"/>
@@ -142,6 +142,6 @@
   </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find turbine_inspection)/../rviz/inspection.rviz"/>
+        args="-d $(find turbine_bringup)/rviz/inspection.rviz"/>
   </group>
 </launch>

@@ -14,7 +14,7 @@
   <arg name="rotor_tilt_deg" default="5.0" doc="deg, upward tilt of the rotor axis"/>
   <arg name="tower_diameter_foot" default="4.0" doc="m"/>
   <arg name="tower_diameter_top" default="2.5" doc="m"/>
-  <arg name="model_pcd" default="" doc="optional model PCD (e.g. models/pometeno_brdo.pcd); empty = build the model from the dimensions above"/>
+  <arg name="model_pcd" default="" doc="optional model PCD (e.g. pometeno_brdo.pcd of package turbine_models, folder models/); empty = build the model from the dimensions above"/>
   <arg name="config" default="$(find turbine_matching)/config/matching.yaml" doc="pipeline parameters (units in the file)"/>
   <arg name="use_sim_time" default="false" doc="true when playing a bag with --clock"/>
   <arg name="farm_turbine_cmd" default="" doc="command printing one turbine dimension per call (turbine_inspection/scripts/farm_turbine FARM_FILE ID): when set, the dimensions come from the farm file instead of the arguments above"/>
