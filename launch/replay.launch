@@ -2,7 +2,8 @@
   <!-- Replays a recorded (or simulated) flight through the same matching pipeline as the real
        flight, optionally generates the inspection trajectory from the accepted TF, and shows it all
        in RVIZ (rviz/inspection.rviz).
-       roslaunch launch/replay.launch bag:=/tmp/turbine_matching_test_bags/paper_os1_64_seed1.bag
+       rosrun turbine_sim make_bag --scenario paper_os1_64 --seed 1 --out /tmp/p.bag
+       roslaunch launch/replay.launch bag:=/tmp/p.bag
        roslaunch launch/replay.launch bag:=/tmp/v.bag points:=/velodyne_points rate:=0.5 rviz:=false -->
   <arg name="bag" doc="bag file to play (required), e.g. written by `rosrun turbine_sim make_bag`"/>
   <arg name="points" default="/os_cloud_node/points" doc="PointCloud2 topic of the LiDAR in the bag (/velodyne_points for a VLP-16)"/>
