@@ -15,6 +15,10 @@
   <depend>roscpp</depend>
   <depend>xmlrpcpp</depend>
   <exec_depend>rospy</exec_depend>
+  <!-- param_loader.sim_clock, the time-jump tests' /clock + /tf fixture -->
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

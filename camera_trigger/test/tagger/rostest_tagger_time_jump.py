@@ -8,7 +8,6 @@ malformed image's TypeError) and nothing is saved any more."""
 import glob
 import math
 import os
-import sys
 import time
 import unittest
 
@@ -21,8 +20,7 @@ from sensor_msgs.msg import Image
 
 from camera_trigger.msg import Shot
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sim_clock import RosoutWatcher, SimClock, TfPublisher  # noqa: E402
+from param_loader.sim_clock import RosoutWatcher, SimClock, TfPublisher  # the fixture, shared
 
 NODE = "/image_tagger"
 WAIT_S = 30.0

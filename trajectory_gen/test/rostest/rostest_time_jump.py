@@ -8,8 +8,6 @@ This test node is the trusted turbine publisher (docs/CONTRACTS.md 8.2): with th
 an accepted TurbineMatch stamped with the simulated clock, and the UAV's world -> base_link. At a
 jump the node may hold (the evidence belongs to the other timeline) until fresh evidence arrives;
 the trajectories after the moves are re-planned from the UAV's position (trajectory_gen.replan)."""
-import os
-import sys
 import threading
 import time
 import unittest
@@ -20,8 +18,7 @@ import rostest
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from turbine_matching.msg import TurbineMatch
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sim_clock import RosoutWatcher, SimClock, TfPublisher  # noqa: E402
+from param_loader.sim_clock import RosoutWatcher, SimClock, TfPublisher  # the fixture, shared
 
 import trajectory_gen as tg  # noqa: E402
 

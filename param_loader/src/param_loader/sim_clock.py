@@ -1,5 +1,5 @@
-"""Test fixture (the same file in trajectory_gen/test/rostest and camera_trigger/test/tagger):
-a /clock publisher (1x wall speed) that can jump, and a /tf publisher stamped with
+"""Test fixture for the time-jump rostests of rospy nodes that use `ros_timer` (trajectory_gen's
+trajectory_node, camera_trigger's image_tagger, ...): a /clock publisher (1x wall speed) that can jump, and a /tf publisher stamped with
 it, for time-jump tests of rospy nodes under /use_sim_time (a bag loop = a jump backwards)."""
 import math
 import threading
