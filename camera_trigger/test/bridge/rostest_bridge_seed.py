@@ -20,6 +20,7 @@ import shutil
 import signal
 import statistics
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -29,10 +30,12 @@ import rospy
 import rostest
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TransformStamped
 
 from camera_trigger.msg import Shot
 from turbine_matching.msg import RotorState, TurbineMatch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bridge_fixture import BoardObserver, tf  # noqa: E402
 
 RPM = 15.0
 RADIAL_M, DISTANCE_M, AIM_CLOCK_DEG, TILT_DEG = 20.0, 12.0, 90.0, 5.0
@@ -47,21 +50,6 @@ SEED_LEAD_TOL_S = 0.035
 PERIOD_S = 20.0 / RPM  # blade pass: a third of a revolution
 
 
-def tf(parent, child, xyz, yaw, stamp, pitch=0.0):
-    t = TransformStamped()
-    t.header.stamp = stamp
-    t.header.frame_id = parent
-    t.child_frame_id = child
-    t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = xyz
-    # yaw about z, then pitch about the new y (a rotation of +pitch about y turns x down)
-    cy, sy, cp, sp = math.cos(yaw / 2), math.sin(yaw / 2), math.cos(pitch / 2), math.sin(pitch / 2)
-    t.transform.rotation.w = cy * cp
-    t.transform.rotation.x = -sy * sp
-    t.transform.rotation.y = cy * sp
-    t.transform.rotation.z = sy * cp
-    return t
-
-
 def uav_pose_world():
     """The UAV at the aim point + 12 m along the rotor axis, facing the rotor (base +x = -x)."""
     tilt = math.radians(TILT_DEG)
@@ -73,7 +61,7 @@ def uav_pose_world():
     return (x + c * p[0] - s * p[1], y + s * p[0] + c * p[1], z + p[2]), yaw + math.pi
 
 
-class BridgeSeedTest(unittest.TestCase):
+class BridgeSeedTest(BoardObserver, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_bridge_seed")
@@ -166,36 +154,6 @@ class BridgeSeedTest(unittest.TestCase):
         with cls.lock:
             cls.shots.append(msg)
 
-    @classmethod
-    def on_diag(cls, msg):
-        for st in msg.status:
-            if st.name.endswith("trigger board"):
-                with cls.lock:
-                    cls.diag = {kv.key: kv.value for kv in st.values}
-
-    def wait_for(self, what, pred, timeout):
-        end = time.time() + timeout
-        while time.time() < end and not rospy.is_shutdown():
-            with self.lock:
-                d = dict(self.diag)
-            if pred(d):
-                return d
-            time.sleep(0.05)
-        self.fail("timed out after %.0f s waiting for %s; last diagnostics %s"
-                  % (timeout, what, self.diag))
-
-    def collect(self, count, timeout):
-        with self.lock:
-            self.shots.clear()
-        end = time.time() + timeout
-        while time.time() < end:
-            with self.lock:
-                if len(self.shots) >= count:
-                    break
-            time.sleep(0.05)
-        with self.lock:
-            return list(self.shots)
-
     def centre_board_s(self, shot):
         """(offset of the shot from the nearest passage centre, s; that centre's index)."""
         # Board time = wall time mod 2^32 us: unwrap near the stream's start.
@@ -210,7 +168,7 @@ class BridgeSeedTest(unittest.TestCase):
         self.wait_for(label + ": seeded (seeding=1, board_seed=1, mode P)",
                       lambda d: d.get("seeding") == "1" and d.get("board_seed") == "1"
                       and d.get("board_mode") == "P" and d.get("board_armed") == "1", 30)
-        shots = self.collect(n, n * PERIOD_S + 10)
+        shots = self.collect_shots(n, n * PERIOD_S + 10)
         self.assertGreaterEqual(len(shots), n, "%s: %d shots" % (label, len(shots)))
         leads = [self.centre_board_s(s) for s in shots]
         modes = "".join(s.mode for s in shots)
@@ -225,7 +183,7 @@ class BridgeSeedTest(unittest.TestCase):
         return leads
 
     def check_reactive(self, label, n=3):
-        shots = self.collect(n, n * PERIOD_S + 10)
+        shots = self.collect_shots(n, n * PERIOD_S + 10)
         self.assertGreaterEqual(len(shots), n, "%s: %d shots" % (label, len(shots)))
         offs = [self.centre_board_s(s)[0] for s in shots]
         modes = "".join(s.mode for s in shots)

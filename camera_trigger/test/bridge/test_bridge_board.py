@@ -30,7 +30,6 @@ import rospy
 import rostest
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TransformStamped
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
@@ -40,6 +39,7 @@ from turbine_matching.msg import TurbineMatch
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import blade_stream  # noqa: E402
+from bridge_fixture import BoardObserver, window_is, yaw_tf  # noqa: E402,F401  (yaw_tf: also for test_bridge_faults)
 
 # Turbine at world (100, 50, 0) yawed 90 deg; UAV at turbine (24, 0, 55), i.e. world (100, 74, 55),
 # facing turbine -x (world -y): the disc plane x = 4 is 20 m ahead, 10 m above the hub.
@@ -49,18 +49,7 @@ WIN_CM = (1700, 2300)
 PERIOD_S = 1.0
 
 
-def yaw_tf(parent, child, x, y, z, yaw, stamp):
-    t = TransformStamped()
-    t.header.stamp = stamp
-    t.header.frame_id = parent
-    t.child_frame_id = child
-    t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = x, y, z
-    t.transform.rotation.z = math.sin(yaw / 2)
-    t.transform.rotation.w = math.cos(yaw / 2)
-    return t
-
-
-class BridgeBoardTest(unittest.TestCase):
+class BridgeBoardTest(BoardObserver, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_bridge_board")
@@ -117,13 +106,6 @@ class BridgeBoardTest(unittest.TestCase):
             cls.shots.append((msg, rospy.Time.now()))
 
     @classmethod
-    def on_diag(cls, msg):
-        for st in msg.status:
-            if st.name.endswith("trigger board"):
-                with cls.lock:
-                    cls.diag = {kv.key: kv.value for kv in st.values}
-
-    @classmethod
     def start_board(cls):
         if cls.board_kind == "fw_sim":
             for path in (cls.fw_sim, cls.elf):
@@ -148,44 +130,13 @@ class BridgeBoardTest(unittest.TestCase):
                 cls.proc.wait()
         cls.proc = None
 
-    def wait_for(self, what, pred, timeout):
-        end = time.time() + timeout
-        while time.time() < end and not rospy.is_shutdown():
-            with self.lock:
-                d = dict(self.diag)
-            if pred(d):
-                return d
-            time.sleep(0.05)
-        with self.lock:
-            self.fail("timed out after %.0f s waiting for %s; last diagnostics %s"
-                      % (timeout, what, self.diag))
-
     def board_ready(self, d):
-        if d.get("connected") != "1" or d.get("board_armed") != "1":
-            return False
-        try:
-            lo, hi = (int(v) for v in d.get("board_win_cm", "").split("-"))
-        except ValueError:
-            return False
-        return abs(lo - WIN_CM[0]) <= 1 and abs(hi - WIN_CM[1]) <= 1
+        return d.get("connected") == "1" and d.get("board_armed") == "1" and window_is(d, WIN_CM)
 
     def collect(self, seconds):
         with self.lock:
             self.shots.clear()
         time.sleep(seconds)
-        with self.lock:
-            return list(self.shots)
-
-    def collect_shots(self, count, timeout):
-        """Waits for `count` shots (fw_sim on a loaded machine runs slower than wall-clock time)."""
-        with self.lock:
-            self.shots.clear()
-        end = time.time() + timeout
-        while time.time() < end:
-            with self.lock:
-                if len(self.shots) >= count:
-                    break
-            time.sleep(0.05)
         with self.lock:
             return list(self.shots)
 

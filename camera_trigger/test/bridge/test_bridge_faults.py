@@ -43,7 +43,8 @@ from turbine_matching.msg import TurbineMatch
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from test_bridge_board import TURBINE, UAV, WIN_CM, yaw_tf  # noqa: E402
+from bridge_fixture import BoardObserver, window_is, yaw_tf  # noqa: E402
+from test_bridge_board import TURBINE, UAV, WIN_CM  # noqa: E402
 
 PERIOD_S = 1.0
 BRIDGE = "/trigger_bridge"
@@ -60,7 +61,10 @@ def now_mono():
     return time.monotonic()
 
 
-class BridgeFaults(unittest.TestCase):
+class BridgeFaults(BoardObserver, unittest.TestCase):
+    clock = staticmethod(time.monotonic)  # now_mono: the board's event log is monotonic
+    poll_s = 0.02
+
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_bridge_faults")
@@ -113,14 +117,6 @@ class BridgeFaults(unittest.TestCase):
             cls.shots.append((msg, now_mono()))
 
     @classmethod
-    def on_diag(cls, msg):
-        for st in msg.status:
-            if st.name.endswith("trigger board"):
-                with cls.lock:
-                    cls.diag = {kv.key: kv.value for kv in st.values}
-                    cls.diag["_t"] = now_mono()
-
-    @classmethod
     def on_log(cls, msg):
         if msg.name == BRIDGE:
             with cls.lock:
@@ -168,26 +164,8 @@ class BridgeFaults(unittest.TestCase):
                     out.append((t, kind, int(parts[2]) if kind == "EVT" else None))
         return out
 
-    def wait_for(self, what, pred, timeout=30.0):
-        end = now_mono() + timeout
-        while now_mono() < end and not rospy.is_shutdown():
-            with self.lock:
-                d = dict(self.diag)
-            if pred(d):
-                return d
-            time.sleep(0.02)
-        with self.lock:
-            self.fail("timed out after %.0f s waiting for %s; last diagnostics %s"
-                      % (timeout, what, self.diag))
-
     def board_ready(self, d):
-        if d.get("connected") != "1" or d.get("board_armed") != "1":
-            return False
-        try:
-            lo, hi = (int(v) for v in d.get("board_win_cm", "").split("-"))
-        except ValueError:
-            return False
-        return abs(lo - WIN_CM[0]) <= 1 and abs(hi - WIN_CM[1]) <= 1
+        return d.get("connected") == "1" and d.get("board_armed") == "1" and window_is(d, WIN_CM)
 
     def next_shot(self, timeout=20.0, after=None):
         """Waits for a shot received after `after` (monotonic; default now)."""
