@@ -106,10 +106,14 @@ if(CATKIN_ENABLE_TESTING)
 
   # rostests: simulator bags (made on the fly by turbine_sim's make_bag) through launch/matching.launch
   find_package(rostest REQUIRED)
-  foreach(_scenario paper_os1_64 off_axis_60 clutter_mast stopped_rotor drift)
+  # rotor:=true: the same play also scores the rotor state (issue 15) against the simulator's rotor
+  foreach(_scenario paper_os1_64 stopped_rotor)
+    add_rostest(test/rostest/matching_bag.test ARGS scenario:=${_scenario} rotor:=true)
+  endforeach()
+  foreach(_scenario off_axis_60 clutter_mast drift)
     add_rostest(test/rostest/matching_bag.test ARGS scenario:=${_scenario})
   endforeach()
-  add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
+  add_rostest(test/rostest/matching_bag.test ARGS scenario:=vlp16 points:=/velodyne_points rotor:=true)
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=paper_os1_64 mode:=loop)
   # the nacelle yaws 20 deg at 1.5 deg/s during the flight: every TF scored at its own stamp
   add_rostest(test/rostest/matching_bag.test ARGS scenario:=yaw_20deg)
@@ -117,10 +121,6 @@ if(CATKIN_ENABLE_TESTING)
   # a wrong lock forced by a fixture (decoy first, then the real turbine): LOST, TF withdrawn,
   # re-acquired on the turbine (issue 12)
   add_rostest(test/rostest/wrong_lock.test)
-  # rotor state (issue 15) against the simulator's rotor truth
-  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=paper_os1_64)
-  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=stopped_rotor)
-  add_rostest(test/rostest/rotor_bag.test ARGS scenario:=vlp16 points:=/velodyne_points)
   # the matcher's fault rows (docs/fault_matrix.md): LiDAR / odometry stop, bad clouds, typos
   add_rostest(test/rostest/faults.test)
   # de-skew per LiDAR driver profile (turning UAV, side by side with the still one and without
@@ -140,7 +140,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("pytest" "rviz" "pytest-rviz.xml"
     COMMAND "/usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-rviz.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test/rviz)
-  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_rotor.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
+  catkin_install_python(PROGRAMS test/rostest/check_match.py test/rostest/check_bad_input.py test/rostest/check_faults.py test/rostest/check_deskew.py test/rostest/check_drone_ns.py test/rostest/check_bad_layout.py test/rviz/rviz_screenshot.py
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   # models/ (the Blender model, not a catkin package) is tested from here: it needs sample_model.

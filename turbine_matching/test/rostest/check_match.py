@@ -10,6 +10,8 @@ turbine_pose_world_apparent). Each TF stamp is sent once (docs/CONTRACTS.md 8.2)
 odometry drift: the matcher refines the pose on the recent points (the current odometry frame).
 loop mode: the first 12 s are played twice; the jump back in time must reset the pipeline (no TF
 from the first pass survives, the match is found again).
+rotor:=true: the same play is also scored for /turbine_matching/rotor_state (rotor_checks.py,
+issue 15's bars), so a scenario's bag is played once for both.
 """
 import bisect
 import math
@@ -22,10 +24,13 @@ import unittest
 import rospy
 import rostest
 from tf2_msgs.msg import TFMessage
-from turbine_matching.msg import TurbineMatch
+from turbine_matching.msg import RotorState, TurbineMatch
+from visualization_msgs.msg import Marker
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from sim_bags import make_bag  # noqa: E402  (test/sim_bags.py, shared with the RVIZ test)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rotor_checks import check_rotor_state  # noqa: E402
 
 WRONG_H_M, WRONG_YAW_DEG = 1.0, 5.0  # a TF this far off would send the UAV to the wrong place
 FINAL_H_M, FINAL_V_M, FINAL_YAW_DEG = 0.5, 0.5, 2.0
@@ -57,36 +62,51 @@ def errors(tf, truth_pose):
 
 
 class CheckMatch(unittest.TestCase):
-    def setUp(self):
-        self.tfs = []  # (receive order) TransformStamped world -> turbine
-        self.matches = []
-        rospy.Subscriber("/tf", TFMessage, self.on_tf, queue_size=100)
-        rospy.Subscriber("/turbine_matching/matcher/match_out", TurbineMatch, self.matches.append, queue_size=100)
+    """Plays the bag once (twice in loop mode) in setUpClass; each test scores what it published."""
 
-    def on_tf(self, msg):
+    @classmethod
+    def setUpClass(cls):
+        cls.tfs = []  # (receive order) TransformStamped world -> turbine
+        cls.matches, cls.states, cls.markers = [], [], []
+        rospy.Subscriber("/tf", TFMessage, cls.on_tf, queue_size=100)
+        rospy.Subscriber("/turbine_matching/matcher/match_out", TurbineMatch, cls.matches.append, queue_size=100)
+        rospy.Subscriber("/turbine_matching/rotor_state", RotorState, cls.states.append, queue_size=1000)
+        rospy.Subscriber("/turbine_matching/rotor/blades_out", Marker, cls.markers.append, queue_size=1000)
+        cls.scenario = rospy.get_param("~scenario")
+        cls.seed = int(rospy.get_param("~seed", 1))
+        cls.mode = rospy.get_param("~mode", "accuracy")
+        cls.bag, cls.truth = make_bag(cls.scenario, cls.seed)
+        cls.where = f"scenario {cls.scenario} seed {cls.seed}"
+        cls.play_errors = []
+        if cls.mode == "loop":  # the first 12 s twice: the matches of the second pass are kept
+            cls.play(["-u", "12"])
+            cls.first_pass_tfs = len(cls.tfs)
+            cls.matches.clear()
+            cls.play(["-u", "12"])
+        else:
+            cls.play([])
+
+    @classmethod
+    def on_tf(cls, msg):
         for t in msg.transforms:
             if t.header.frame_id == "world" and t.child_frame_id == "turbine":
-                self.tfs.append(t)
+                cls.tfs.append(t)
 
-    def play(self, bag, extra=()):
-        cmd = ["rosbag", "play", "--clock", "-q", "--delay=2", *extra, bag]
+    @classmethod
+    def play(cls, extra):
+        cmd = ["rosbag", "play", "--clock", "-q", "--delay=2", *extra, cls.bag]
         rospy.loginfo("playing: %s", " ".join(cmd))
         proc = subprocess.run(cmd, timeout=300, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        self.assertEqual(proc.returncode, 0, proc.stderr.decode()[-2000:])
+        if proc.returncode != 0:
+            cls.play_errors.append(f"{' '.join(cmd)} exited {proc.returncode}: {proc.stderr.decode()[-2000:]}")
         time.sleep(2.0)
 
     def test_match(self):
-        scenario = rospy.get_param("~scenario")
-        seed = int(rospy.get_param("~seed", 1))
-        mode = rospy.get_param("~mode", "accuracy")
-        bag, truth = make_bag(scenario, seed)
-        where = f"scenario {scenario} seed {seed}"
-        if mode == "loop":
-            self.play(bag, ["-u", "12"])
-            first_pass = len(self.tfs)
+        self.assertEqual(self.play_errors, [])
+        truth, where = self.truth, self.where
+        if self.mode == "loop":
+            first_pass = self.first_pass_tfs
             self.assertGreater(first_pass, 0, f"{where}: no TF in the first 12 s")
-            self.matches.clear()
-            self.play(bag, ["-u", "12"])
             self.assertTrue(self.matches, f"{where}: no match messages after the loop")
             self.assertFalse(self.matches[0].accepted,
                              f"{where}: the first evaluation after the jump back is still accepted (no reset)")
@@ -97,7 +117,6 @@ class CheckMatch(unittest.TestCase):
                   f"{self.matches[0].scans_used} scans), accepted again at "
                   f"{again.header.stamp.to_sec() - truth['start_time']:.1f} s of the second pass")
             return
-        self.play(bag)
         self.assertTrue(self.tfs, f"{where}: no TF world -> turbine published; last status: "
                         + (self.matches[-1].status if self.matches else "no match message"))
         first = self.tfs[0].header.stamp.to_sec()
@@ -129,6 +148,15 @@ class CheckMatch(unittest.TestCase):
         self.assertLessEqual(dyaw, FINAL_YAW_DEG, f"{where}: final yaw error {dyaw:.2f} deg > {FINAL_YAW_DEG} deg")
 
 
+class CheckMatchAndRotor(CheckMatch):
+    """rotor:=true: the same play also scores /turbine_matching/rotor_state (rotor_checks.py)."""
+
+    def test_rotor_state(self):
+        self.assertEqual(self.play_errors, [])
+        check_rotor_state(self, self.truth, self.where, self.states, self.matches, self.markers)
+
+
 if __name__ == "__main__":
     rospy.init_node("check_match")
-    rostest.rosrun("turbine_matching", "check_match", CheckMatch, sys.argv)
+    rotor = rospy.get_param("~rotor", False)
+    rostest.rosrun("turbine_matching", "check_match", CheckMatchAndRotor if rotor else CheckMatch, sys.argv)
