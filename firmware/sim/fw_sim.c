@@ -334,12 +334,17 @@ static long parse_long(const char* opt, const char* s, long lo, long hi) {
   return v;
 }
 
-int main(int argc, char** argv) {
-  const char *elf = NULL, *uart1_in = NULL, *uart1_log = NULL, *uart0_in = NULL, *uart0_out = NULL;
-  const char *pin_csv = NULL, *pty_path = NULL;
-  double duration_s = 10.0, rate_hz = 250.0, start_s = 0.5;
-  long chunk = 9;
-  int loop = 0;
+// --- the command line ------------------------------------------------------------------------
+typedef struct {
+  const char *elf, *uart1_in, *uart1_log, *uart0_in, *uart0_out, *pin_csv, *pty_path;
+  double duration_s, rate_hz, start_s;
+  long chunk;
+  int loop;
+} options_t;
+
+/* Exits 0 after --help and 2 (with the usage) on a bad command line. */
+static options_t parse_args(int argc, char** argv) {
+  options_t o = {NULL, NULL, NULL, NULL, NULL, NULL, NULL, 10.0, 250.0, 0.5, 9, 0};
   enum {
     O_ELF = 1,
     O_DUR,
@@ -374,78 +379,91 @@ int main(int argc, char** argv) {
   while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
     switch (c) {
       case O_ELF:
-        elf = optarg;
+        o.elf = optarg;
         break;
       case O_DUR:
-        duration_s = parse_double("duration-s", optarg, 0.0);
+        o.duration_s = parse_double("duration-s", optarg, 0.0);
         break;
       case O_U1IN:
-        uart1_in = optarg;
+        o.uart1_in = optarg;
         break;
       case O_U1RATE:
-        rate_hz = parse_double("uart1-rate-hz", optarg, 0.0);
+        o.rate_hz = parse_double("uart1-rate-hz", optarg, 0.0);
         break;
       case O_U1CHUNK:
-        chunk = parse_long("uart1-chunk", optarg, 1, 1000000);
+        o.chunk = parse_long("uart1-chunk", optarg, 1, 1000000);
         break;
       case O_U1START:
-        start_s = parse_double("uart1-start-s", optarg, 0.0);
+        o.start_s = parse_double("uart1-start-s", optarg, 0.0);
         break;
       case O_U1LOOP:
-        loop = 1;
+        o.loop = 1;
         break;
       case O_U1LOG:
-        uart1_log = optarg;
+        o.uart1_log = optarg;
         break;
       case O_U0IN:
-        uart0_in = optarg;
+        o.uart0_in = optarg;
         break;
       case O_U0OUT:
-        uart0_out = optarg;
+        o.uart0_out = optarg;
         break;
       case O_PIN:
-        pin_csv = optarg;
+        o.pin_csv = optarg;
         break;
       case O_PTY:
-        pty_path = optarg;
+        o.pty_path = optarg;
         break;
       case O_QUIET:
         g_quiet = 1;
         break;
       case 'h':
         usage(stdout);
-        return 0;
+        exit(0);
       default:
         usage(stderr);
-        return 2;
+        exit(2);
     }
   }
   if (optind < argc) {
     fprintf(stderr, "fw_sim: error: unexpected argument '%s'\n", argv[optind]);
     usage(stderr);
-    return 2;
+    exit(2);
   }
-  if (!elf) {
+  if (!o.elf) {
     fprintf(stderr, "fw_sim: error: --elf is required\n");
     usage(stderr);
-    return 2;
+    exit(2);
   }
-  if (duration_s == 0.0 && !pty_path && !loop)
+  if (o.duration_s == 0.0 && !o.pty_path && !o.loop)
     info("--duration-s 0 without --pty: runs until SIGINT/SIGTERM");
+  return o;
+}
 
+// --- set-up ---------------------------------------------------------------------------------
+// The MCU and everything wired to it (static storage: simavr keeps pointers to them).
+typedef struct {
+  avr_t* avr;
+  avr_cycle_count_t byte_cycles;  // one UART byte (10 bits) at UART_BAUD
+  uart0_sink_t sink;
+  pin_probe_t pin;
+  uart1_feed_t u1;
+  uart0_feed_t u0;
+} harness_t;
+
+/* The ELF into an ATmega2560 at 16 MHz; exits 1 on a missing or bad file. */
+static avr_t* load_mcu(const char* elf) {
   // Check the ELF ourselves: simavr's loader is not chatty about bad files.
-  {
-    FILE* f = fopen(elf, "rb");
-    if (!f) die(1, "cannot open ELF %s: %s", elf, strerror(errno));
-    unsigned char magic[4] = {0};
-    size_t n = fread(magic, 1, 4, f);
-    fclose(f);
-    if (n != 4 || memcmp(magic,
-                         "\x7f"
-                         "ELF",
-                         4) != 0)
-      die(1, "%s is not an ELF file", elf);
-  }
+  FILE* f = fopen(elf, "rb");
+  if (!f) die(1, "cannot open ELF %s: %s", elf, strerror(errno));
+  unsigned char magic[4] = {0};
+  size_t n = fread(magic, 1, 4, f);
+  fclose(f);
+  if (n != 4 || memcmp(magic,
+                       "\x7f"
+                       "ELF",
+                       4) != 0)
+    die(1, "%s is not an ELF file", elf);
   elf_firmware_t fw;
   memset(&fw, 0, sizeof(fw));
   if (elf_read_firmware(elf, &fw) != 0 || fw.flashsize == 0)
@@ -457,7 +475,6 @@ int main(int argc, char** argv) {
   avr_load_firmware(avr, &fw);
   avr->frequency = FREQ_HZ;
   avr->log = 0;
-
   // UARTs: no console echo, no sleeping in polled reads (it would distort the timing).
   for (char u = '0'; u <= '1'; u++) {
     uint32_t flags = 0;
@@ -465,60 +482,68 @@ int main(int argc, char** argv) {
     flags &= ~(uint32_t)(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
     avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS(u), &flags);
   }
-  const avr_cycle_count_t byte_cycles = (avr_cycle_count_t)(10.0 * FREQ_HZ / UART_BAUD + 0.5);
+  return avr;
+}
 
-  static uart0_sink_t sink;
-  memset(&sink, 0, sizeof(sink));
-  sink.avr = avr;
-  sink.pty_master = -1;
-  if (uart0_out) sink.out = open_out(uart0_out);
-  avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
-                          on_uart0_byte, &sink);
-
-  static pin_probe_t pin;
-  memset(&pin, 0, sizeof(pin));
-  pin.avr = avr;
-  if (pin_csv) {
-    pin.csv = open_out(pin_csv);
-    fprintf(pin.csv, "t_us,level\n");
+/* The recorders: UART0 lines (--uart0-out) and pin-8 edges (--pin8-csv). */
+static void attach_probes(harness_t* h, const options_t* o) {
+  memset(&h->sink, 0, sizeof(h->sink));
+  h->sink.avr = h->avr;
+  h->sink.pty_master = -1;
+  if (o->uart0_out) h->sink.out = open_out(o->uart0_out);
+  avr_irq_register_notify(avr_io_getirq(h->avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                          on_uart0_byte, &h->sink);
+  memset(&h->pin, 0, sizeof(h->pin));
+  h->pin.avr = h->avr;
+  if (o->pin_csv) {
+    h->pin.csv = open_out(o->pin_csv);
+    fprintf(h->pin.csv, "t_us,level\n");
   }
-  avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('H'), 5), pin_changed, &pin);
+  avr_irq_register_notify(avr_io_getirq(h->avr, AVR_IOCTL_IOPORT_GETIRQ('H'), 5), pin_changed,
+                          &h->pin);
+}
 
-  static uart1_feed_t u1;
-  memset(&u1, 0, sizeof(u1));
-  if (uart1_in) {
-    u1.avr = avr;
-    u1.in_irq = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_INPUT);
-    u1.byte_cycles = byte_cycles;
-    u1.data = read_file(uart1_in);
-    u1.chunk = (size_t)chunk;
-    u1.rate_hz = rate_hz;
-    u1.loop = loop;
-    u1.start_cycle = (avr_cycle_count_t)(start_s * FREQ_HZ + 0.5);
-    if (uart1_log) {
-      u1.log = open_out(uart1_log);
-      fprintf(u1.log, "index,t_end_us\n");
-    }
-    if (rate_hz > 0 && (double)chunk * byte_cycles > (double)FREQ_HZ / rate_hz)
-      info("warning: %ld bytes per chunk do not fit in 1/%.1f s at %lu baud", chunk, rate_hz,
-           (unsigned long)UART_BAUD);
-    if (u1.data.len > 0) avr_cycle_timer_register(avr, u1.start_cycle, uart1_tick, &u1);
-    info("UART1: %zu bytes from %s, %ld-byte chunks at %.1f Hz from t=%.3f s%s", u1.data.len,
-         uart1_in, chunk, rate_hz, start_s, loop ? ", looped" : "");
-  } else if (uart1_log) {
-    die(2, "--uart1-log needs --uart1-in");
+/* The range finder stream into UART1 (--uart1-*), if any. */
+static void attach_uart1(harness_t* h, const options_t* o) {
+  uart1_feed_t* u1 = &h->u1;
+  memset(u1, 0, sizeof(*u1));
+  if (!o->uart1_in) {
+    if (o->uart1_log) die(2, "--uart1-log needs --uart1-in");
+    return;
   }
+  u1->avr = h->avr;
+  u1->in_irq = avr_io_getirq(h->avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_INPUT);
+  u1->byte_cycles = h->byte_cycles;
+  u1->data = read_file(o->uart1_in);
+  u1->chunk = (size_t)o->chunk;
+  u1->rate_hz = o->rate_hz;
+  u1->loop = o->loop;
+  u1->start_cycle = (avr_cycle_count_t)(o->start_s * FREQ_HZ + 0.5);
+  if (o->uart1_log) {
+    u1->log = open_out(o->uart1_log);
+    fprintf(u1->log, "index,t_end_us\n");
+  }
+  if (o->rate_hz > 0 && (double)o->chunk * h->byte_cycles > (double)FREQ_HZ / o->rate_hz)
+    info("warning: %ld bytes per chunk do not fit in 1/%.1f s at %lu baud", o->chunk, o->rate_hz,
+         (unsigned long)UART_BAUD);
+  if (u1->data.len > 0) avr_cycle_timer_register(h->avr, u1->start_cycle, uart1_tick, u1);
+  info("UART1: %zu bytes from %s, %ld-byte chunks at %.1f Hz from t=%.3f s%s", u1->data.len,
+       o->uart1_in, o->chunk, o->rate_hz, o->start_s, o->loop ? ", looped" : "");
+}
 
-  static uart0_feed_t u0;
-  memset(&u0, 0, sizeof(u0));
-  u0.avr = avr;
-  u0.in_irq = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
-  u0.byte_cycles = byte_cycles;
-  if (uart0_in) load_commands(uart0_in, &u0.q);
-  avr_cycle_timer_register(avr, byte_cycles, uart0_tick, &u0);
+/* Host commands into UART0: from --uart0-in at their times, and later from the pty. */
+static void attach_uart0(harness_t* h, const options_t* o) {
+  uart0_feed_t* u0 = &h->u0;
+  memset(u0, 0, sizeof(*u0));
+  u0->avr = h->avr;
+  u0->in_irq = avr_io_getirq(h->avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+  u0->byte_cycles = h->byte_cycles;
+  if (o->uart0_in) load_commands(o->uart0_in, &u0->q);
+  avr_cycle_timer_register(h->avr, h->byte_cycles, uart0_tick, u0);
+}
 
-  if (pty_path) sink.pty_master = open_pty(pty_path);
-
+/* SIGINT/SIGTERM stop, SIGUSR1 resets the MCU (a board reset), SIGPIPE ignored. */
+static void install_signals(void) {
   struct sigaction sa;
   memset(&sa, 0, sizeof(sa));
   sa.sa_handler = on_stop;
@@ -527,53 +552,82 @@ int main(int argc, char** argv) {
   sa.sa_handler = on_reset;
   sigaction(SIGUSR1, &sa, NULL);
   signal(SIGPIPE, SIG_IGN);
+}
 
+// --- the run --------------------------------------------------------------------------------
+/* Every 1 ms of simulated time: a pending reset, the pty's bytes into UART0 and, with a pty, the
+   simulation held back to wall-clock time. */
+static void service(harness_t* h, double wall0) {
+  avr_t* avr = h->avr;
+  if (g_reset) {
+    g_reset = 0;
+    info("reset at t=%.6f s", (double)avr->cycle / FREQ_HZ);
+    avr_reset(avr);
+    rearm_feeds(avr, &h->u1, &h->u0);
+    h->sink.len = 0;
+  }
+  if (h->sink.pty_master < 0) return;
+  uint8_t buf[256];
+  ssize_t n;
+  while ((n = read(h->sink.pty_master, buf, sizeof(buf))) > 0) {
+    for (ssize_t i = 0; i < n; i++) queue_push(&h->u0.q, buf[i], 0);
+  }
+  double ahead = (double)avr->cycle / FREQ_HZ - (wall_s() - wall0);
+  if (ahead > 0.0005) {
+    struct timespec ts = {(time_t)ahead, (long)((ahead - (double)(time_t)ahead) * 1e9)};
+    nanosleep(&ts, NULL);
+  }
+}
+
+/* Runs until --duration-s, a signal or the MCU stops; 1 if it crashed, else 0. */
+static int run(harness_t* h, double duration_s, double wall0) {
+  avr_t* avr = h->avr;
   const avr_cycle_count_t end_cycle =
       duration_s > 0 ? (avr_cycle_count_t)(duration_s * FREQ_HZ + 0.5) : (avr_cycle_count_t)-1;
   const avr_cycle_count_t service_cycles = FREQ_HZ / 1000;  // 1 ms of simulated time
   avr_cycle_count_t next_service = service_cycles;
-  const double wall0 = wall_s();
-  int rc = 0;
   while (!g_stop) {
     int state = avr_run(avr);
     if (state == cpu_Done) break;
     if (state == cpu_Crashed) {
       fprintf(stderr, "fw_sim: error: the simulated MCU crashed at t=%.6f s\n",
               (double)avr->cycle / FREQ_HZ);
-      rc = 1;
-      break;
+      return 1;
     }
     if (avr->cycle >= end_cycle) break;
     if (avr->cycle < next_service) continue;
     next_service = avr->cycle + service_cycles;
-    if (g_reset) {
-      g_reset = 0;
-      info("reset at t=%.6f s", (double)avr->cycle / FREQ_HZ);
-      avr_reset(avr);
-      rearm_feeds(avr, &u1, &u0);
-      sink.len = 0;
-    }
-    if (sink.pty_master >= 0) {
-      uint8_t buf[256];
-      ssize_t n;
-      while ((n = read(sink.pty_master, buf, sizeof(buf))) > 0) {
-        for (ssize_t i = 0; i < n; i++) queue_push(&u0.q, buf[i], 0);
-      }
-      double ahead = (double)avr->cycle / FREQ_HZ - (wall_s() - wall0);
-      if (ahead > 0.0005) {
-        struct timespec ts = {(time_t)ahead, (long)((ahead - (double)(time_t)ahead) * 1e9)};
-        nanosleep(&ts, NULL);
-      }
-    }
+    service(h, wall0);
   }
-  double sim_s = (double)avr->cycle / FREQ_HZ, wall = wall_s() - wall0;
+  return 0;
+}
+
+// --- the report -----------------------------------------------------------------------------
+/* One line of figures, then every output closed and the pty link removed. */
+static void finish(harness_t* h, const options_t* o, double wall0) {
+  double sim_s = (double)h->avr->cycle / FREQ_HZ, wall = wall_s() - wall0;
   info("stopped at t=%.3f s simulated (%.2f s wall, x%.2f): %llu pin-8 edges, %llu UART0 lines%s",
-       sim_s, wall, wall > 0 ? sim_s / wall : 0.0, (unsigned long long)pin.edges,
-       (unsigned long long)sink.lines, g_stop ? " (signal)" : "");
-  if (sink.out) fclose(sink.out);
-  if (pin.csv) fclose(pin.csv);
-  if (u1.log) fclose(u1.log);
-  if (pty_path) unlink(pty_path);
-  avr_terminate(avr);
+       sim_s, wall, wall > 0 ? sim_s / wall : 0.0, (unsigned long long)h->pin.edges,
+       (unsigned long long)h->sink.lines, g_stop ? " (signal)" : "");
+  if (h->sink.out) fclose(h->sink.out);
+  if (h->pin.csv) fclose(h->pin.csv);
+  if (h->u1.log) fclose(h->u1.log);
+  if (o->pty_path) unlink(o->pty_path);
+  avr_terminate(h->avr);
+}
+
+int main(int argc, char** argv) {
+  const options_t opt = parse_args(argc, argv);
+  static harness_t h;
+  h.avr = load_mcu(opt.elf);
+  h.byte_cycles = (avr_cycle_count_t)(10.0 * FREQ_HZ / UART_BAUD + 0.5);
+  attach_probes(&h, &opt);
+  attach_uart1(&h, &opt);
+  attach_uart0(&h, &opt);
+  if (opt.pty_path) h.sink.pty_master = open_pty(opt.pty_path);
+  install_signals();
+  const double wall0 = wall_s();
+  const int rc = run(&h, opt.duration_s, wall0);
+  finish(&h, &opt, wall0);
   return rc;
 }
