@@ -62,11 +62,16 @@ bool parseDouble(const char* s, double* out) {
   return param_loader::cli::parseDouble(s, out);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   std::string uart1_in, uart0_in, uart0_out, pin8_csv;
-  double rate_hz = 250.0, start_s = 0.5, duration_s = 10.0, chunk_d = 9.0;
+  double rate_hz = 250.0, start_s = 0.5, duration_s = 10.0;
+  size_t chunk = 9;
+};
+
+/// The command line into `o`; -1 to go on, else the exit code (0 after --help, 2 on a usage error
+/// or an unwritable output, said on stderr).
+int parseArgs(int argc, char** argv, Options* o) {
+  double chunk_d = 9.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -77,19 +82,19 @@ int main(int argc, char** argv) {
     const char* v = argv[++i];
     bool ok = true;
     if (a == "--uart1-in") {
-      uart1_in = v;
+      o->uart1_in = v;
     } else if (a == "--uart0-in") {
-      uart0_in = v;
+      o->uart0_in = v;
     } else if (a == "--uart0-out") {
-      uart0_out = v;
+      o->uart0_out = v;
     } else if (a == "--pin8-csv") {
-      pin8_csv = v;
+      o->pin8_csv = v;
     } else if (a == "--uart1-rate-hz") {
-      ok = parseDouble(v, &rate_hz) && rate_hz >= 0;
+      ok = parseDouble(v, &o->rate_hz) && o->rate_hz >= 0;
     } else if (a == "--uart1-start-s") {
-      ok = parseDouble(v, &start_s) && start_s >= 0;
+      ok = parseDouble(v, &o->start_s) && o->start_s >= 0;
     } else if (a == "--duration-s") {
-      ok = parseDouble(v, &duration_s) && duration_s > 0 && duration_s < 4000;
+      ok = parseDouble(v, &o->duration_s) && o->duration_s > 0 && o->duration_s < 4000;
     } else if (a == "--uart1-chunk") {
       long long chunk_i = 0;
       ok = param_loader::cli::parseInt(v, &chunk_i) && chunk_i >= 1 && chunk_i <= 1000000;
@@ -99,76 +104,82 @@ int main(int argc, char** argv) {
     }
     if (!ok) return usage(("bad value for " + a).c_str());
   }
-  if (uart1_in.empty()) return usage("--uart1-in is required");
-  for (const std::string* path : {&uart0_out, &pin8_csv}) {
+  if (o->uart1_in.empty()) return usage("--uart1-in is required");
+  for (const std::string* path : {&o->uart0_out, &o->pin8_csv}) {
     const std::string why = path->empty() ? "" : param_loader::cli::cannotWrite(*path);
     if (!why.empty()) {
       std::cerr << "fw_host: cannot write '" << *path << "': " << why << "\n";
       return 2;
     }
   }
+  o->chunk = static_cast<size_t>(chunk_d);
+  return -1;
+}
 
-  std::ifstream f1(uart1_in, std::ios::binary);
+/// (time us, byte) of every byte, in order: when it is complete (its stop bit) in the board.
+using ByteSchedule = std::vector<std::pair<uint32_t, uint8_t>>;
+
+/// The range finder stream: chunk k starts at start + k / rate, its bytes back to back at the UART
+/// byte time. False (said on stderr) when the file cannot be read.
+bool uart1Schedule(const Options& o, ByteSchedule* rx1) {
+  std::ifstream f1(o.uart1_in, std::ios::binary);
   if (!f1) {
-    std::cerr << "fw_host: cannot read " << uart1_in << "\n";
-    return 1;
+    std::cerr << "fw_host: cannot read " << o.uart1_in << "\n";
+    return false;
   }
   const std::vector<uint8_t> data((std::istreambuf_iterator<char>(f1)),
                                   std::istreambuf_iterator<char>());
-  // (time, byte) of every UART1 byte, in order
-  const size_t chunk = static_cast<size_t>(chunk_d);
-  std::vector<std::pair<uint32_t, uint8_t>> rx1;
-  rx1.reserve(data.size());
+  rx1->reserve(data.size());
   double t_prev_end = 0.0;
   for (size_t k = 0; k < data.size(); ++k) {
-    const size_t c = k / chunk;
-    double t = (rate_hz > 0) ? start_s * 1e6 + c * 1e6 / rate_hz : start_s * 1e6;
+    const size_t c = k / o.chunk;
+    double t = (o.rate_hz > 0) ? o.start_s * 1e6 + c * 1e6 / o.rate_hz : o.start_s * 1e6;
     t = std::max(t, t_prev_end);
     t_prev_end = t + kByteUs;
-    rx1.emplace_back(static_cast<uint32_t>(t_prev_end), data[k]);  // complete at its stop bit
+    rx1->emplace_back(static_cast<uint32_t>(t_prev_end), data[k]);  // complete at its stop bit
   }
-  std::vector<std::pair<uint32_t, uint8_t>> rx0;
-  if (!uart0_in.empty()) {
-    std::ifstream f0(uart0_in);
-    if (!f0) {
-      std::cerr << "fw_host: cannot read " << uart0_in << "\n";
-      return 1;
-    }
-    std::string line;
-    double t_end = 0.0;
-    while (std::getline(f0, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream ss(line);
-      double t_s = 0;
-      if (!(ss >> t_s)) continue;
-      std::string cmd;
-      std::getline(ss, cmd);
-      const size_t b = cmd.find_first_not_of(" \t");
-      cmd = (b == std::string::npos) ? "" : cmd.substr(b);
-      cmd += '\n';
-      double t = std::max(t_s * 1e6, t_end);
-      for (char ch : cmd) {
-        t += kByteUs;
-        rx0.emplace_back(static_cast<uint32_t>(t), static_cast<uint8_t>(ch));
-      }
-      t_end = t;
-    }
-  }
-  FILE* out0 = uart0_out.empty() ? nullptr : std::fopen(uart0_out.c_str(), "w");
-  Probe probe;
-  probe.csv = pin8_csv.empty() ? nullptr : std::fopen(pin8_csv.c_str(), "w");
-  if ((!uart0_out.empty() && out0 == nullptr) || (!pin8_csv.empty() && probe.csv == nullptr)) {
-    std::cerr << "fw_host: cannot write the output files\n";
-    return 2;
-  }
-  if (probe.csv != nullptr) std::fprintf(probe.csv, "t_us,level\n");
+  return true;
+}
 
-  trigger::Controller ctl(&writePin, &probe);
-  writePin(false, 0, &probe);
+/// Host commands `<t_s> <command>` (lines starting with # skipped), byte-paced from t_s on.
+/// False (said on stderr) when the file cannot be read.
+bool uart0Schedule(const std::string& path, ByteSchedule* rx0) {
+  std::ifstream f0(path);
+  if (!f0) {
+    std::cerr << "fw_host: cannot read " << path << "\n";
+    return false;
+  }
+  std::string line;
+  double t_end = 0.0;
+  while (std::getline(f0, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    double t_s = 0;
+    if (!(ss >> t_s)) continue;
+    std::string cmd;
+    std::getline(ss, cmd);
+    const size_t b = cmd.find_first_not_of(" \t");
+    cmd = (b == std::string::npos) ? "" : cmd.substr(b);
+    cmd += '\n';
+    double t = std::max(t_s * 1e6, t_end);
+    for (char ch : cmd) {
+      t += kByteUs;
+      rx0->emplace_back(static_cast<uint32_t>(t), static_cast<uint8_t>(ch));
+    }
+    t_end = t;
+  }
+  return true;
+}
+
+/// The controller every kTickUs up to end_us: range finder bytes, poll, host bytes, then its
+/// output lines into out0 (`<t_us> <line>`) and the pin edges into probe's CSV.
+void run(const ByteSchedule& rx1, const ByteSchedule& rx0, uint32_t end_us, FILE* out0,
+         Probe* probe) {
+  trigger::Controller ctl(&writePin, probe);
+  writePin(false, 0, probe);
   ctl.begin(0);
   std::string line;
   size_t i1 = 0, i0 = 0;
-  const uint32_t end_us = static_cast<uint32_t>(duration_s * 1e6);
   for (uint32_t t = 0; t <= end_us; t += kTickUs) {
     while (i1 < rx1.size() && rx1[i1].first <= t) ctl.onRangeByte(rx1[i1++].second, t);
     ctl.poll(t);
@@ -183,6 +194,27 @@ int main(int argc, char** argv) {
       }
     }
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  const int rc = parseArgs(argc, argv, &opt);
+  if (rc >= 0) return rc;
+  ByteSchedule rx1, rx0;
+  if (!uart1Schedule(opt, &rx1)) return 1;
+  if (!opt.uart0_in.empty() && !uart0Schedule(opt.uart0_in, &rx0)) return 1;
+  FILE* out0 = opt.uart0_out.empty() ? nullptr : std::fopen(opt.uart0_out.c_str(), "w");
+  Probe probe;
+  probe.csv = opt.pin8_csv.empty() ? nullptr : std::fopen(opt.pin8_csv.c_str(), "w");
+  if ((!opt.uart0_out.empty() && out0 == nullptr) ||
+      (!opt.pin8_csv.empty() && probe.csv == nullptr)) {
+    std::cerr << "fw_host: cannot write the output files\n";
+    return 2;
+  }
+  if (probe.csv != nullptr) std::fprintf(probe.csv, "t_us,level\n");
+  run(rx1, rx0, static_cast<uint32_t>(opt.duration_s * 1e6), out0, &probe);
   if (out0 != nullptr) std::fclose(out0);
   if (probe.csv != nullptr) std::fclose(probe.csv);
   return 0;
