@@ -167,148 +167,175 @@ void BoardSession::handleLineLocked(const std::string& raw, double t_recv_s,
   const std::size_t line_bytes = raw.size() + 1;
   switch (line.type) {
     case LineType::kHello:
-      clock_.reset();
-      ping_outstanding_ = false;
-      have_last_seq_ = false;
-      epoch_pending_ = true;
-      ++s_.hellos;
-      s_.firmware = line.text;
-      s_.have_status = false;
-      s_.clock_valid = false;
-      s_.seeding = false;  // the board lost its seed; seeding resumes with the next rotor state
-      s_.desired_mode = fallback_mode_;
-      log(LogLevel::kInfo, "hello",
-          "trigger board booted (firmware " + line.text + "): sending its configuration");
-      queueFullStateLocked();
+      onHelloLocked(line);
       break;
-    case LineType::kPong: {
-      if (!ping_outstanding_) break;
-      ping_outstanding_ = false;
-      // The PONG line is longer than "PING\n": that part of the return delay is known.
-      const double asymmetry_s =
-          (static_cast<double>(line_bytes) - static_cast<double>(formatPing().size())) *
-          byte_time_s_;
-      if (!clock_.addSample(ping_sent_s_, t_recv_s, line.pong_t_us, asymmetry_s)) {
-        ++s_.clock_rejected;
-      }
-      s_.clock_valid = clock_.valid();
-      s_.clock_drift_ppm = clock_.driftPpm();
-      s_.clock_uncertainty_s = clock_.uncertaintyS();
-      s_.clock_resets = clock_.resets();
-      s_.last_round_trip_s = t_recv_s - ping_sent_s_;
+    case LineType::kPong:
+      onPongLocked(line, t_recv_s, line_bytes);
       break;
-    }
-    case LineType::kEvent: {
-      const EventLine& e = line.event;
-      ShotRecord r;
-      r.seq = e.seq;
-      r.board_time_us = e.t_us;
-      r.dist_cm = e.dist_cm;
-      r.mode = e.mode;
-      // Causality: the shot happened before its line had been transmitted.
-      const double latest = t_recv_s - static_cast<double>(line_bytes) * byte_time_s_;
-      double host_s = 0.0;
-      if (clock_.toHost(e.t_us, &host_s)) {
-        r.mapped = true;
-        r.uncertainty_s = clock_.uncertaintyS();
-        r.stamp_s = host_s;
-        if (host_s > latest) {
-          // Only when the board clock's rate changes faster than the fit follows (a loaded
-          // simulator).
-          char b[96];
-          std::snprintf(b, sizeof(b), "shot %u mapped %.1f ms after its arrival: clamped", e.seq,
-                        (host_s - latest) * 1e3);
-          log(LogLevel::kWarn, "clamp", b);
-          r.stamp_s = latest;
-          r.clamped = true;
-          ++s_.stamps_clamped;
-        }
-      } else {
-        // No clock mapping yet (right after boot): the line's transmission time is known, the
-        // board's print latency is not.
-        r.stamp_s = latest;
-        r.uncertainty_s = kUnmappedUncertaintyS;
-        log(LogLevel::kWarn, "unmapped",
-            "shot " + std::to_string(e.seq) + " stamped at reception: board clock not mapped yet");
-      }
-      // (boot_count, seq) identifies a shot: a new count starts at the first shot after a
-      // connect or a HELLO (the board's seq restarts at boot), or when seq goes back.
-      if (epoch_pending_) {
-        ++s_.boot_count;
-        epoch_pending_ = false;
-      } else if (have_last_seq_ && e.seq <= last_seq_) {
-        ++s_.boot_count;
-        log(LogLevel::kWarn, "seq_back",
-            "shot seq went back (" + std::to_string(last_seq_) + " -> " + std::to_string(e.seq) +
-                "): board reset without HELLO?");
-      } else if (have_last_seq_ && e.seq != last_seq_ + 1) {
-        s_.shots_lost += e.seq - last_seq_ - 1;
-        log(LogLevel::kWarn, "lost",
-            std::to_string(e.seq - last_seq_ - 1) + " shot event(s) lost on the link before seq " +
-                std::to_string(e.seq));
-      }
-      have_last_seq_ = true;
-      last_seq_ = e.seq;
-      r.boot_count = s_.boot_count;
-      ++s_.shots;
-      shots->push_back(r);
+    case LineType::kEvent:
+      shots->push_back(onEventLocked(line.event, t_recv_s, line_bytes));
       break;
-    }
-    case LineType::kStatus: {
-      const StatusLine& st = line.status;
-      s_.status = st;
-      s_.have_status = true;
-      // Reconcile: whatever the board lost (reset, garbled line) is sent again.
-      if (st.armed != s_.desired_armed) {
-        log(LogLevel::kInfo, "resend_arm",
-            std::string("board ") + (st.armed ? "armed" : "disarmed") + ", want " +
-                (s_.desired_armed ? "armed" : "disarmed") + ": resending");
-        outbox_.push_back(s_.desired_armed ? formatArm() : formatDisarm());
-      }
-      if (s_.desired_window_cm && (st.win_min_cm != s_.desired_window_cm->first ||
-                                   st.win_max_cm != s_.desired_window_cm->second)) {
-        log(LogLevel::kInfo, "resend_win",
-            "board window " + std::to_string(st.win_min_cm) + "-" + std::to_string(st.win_max_cm) +
-                " cm differs from the wanted one: resending");
-        outbox_.push_back(formatWindow(s_.desired_window_cm->first, s_.desired_window_cm->second));
-      }
-      if (s_.desired_mode != 0 && st.mode != s_.desired_mode) {
-        log(LogLevel::kInfo, "resend_mode",
-            std::string("board mode ") + st.mode + ", want " + s_.desired_mode + ": resending");
-        outbox_.push_back(formatMode(s_.desired_mode));
-      }
+    case LineType::kStatus:
+      onStatusLocked(line.status);
       break;
-    }
-    case LineType::kSeedDropped: {
-      ++s_.seed_drops;
-      s_.last_seed_drop_offset_us = line.seed_offset_us;
-      s_.seeding = false;
-      char b[160];
-      std::snprintf(b, sizeof(b),
-                    "board DROPPED the seed: a blade passage came %+.1f ms from the seeded "
-                    "crossing (the rotor state disagrees with the range finder)",
-                    line.seed_offset_us * 1e-3);
-      log(LogLevel::kWarn, "seed_dropped", b);
+    case LineType::kSeedDropped:
+      onSeedDroppedLocked(line);
       break;
-    }
     case LineType::kOk:
       if (line.text == "DISARM") ++s_.disarms_confirmed;
       log(LogLevel::kDebug, "ok", "board: OK " + line.text);
       break;
     case LineType::kErr:
-      ++s_.board_errors;
-      s_.last_board_error = line.text;
-      if (line.text.rfind(kHostSilentError, 0) == 0) {
-        // The firmware's host-silence watchdog (firmware/lib/trigger/config.h kHostTimeoutMs):
-        // our lines did not reach it for seconds. The STATUS reconciliation re-arms it.
-        ++s_.watchdog_disarms;
-        log(LogLevel::kWarn, "watchdog",
-            "board disarmed itself: it heard no host line for its timeout (ERR " + line.text +
-                "); re-arming from STATUS if the policy wants it");
-      } else {
-        log(LogLevel::kWarn, "err", "board rejected a command: ERR " + line.text);
-      }
+      onErrLocked(line);
       break;
+  }
+}
+
+void BoardSession::onHelloLocked(const BoardLine& line) {
+  clock_.reset();
+  ping_outstanding_ = false;
+  have_last_seq_ = false;
+  epoch_pending_ = true;
+  ++s_.hellos;
+  s_.firmware = line.text;
+  s_.have_status = false;
+  s_.clock_valid = false;
+  s_.seeding = false;  // the board lost its seed; seeding resumes with the next rotor state
+  s_.desired_mode = fallback_mode_;
+  log(LogLevel::kInfo, "hello",
+      "trigger board booted (firmware " + line.text + "): sending its configuration");
+  queueFullStateLocked();
+}
+
+void BoardSession::onPongLocked(const BoardLine& line, double t_recv_s, std::size_t line_bytes) {
+  if (!ping_outstanding_) return;
+  ping_outstanding_ = false;
+  // The PONG line is longer than "PING\n": that part of the return delay is known.
+  const double asymmetry_s =
+      (static_cast<double>(line_bytes) - static_cast<double>(formatPing().size())) * byte_time_s_;
+  if (!clock_.addSample(ping_sent_s_, t_recv_s, line.pong_t_us, asymmetry_s)) {
+    ++s_.clock_rejected;
+  }
+  s_.clock_valid = clock_.valid();
+  s_.clock_drift_ppm = clock_.driftPpm();
+  s_.clock_uncertainty_s = clock_.uncertaintyS();
+  s_.clock_resets = clock_.resets();
+  s_.last_round_trip_s = t_recv_s - ping_sent_s_;
+}
+
+ShotRecord BoardSession::onEventLocked(const EventLine& e, double t_recv_s,
+                                       std::size_t line_bytes) {
+  ShotRecord r;
+  r.seq = e.seq;
+  r.board_time_us = e.t_us;
+  r.dist_cm = e.dist_cm;
+  r.mode = e.mode;
+  stampShotLocked(e, t_recv_s, line_bytes, &r);
+  countShotLocked(e);
+  r.boot_count = s_.boot_count;
+  ++s_.shots;
+  return r;
+}
+
+void BoardSession::stampShotLocked(const EventLine& e, double t_recv_s, std::size_t line_bytes,
+                                   ShotRecord* r) {
+  // Causality: the shot happened before its line had been transmitted.
+  const double latest = t_recv_s - static_cast<double>(line_bytes) * byte_time_s_;
+  double host_s = 0.0;
+  if (clock_.toHost(e.t_us, &host_s)) {
+    r->mapped = true;
+    r->uncertainty_s = clock_.uncertaintyS();
+    r->stamp_s = host_s;
+    if (host_s > latest) {
+      // Only when the board clock's rate changes faster than the fit follows (a loaded
+      // simulator).
+      char b[96];
+      std::snprintf(b, sizeof(b), "shot %u mapped %.1f ms after its arrival: clamped", e.seq,
+                    (host_s - latest) * 1e3);
+      log(LogLevel::kWarn, "clamp", b);
+      r->stamp_s = latest;
+      r->clamped = true;
+      ++s_.stamps_clamped;
+    }
+  } else {
+    // No clock mapping yet (right after boot): the line's transmission time is known, the
+    // board's print latency is not.
+    r->stamp_s = latest;
+    r->uncertainty_s = kUnmappedUncertaintyS;
+    log(LogLevel::kWarn, "unmapped",
+        "shot " + std::to_string(e.seq) + " stamped at reception: board clock not mapped yet");
+  }
+}
+
+void BoardSession::countShotLocked(const EventLine& e) {
+  // (boot_count, seq) identifies a shot: a new count starts at the first shot after a
+  // connect or a HELLO (the board's seq restarts at boot), or when seq goes back.
+  if (epoch_pending_) {
+    ++s_.boot_count;
+    epoch_pending_ = false;
+  } else if (have_last_seq_ && e.seq <= last_seq_) {
+    ++s_.boot_count;
+    log(LogLevel::kWarn, "seq_back",
+        "shot seq went back (" + std::to_string(last_seq_) + " -> " + std::to_string(e.seq) +
+            "): board reset without HELLO?");
+  } else if (have_last_seq_ && e.seq != last_seq_ + 1) {
+    s_.shots_lost += e.seq - last_seq_ - 1;
+    log(LogLevel::kWarn, "lost",
+        std::to_string(e.seq - last_seq_ - 1) + " shot event(s) lost on the link before seq " +
+            std::to_string(e.seq));
+  }
+  have_last_seq_ = true;
+  last_seq_ = e.seq;
+}
+
+void BoardSession::onStatusLocked(const StatusLine& st) {
+  s_.status = st;
+  s_.have_status = true;
+  // Reconcile: whatever the board lost (reset, garbled line) is sent again.
+  if (st.armed != s_.desired_armed) {
+    log(LogLevel::kInfo, "resend_arm",
+        std::string("board ") + (st.armed ? "armed" : "disarmed") + ", want " +
+            (s_.desired_armed ? "armed" : "disarmed") + ": resending");
+    outbox_.push_back(s_.desired_armed ? formatArm() : formatDisarm());
+  }
+  if (s_.desired_window_cm && (st.win_min_cm != s_.desired_window_cm->first ||
+                               st.win_max_cm != s_.desired_window_cm->second)) {
+    log(LogLevel::kInfo, "resend_win",
+        "board window " + std::to_string(st.win_min_cm) + "-" + std::to_string(st.win_max_cm) +
+            " cm differs from the wanted one: resending");
+    outbox_.push_back(formatWindow(s_.desired_window_cm->first, s_.desired_window_cm->second));
+  }
+  if (s_.desired_mode != 0 && st.mode != s_.desired_mode) {
+    log(LogLevel::kInfo, "resend_mode",
+        std::string("board mode ") + st.mode + ", want " + s_.desired_mode + ": resending");
+    outbox_.push_back(formatMode(s_.desired_mode));
+  }
+}
+
+void BoardSession::onSeedDroppedLocked(const BoardLine& line) {
+  ++s_.seed_drops;
+  s_.last_seed_drop_offset_us = line.seed_offset_us;
+  s_.seeding = false;
+  char b[160];
+  std::snprintf(b, sizeof(b),
+                "board DROPPED the seed: a blade passage came %+.1f ms from the seeded "
+                "crossing (the rotor state disagrees with the range finder)",
+                line.seed_offset_us * 1e-3);
+  log(LogLevel::kWarn, "seed_dropped", b);
+}
+
+void BoardSession::onErrLocked(const BoardLine& line) {
+  ++s_.board_errors;
+  s_.last_board_error = line.text;
+  if (line.text.rfind(kHostSilentError, 0) == 0) {
+    // The firmware's host-silence watchdog (firmware/lib/trigger/config.h kHostTimeoutMs):
+    // our lines did not reach it for seconds. The STATUS reconciliation re-arms it.
+    ++s_.watchdog_disarms;
+    log(LogLevel::kWarn, "watchdog",
+        "board disarmed itself: it heard no host line for its timeout (ERR " + line.text +
+            "); re-arming from STATUS if the policy wants it");
+  } else {
+    log(LogLevel::kWarn, "err", "board rejected a command: ERR " + line.text);
   }
 }
 

@@ -118,6 +118,17 @@ class BoardSession {
  private:
   void queueFullStateLocked();
   void handleLineLocked(const std::string& raw, double t_recv_s, std::vector<ShotRecord>* shots);
+  // One per board line type (handleLineLocked dispatches); line_bytes = the line with its '\n'.
+  void onHelloLocked(const BoardLine& line);
+  void onPongLocked(const BoardLine& line, double t_recv_s, std::size_t line_bytes);
+  ShotRecord onEventLocked(const EventLine& e, double t_recv_s, std::size_t line_bytes);
+  /// The host stamp of a shot: the clock mapping, clamped to its line's transmission start.
+  void stampShotLocked(const EventLine& e, double t_recv_s, std::size_t line_bytes, ShotRecord* r);
+  /// (boot_count, seq): a new boot count after a connect / HELLO or when seq goes back.
+  void countShotLocked(const EventLine& e);
+  void onStatusLocked(const StatusLine& st);
+  void onSeedDroppedLocked(const BoardLine& line);
+  void onErrLocked(const BoardLine& line);
   void log(LogLevel level, const std::string& key, const std::string& text) const {
     if (logger_) logger_(level, key, text);
   }
