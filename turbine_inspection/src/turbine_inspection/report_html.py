@@ -177,40 +177,29 @@ window.addEventListener('load', function () {
 """
 
 
-def build(folder: str, report: Dict[str, Any]) -> str:
-    shots = load_shots(folder)
-    cov = report.get("coverage") or {}
-    edges = cov.get("section_edges_m") or []
-    camp = report.get("campaign") or {}
-    tb = camp.get("turbine") or {}
-    blades = int(tb.get("blades", 3))
-    nsec = max(0, len(edges) - 1)
-    cells: Dict[tuple, List[Dict]] = {}
-    for d in shots:
-        for c in _cells_of(d, edges):
-            cells.setdefault(c, []).append(d)
-    missing = [(b, f, l, s) for b in range(blades) for f in FACES for l in LEVELS
-               for s in range(nsec) if (b, f, l, s) not in cells]
-    stations = report.get("stations", [])
-    reshoot = reshoot_list(missing, stations, edges) if nsec else []
-    report["reshoot"] = reshoot
-    path_png = plot_path(folder, report)
+def _head(report: Dict[str, Any], camp: Dict[str, Any]) -> List[str]:
+    """The page head, the title, the result and its problems, the links."""
     ok = report.get("success")
-    H = ["<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-         "<title>Inspection %s %s</title><style>%s</style></head><body>" % (
-             _e(camp.get("farm")), _e(camp.get("turbine_id")), CSS),
-         "<div id='broken'></div>",
-         "<h1>Blade inspection: %s / turbine %s</h1>" % (_e(camp.get("farm")),
-                                                         _e(camp.get("turbine_id"))),
-         "<p>Result: <span class='%s'>%s</span>%s</p>" % (
-             "ok" if ok else "bad", "OK" if ok else "FAILED",
-             "".join("<br>&bull; %s" % _e(p) for p in report.get("problems", []))),
-         "<p><a href='report.json'>report.json</a> &middot; <a href='report.md'>report.md</a>"
-         " &middot; <a href='images/'>images/</a> &middot; <a href='trajectory/'>trajectory/</a>"
-         "</p>"]
-    # ---- summary
+    return ["<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+            "<title>Inspection %s %s</title><style>%s</style></head><body>" % (
+                _e(camp.get("farm")), _e(camp.get("turbine_id")), CSS),
+            "<div id='broken'></div>",
+            "<h1>Blade inspection: %s / turbine %s</h1>" % (_e(camp.get("farm")),
+                                                            _e(camp.get("turbine_id"))),
+            "<p>Result: <span class='%s'>%s</span>%s</p>" % (
+                "ok" if ok else "bad", "OK" if ok else "FAILED",
+                "".join("<br>&bull; %s" % _e(p) for p in report.get("problems", []))),
+            "<p><a href='report.json'>report.json</a> &middot; <a href='report.md'>report.md</a>"
+            " &middot; <a href='images/'>images/</a> &middot; <a href='trajectory/'>trajectory/</a>"
+            "</p>"]
+
+
+def _summary(report: Dict[str, Any], camp: Dict[str, Any], shots: List[Dict]) -> List[str]:
+    """Turbine and mission: where, what, the match, the flight, the shots, the coverage."""
+    tb = camp.get("turbine") or {}
+    cov = report.get("coverage") or {}
     m, t = report.get("match") or {}, report.get("trajectory") or {}
-    H.append("<h2 id='summary'>Turbine and mission</h2><table>")
+    H = ["<h2 id='summary'>Turbine and mission</h2><table>"]
     rows = [("farm / turbine", "%s / %s" % (camp.get("farm"), camp.get("turbine_id"))),
             ("position (WGS 84)", "%s, %s, ground %s m ellipsoidal (%s)" % (
                 tb.get("latitude_deg"), tb.get("longitude_deg"),
@@ -237,10 +226,16 @@ def build(folder: str, report: Dict[str, Any]) -> str:
     for k, v in rows:
         H.append("<tr><th class='l'>%s</th><td class='l'>%s</td></tr>" % (_e(k), _e(v)))
     H.append("</table>")
-    # ---- coverage map
-    H.append("<h2 id='coverage'>Coverage map</h2><p>Blade x face x level x radial section; "
-             "the number is the count of images showing the cell; click a cell for its "
-             "images.</p>")
+    return H
+
+
+def _coverage_map(folder: str, cells: Dict[tuple, List[Dict]], edges: List[float],
+                  blades: int) -> List[str]:
+    """Blade x face x level x section counts, each linking to its images."""
+    nsec = max(0, len(edges) - 1)
+    H = ["<h2 id='coverage'>Coverage map</h2><p>Blade x face x level x radial section; "
+         "the number is the count of images showing the cell; click a cell for its "
+         "images.</p>"]
     H.append("<div class='covgrid'>")
     for f in FACES:
         for l in LEVELS:
@@ -260,6 +255,11 @@ def build(folder: str, report: Dict[str, Any]) -> str:
     if os.path.isfile(os.path.join(folder, "coverage.png")):
         H.append("<p><img src='coverage.png' alt='coverage figure' style='max-width:800px'></p>")
     H.append("<p><a href='#cells'>images per cell</a> (at the end)</p>")
+    return H
+
+
+def _images_per_cell(cells: Dict[tuple, List[Dict]], edges: List[float]) -> List[str]:
+    """The end of the page: every covered cell with links to its images."""
     C = ["<h2 id='cells'>Images per cell</h2>"]
     for (b, f, l, s), ds in sorted(cells.items(), key=lambda kv: (kv[0][0], FACES.index(
             kv[0][1]), LEVELS.index(kv[0][2]), kv[0][3])):
@@ -267,8 +267,12 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                  % (b, f, l, s, b, f, l, edges[s], edges[s + 1]) +
                  " ".join("<a href='%s'>%s</a>" % (_e(d["_image"]), _e(os.path.basename(
                      d["_image"]))) for d in ds) + "</div>")
-    # ---- gallery
-    H.append("<h2 id='gallery'>Gallery per blade, root to tip</h2>")
+    return C
+
+
+def _gallery(shots: List[Dict], blades: int) -> List[str]:
+    """Per blade, root to tip: every stored image with its caption."""
+    H = ["<h2 id='gallery'>Gallery per blade, root to tip</h2>"]
     for b in range(blades):
         ds = sorted([d for d in shots if d.get("_image") and _blade_of(d) == b],
                     key=lambda d: (d.get("radial_m") if d.get("radial_m") is not None else 1e9))
@@ -283,8 +287,12 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                          _num(d.get("sharpness"), "%.0f"),
                          " BLURRED" if d.get("blurred") else "", _e(d["_sidecar"])))
         H.append("</div>")
-    # ---- flagged
-    H.append("<h2 id='flagged'>Flagged shots</h2>")
+    return H
+
+
+def _flagged(report: Dict[str, Any], shots: List[Dict], stations: List[Dict]) -> List[str]:
+    """Blurred shots, gimbal rays off the disc, stations without a shot, images not stored."""
+    H = ["<h2 id='flagged'>Flagged shots</h2>"]
     blurred = [d for d in shots if d.get("blurred")]
     off = [d for d in shots if d.get("ray_on_disc") is False]
     nostore = report.get("images_not_stored", [])
@@ -313,26 +321,26 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                      % (_e(e.get("base")), _e(e.get("station_id")), _e(e.get("seq")),
                         _e(e.get("error"))))
         H.append("</table>")
-    # ---- issue 15: seeded prediction vs the shutter lag (its own section)
-    from . import report_prediction
-    H += report_prediction.html_section(report.get("prediction"), stations)
-    # ---- re-shoot
-    H.append("<h2 id='reshoot'>Re-shoot list</h2><p>%d gaps (face x level x section with a "
-             "blade unseen).</p><table><tr><th class='l'>face</th><th class='l'>level</th>"
-             "<th>section [m]</th><th>blades missing</th><th class='l'>action</th></tr>"
-             % len(reshoot))
+    return H
+
+
+def _reshoot(reshoot: List[Dict]) -> List[str]:
+    H = ["<h2 id='reshoot'>Re-shoot list</h2><p>%d gaps (face x level x section with a "
+         "blade unseen).</p><table><tr><th class='l'>face</th><th class='l'>level</th>"
+         "<th>section [m]</th><th>blades missing</th><th class='l'>action</th></tr>"
+         % len(reshoot)]
     for g in reshoot:
         H.append("<tr><td class='l'>%s</td><td class='l'>%s</td><td>%.1f-%.1f</td><td>%s</td>"
                  "<td class='l'>%s</td></tr>" % (_e(g["face"]), _e(g["level"]), g["radial_m"][0],
                                                  g["radial_m"][1], _e(g["blades_missing"]),
                                                  _e(g["action"])))
     H.append("</table>")
-    if report.get("nacelle_yaw"):  # the yawing-nacelle variant (report_yaw)
-        from . import report_yaw
-        H.append(report_yaw.html(report["nacelle_yaw"], report["nacelle_yaw"].get("t0_stamp",
-                                                                                  0.0)))
-    # ---- path
-    H.append("<h2 id='path'>Flown path over the turbine</h2>")
+    return H
+
+
+def _path_and_bag(report: Dict[str, Any], path_png) -> List[str]:
+    """The flown path figure and the matching bag (issue 18.4)."""
+    H = ["<h2 id='path'>Flown path over the turbine</h2>"]
     H.append("<p><img src='%s' alt='flown path' style='max-width:1000px'></p>" % path_png
              if path_png else "<p>No trajectory file.</p>")
     if report.get("bag"):  # the bag of the matching topics (issue 18.4)
@@ -344,8 +352,12 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                 "%s (%s, %d)" % (t, v["type"], v["messages"])
                 for t, v in (b.get("topics") or {}).items())), _e(b["not_recorded"]))
                  if b["recorded"] else "<p class='bad'>Not recorded: %s</p>" % _e(b["error"]))
-    # ---- figures
-    H.append("<h2 id='figures'>Figures of report.json</h2><table>")
+    return H
+
+
+def _figures(report: Dict[str, Any], stations: List[Dict]) -> List[str]:
+    """report.json's figures as tables: match, trajectory, coverage, timing, stations."""
+    H = ["<h2 id='figures'>Figures of report.json</h2><table>"]
     for sec in ("match", "trajectory", "coverage", "timing"):
         for k, v in (report.get(sec) or {}).items():
             if isinstance(v, (dict, list)):
@@ -362,7 +374,44 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                      _num(s.get("radial_m")), _num(s.get("distance_m")), _e(s.get("shots")),
                      len(s.get("images", []))))
     H.append("</table>")
-    H += C
+    return H
+
+
+def build(folder: str, report: Dict[str, Any]) -> str:
+    """The page of one inspection folder; sets report["reshoot"] (the gaps to fly again)."""
+    shots = load_shots(folder)
+    cov = report.get("coverage") or {}
+    edges = cov.get("section_edges_m") or []
+    camp = report.get("campaign") or {}
+    tb = camp.get("turbine") or {}
+    blades = int(tb.get("blades", 3))
+    nsec = max(0, len(edges) - 1)
+    cells: Dict[tuple, List[Dict]] = {}
+    for d in shots:
+        for c in _cells_of(d, edges):
+            cells.setdefault(c, []).append(d)
+    missing = [(b, f, l, s) for b in range(blades) for f in FACES for l in LEVELS
+               for s in range(nsec) if (b, f, l, s) not in cells]
+    stations = report.get("stations", [])
+    reshoot = reshoot_list(missing, stations, edges) if nsec else []
+    report["reshoot"] = reshoot
+    path_png = plot_path(folder, report)
+    H = _head(report, camp)
+    H += _summary(report, camp, shots)
+    H += _coverage_map(folder, cells, edges, blades)
+    H += _gallery(shots, blades)
+    H += _flagged(report, shots, stations)
+    # issue 15: seeded prediction vs the shutter lag (its own section)
+    from . import report_prediction
+    H += report_prediction.html_section(report.get("prediction"), stations)
+    H += _reshoot(reshoot)
+    if report.get("nacelle_yaw"):  # the yawing-nacelle variant (report_yaw)
+        from . import report_yaw
+        H.append(report_yaw.html(report["nacelle_yaw"], report["nacelle_yaw"].get("t0_stamp",
+                                                                                  0.0)))
+    H += _path_and_bag(report, path_png)
+    H += _figures(report, stations)
+    H += _images_per_cell(cells, edges)
     H.append("<script>%s</script></body></html>" % SCRIPT)
     return "\n".join(H)
 
