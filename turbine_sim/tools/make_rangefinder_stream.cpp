@@ -35,83 +35,84 @@ std::string scenarioDir() {
   const std::string pkg = ros::package::getPath("turbine_sim");
   return pkg.empty() ? std::string(TURBINE_SIM_SOURCE_DIR "/scenarios") : pkg + "/scenarios";
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  std::string scenario_arg = "paper_os1_64", out, csv;
+struct Options {
+  std::string scenario = "paper_os1_64", out, csv;
   turbine_sim::RangefinderSetup setup;
-  double rpm = std::nan(""), rate_hz = std::nan(""), corrupt_prob = 0;
-  long long seed = -1;
-  bool have_d = false, have_r = false, have_t = false;
+  double rpm = std::nan(""), rate_hz = std::nan(""), corrupt_prob = 0;  ///< NaN: the scenario's
+  long long seed = -1;                                                  ///< -1: the scenario's
+  bool help = false;
+};
+
+/// Strict: every value whole, finite and in range; the outputs writable. Throws UsageError.
+Options parseArgs(int argc, char** argv) {
   namespace cli = param_loader::cli;
   using param_loader::Range;
-  try {
-    cli::Args args(argc, argv);
-    while (args.next()) {
-      if (args.is("-h") || args.is("--help")) {
-        usage();
-        return 0;
-      } else if (args.is("--scenario")) {
-        scenario_arg = args.text();
-      } else if (args.is("--distance-m")) {
-        setup.distance_m = args.number(Range::above(0.0));
-        have_d = true;
-      } else if (args.is("--radial-m")) {
-        setup.radial_m = args.number(Range::atLeast(0.0));
-        have_r = true;
-      } else if (args.is("--rpm")) {
-        rpm = args.number(Range::atLeast(0.0));
-      } else if (args.is("--duration-s")) {
-        setup.duration_s = args.number(Range::above(0.0));
-        have_t = true;
-      } else if (args.is("--rate-hz")) {
-        rate_hz = args.number(Range::above(0.0));
-      } else if (args.is("--aim-angle-deg")) {
-        setup.aim_angle_deg = args.number();
-      } else if (args.is("--corrupt-prob")) {
-        corrupt_prob = args.number(Range::halfOpen(0.0, 1.0));
-      } else if (args.is("--seed")) {
-        seed = args.integer(0, std::numeric_limits<int64_t>::max());
-      } else if (args.is("--out")) {
-        out = args.output();
-      } else if (args.is("--csv")) {
-        csv = args.output();
-      } else {
-        args.unknown();
-      }
+  Options o;
+  bool have_d = false, have_r = false, have_t = false;
+  cli::Args args(argc, argv);
+  while (args.next()) {
+    if (args.is("-h") || args.is("--help")) {
+      o.help = true;
+      return o;
+    } else if (args.is("--scenario")) {
+      o.scenario = args.text();
+    } else if (args.is("--distance-m")) {
+      o.setup.distance_m = args.number(Range::above(0.0));
+      have_d = true;
+    } else if (args.is("--radial-m")) {
+      o.setup.radial_m = args.number(Range::atLeast(0.0));
+      have_r = true;
+    } else if (args.is("--rpm")) {
+      o.rpm = args.number(Range::atLeast(0.0));
+    } else if (args.is("--duration-s")) {
+      o.setup.duration_s = args.number(Range::above(0.0));
+      have_t = true;
+    } else if (args.is("--rate-hz")) {
+      o.rate_hz = args.number(Range::above(0.0));
+    } else if (args.is("--aim-angle-deg")) {
+      o.setup.aim_angle_deg = args.number();
+    } else if (args.is("--corrupt-prob")) {
+      o.corrupt_prob = args.number(Range::halfOpen(0.0, 1.0));
+    } else if (args.is("--seed")) {
+      o.seed = args.integer(0, std::numeric_limits<int64_t>::max());
+    } else if (args.is("--out")) {
+      o.out = args.output();
+    } else if (args.is("--csv")) {
+      o.csv = args.output();
+    } else {
+      args.unknown();
     }
-    if (out.empty() || !have_d || !have_r || !have_t)
-      throw cli::UsageError("--distance-m, --radial-m, --duration-s and --out are required");
-  } catch (const cli::UsageError& e) {
-    const int status = cli::usageError("make_rangefinder_stream", e);
-    usage();
-    return status;
   }
-  turbine_sim::Scenario sc;
-  try {
-    sc = turbine_sim::loadScenario(scenario_arg, scenarioDir());
-    if (seed >= 0) sc.seed = static_cast<uint64_t>(seed);
-    if (!std::isnan(rpm)) sc.turbine.rpm = rpm;
-    if (!std::isnan(rate_hz)) sc.rangefinder.rate_hz = rate_hz;
-    turbine_sim::validateScenario(sc);
-    turbine_sim::validateRangefinderSetup(sc.turbine, setup);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "make_rangefinder_stream: %s\n", e.what());
-    return 1;
-  }
-  const turbine_sim::World world(sc);
-  const std::vector<turbine_sim::RangeSample> samples =
-      turbine_sim::simulateRangefinder(world, sc.rangefinder, sc.flight, setup, sc.seed);
+  if (o.out.empty() || !have_d || !have_r || !have_t)
+    throw cli::UsageError("--distance-m, --radial-m, --duration-s and --out are required");
+  return o;
+}
 
-  std::ofstream bin(out, std::ios::binary);
+/// The scenario with the command line's overrides, validated with the set-up. Throws.
+turbine_sim::Scenario loadScenario(const Options& o) {
+  turbine_sim::Scenario sc = turbine_sim::loadScenario(o.scenario, scenarioDir());
+  if (o.seed >= 0) sc.seed = static_cast<uint64_t>(o.seed);
+  if (!std::isnan(o.rpm)) sc.turbine.rpm = o.rpm;
+  if (!std::isnan(o.rate_hz)) sc.rangefinder.rate_hz = o.rate_hz;
+  turbine_sim::validateScenario(sc);
+  turbine_sim::validateRangefinderSetup(sc.turbine, o.setup);
+  return sc;
+}
+
+/// Frames (with the requested checksum corruption) into the .bin, the truth into the CSV; the
+/// report line on stdout. 2 when an output cannot be written, else 0.
+int writeStream(const Options& o, const turbine_sim::Scenario& sc,
+                const std::vector<turbine_sim::RangeSample>& samples) {
+  std::ofstream bin(o.out, std::ios::binary);
   std::ofstream table;
-  if (!csv.empty()) {
-    table.open(csv);
+  if (!o.csv.empty()) {
+    table.open(o.csv);
     table << "t_s,distance_m,strength,blade_present\n";
   }
-  if (!bin || (!csv.empty() && !table)) {
-    std::fprintf(stderr, "make_rangefinder_stream: cannot write '%s' / '%s'\n", out.c_str(),
-                 csv.c_str());
+  if (!bin || (!o.csv.empty() && !table)) {
+    std::fprintf(stderr, "make_rangefinder_stream: cannot write '%s' / '%s'\n", o.out.c_str(),
+                 o.csv.c_str());
     return 2;
   }
   std::mt19937_64 rng(turbine_sim::mixSeed(sc.seed, 0xBAD));
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
   for (const turbine_sim::RangeSample& s : samples) {
     std::array<uint8_t, 9> f =
         turbine_sim::encodeBenewakeFrame(s.distance_cm, s.strength, sc.rangefinder.temperature_c);
-    if (corrupt_prob > 0 && uni(rng) < corrupt_prob) {
+    if (o.corrupt_prob > 0 && uni(rng) < o.corrupt_prob) {
       f[8] = static_cast<uint8_t>(f[8] ^ 0x5A);
       ++corrupted;
     }
@@ -136,7 +137,35 @@ int main(int argc, char** argv) {
   std::printf(
       "make_rangefinder_stream: %s: %zu frames at %.1f Hz, %zu with a blade in the beam, "
       "%zu corrupted (rpm %.2f, D %.2f m, R %.2f m)\n",
-      out.c_str(), samples.size(), sc.rangefinder.rate_hz, blade_frames, corrupted, sc.turbine.rpm,
-      setup.distance_m, setup.radial_m);
+      o.out.c_str(), samples.size(), sc.rangefinder.rate_hz, blade_frames, corrupted,
+      sc.turbine.rpm, o.setup.distance_m, o.setup.radial_m);
   return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace cli = param_loader::cli;
+  Options opt;
+  try {
+    opt = parseArgs(argc, argv);
+  } catch (const cli::UsageError& e) {
+    const int status = cli::usageError("make_rangefinder_stream", e);
+    usage();
+    return status;
+  }
+  if (opt.help) {
+    usage();
+    return 0;
+  }
+  turbine_sim::Scenario sc;
+  try {
+    sc = loadScenario(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_rangefinder_stream: %s\n", e.what());
+    return 1;
+  }
+  const turbine_sim::World world(sc);
+  const std::vector<turbine_sim::RangeSample> samples =
+      turbine_sim::simulateRangefinder(world, sc.rangefinder, sc.flight, opt.setup, sc.seed);
+  return writeStream(opt, sc, samples);
 }
