@@ -102,7 +102,7 @@ if(CATKIN_ENABLE_TESTING)
   # Seeded prediction: the bridge seeds the firmware (its library in real time on a pty) from
   # RotorState, and falls back to reactive when the rotor state goes invalid or the board drops it.
   add_rostest(test/bridge/bridge_seed.test ARGS fw_pty_host:=${TRIGGER_FIRMWARE_BUILD_DIR}/fw_pty_host
-    DEPENDENCIES ${PROJECT_NAME}_trigger_bridge firmware_pty_host)
+    DEPENDENCIES ${PROJECT_NAME}_trigger_bridge firmware_test_pty_host)
   # Fault matrix rows of the trigger link: unplug / replug, board reset, bridge restart, crash.
   add_rostest(test/bridge/faults.test DEPENDENCIES ${PROJECT_NAME}_trigger_bridge)
 endif()

@@ -5,7 +5,7 @@
 #   fuzz / firmware_fuzz    a bounded libFuzzer run of the frame parser and the controller (clang)
 #   pytest / firmware_sim   the real AVR ELF in simavr (fw_sim): pin-8 pulses and UART0 events
 # and provides, for other packages' tests (camera_trigger's bridge rostests, turbine_inspection's
-# core and demo tests), the targets trigger_firmware_sim_build (ELF + fw_sim) and firmware_pty_host
+# core and demo tests), the targets firmware_sim_build (ELF + fw_sim) and firmware_test_pty_host
 # (the library in real time on a pty), built into TRIGGER_FIRMWARE_BUILD_DIR. Those packages
 # test_depend on this one, so catkin configures it first.
 # Needs: gtest (catkin), clang++ with libFuzzer (clang, libclang-rt-14-dev), arduino-mk +
@@ -92,11 +92,10 @@ if(CATKIN_ENABLE_TESTING)
   endif()
 
   # --- the library in real time on a pty (camera_trigger's bridge_seed rostest) ---
-  # A test fixture, never installed.
-  #catkin_lint: ignore missing_install_target
-  add_executable(firmware_pty_host ${FIRMWARE_DIR}/test/pty/fw_pty_host.cpp ${FW_LIB_SOURCES})
-  target_include_directories(firmware_pty_host PRIVATE ${FW_LIB_DIR})
-  target_compile_options(firmware_pty_host PRIVATE -Wall -Wextra)
-  set_target_properties(firmware_pty_host PROPERTIES OUTPUT_NAME fw_pty_host
+  # A test fixture, never installed (the target name says "test", which catkin_lint accepts).
+  add_executable(firmware_test_pty_host ${FIRMWARE_DIR}/test/pty/fw_pty_host.cpp ${FW_LIB_SOURCES})
+  target_include_directories(firmware_test_pty_host PRIVATE ${FW_LIB_DIR})
+  target_compile_options(firmware_test_pty_host PRIVATE -Wall -Wextra)
+  set_target_properties(firmware_test_pty_host PROPERTIES OUTPUT_NAME fw_pty_host
     RUNTIME_OUTPUT_DIRECTORY ${FW_BUILD_DIR})
 endif()
