@@ -147,16 +147,18 @@ double intersectCylinder(const Cylinder& c, const Eigen::Vector3d& o, const Eige
 
 World::World(const Scenario& scenario)
     : sc_(scenario), nacelle_yaw_start_s_(scenario.turbine.nacelle_yaw_start_s) {
+  initTurbine();
+  initGround();
+  addTreesAndBushes();
+  addBuildings();
+  for (const Mast& m : sc_.clutter.masts) addMast(m);
+}
+
+void World::initTurbine() {
   const TurbineParams& t = sc_.turbine;
   tower_top_z_ = turbine_description::towerTop_m(t);
   r_foot_ = t.tower_diameter_foot / 2;
   taper_ = (t.tower_diameter_top / 2 - r_foot_) / tower_top_z_;
-  const double slope = std::tan(sc_.ground.slope_deg * kDeg);
-  slope_gx_ = slope * std::cos(sc_.ground.slope_direction_deg * kDeg);
-  slope_gy_ = slope * std::sin(sc_.ground.slope_direction_deg * kDeg);
-  // The tower is sunk below the lowest ground around its foot so no gap ever shows.
-  tower_bottom_z_ = -(slope * r_foot_ + sc_.ground.roughness_m + 1.0);
-
   const turbine_description::Box nacelle = turbine_description::nacelleBox(t);
   nacelle_min_ = nacelle.min;
   nacelle_max_ = nacelle.max;
@@ -171,7 +173,14 @@ World::World(const Scenario& scenario)
   angle0_rad_ = t.blade_angle_at_start_deg * kDeg;
   sin_pitch_ = std::sin(t.blade_pitch_deg * kDeg);
   cos_pitch_ = std::cos(t.blade_pitch_deg * kDeg);
+}
 
+void World::initGround() {
+  const double slope = std::tan(sc_.ground.slope_deg * kDeg);
+  slope_gx_ = slope * std::cos(sc_.ground.slope_direction_deg * kDeg);
+  slope_gy_ = slope * std::sin(sc_.ground.slope_direction_deg * kDeg);
+  // The tower is sunk below the lowest ground around its foot so no gap ever shows.
+  tower_bottom_z_ = -(slope * r_foot_ + sc_.ground.roughness_m + 1.0);
   // Deterministic roughness: three plane waves of decreasing wavelength (fixed, seed-independent:
   // the world is the same for every seed, only the sensor noise changes).
   const double lambda = sc_.ground.roughness_wavelength_m;
@@ -186,7 +195,9 @@ World::World(const Scenario& scenario)
     rough_ky_[i] = k * std::sin(dirs[i]);
     rough_phase_[i] = phases[i];
   }
+}
 
+void World::addTreesAndBushes() {
   for (const Tree& tr : sc_.clutter.trees) {
     const double zg = groundHeight(tr.x, tr.y);
     const double zc = zg + tr.height - tr.crown_radius;
@@ -201,6 +212,9 @@ World::World(const Scenario& scenario)
     spheres_.push_back({Eigen::Vector3d(b.x, b.y, groundHeight(b.x, b.y) + 0.2 * b.radius),
                         b.radius, Surface::kBush});
   }
+}
+
+void World::addBuildings() {
   for (const Building& b : sc_.clutter.buildings) {
     Obb box;
     box.R = Eigen::AngleAxisd(b.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -218,43 +232,44 @@ World::World(const Scenario& scenario)
     box.half = Eigen::Vector3d(b.length / 2, b.width / 2, (ztop - zbottom) / 2);
     buildings_.push_back(box);
   }
-  for (const Mast& m : sc_.clutter.masts) {
-    const double zg = groundHeight(m.x, m.y) - 0.5;
-    const double ztop = zg + 0.5 + m.height;
-    const size_t first = mast_members_.size();
-    double reach = m.diameter / 2;
-    if (m.type == "pole") {
-      mast_members_.emplace_back(Eigen::Vector3d(m.x, m.y, zg), Eigen::Vector3d(m.x, m.y, ztop),
-                                 m.diameter / 2);
-    } else {
-      // Triangular lattice: three legs, a horizontal and a diagonal brace per face and bay.
-      const double rc = m.face_width / std::sqrt(3.0);
-      reach = rc + 0.1;
-      Eigen::Vector3d leg[3];
+}
+
+void World::addMast(const Mast& m) {
+  const double zg = groundHeight(m.x, m.y) - 0.5;
+  const double ztop = zg + 0.5 + m.height;
+  const size_t first = mast_members_.size();
+  double reach = m.diameter / 2;
+  if (m.type == "pole") {
+    mast_members_.emplace_back(Eigen::Vector3d(m.x, m.y, zg), Eigen::Vector3d(m.x, m.y, ztop),
+                               m.diameter / 2);
+  } else {
+    // Triangular lattice: three legs, a horizontal and a diagonal brace per face and bay.
+    const double rc = m.face_width / std::sqrt(3.0);
+    reach = rc + 0.1;
+    Eigen::Vector3d leg[3];
+    for (int i = 0; i < 3; ++i) {
+      leg[i] = Eigen::Vector3d(m.x + rc * std::cos(i * 2 * M_PI / 3 + 0.5),
+                               m.y + rc * std::sin(i * 2 * M_PI / 3 + 0.5), 0);
+      mast_members_.push_back(
+          {leg[i] + Eigen::Vector3d(0, 0, zg), leg[i] + Eigen::Vector3d(0, 0, ztop), 0.08});
+    }
+    const double bay = 1.2 * m.face_width;
+    const int bays = std::max(1, static_cast<int>(std::floor((ztop - zg - 0.5) / bay)));
+    for (int j = 0; j < bays; ++j) {
+      const double z0 = zg + 0.5 + j * bay, z1 = z0 + bay;
       for (int i = 0; i < 3; ++i) {
-        leg[i] = Eigen::Vector3d(m.x + rc * std::cos(i * 2 * M_PI / 3 + 0.5),
-                                 m.y + rc * std::sin(i * 2 * M_PI / 3 + 0.5), 0);
+        const Eigen::Vector3d& p = leg[i];
+        const Eigen::Vector3d& q = leg[(i + 1) % 3];
         mast_members_.push_back(
-            {leg[i] + Eigen::Vector3d(0, 0, zg), leg[i] + Eigen::Vector3d(0, 0, ztop), 0.08});
-      }
-      const double bay = 1.2 * m.face_width;
-      const int bays = std::max(1, static_cast<int>(std::floor((ztop - zg - 0.5) / bay)));
-      for (int j = 0; j < bays; ++j) {
-        const double z0 = zg + 0.5 + j * bay, z1 = z0 + bay;
-        for (int i = 0; i < 3; ++i) {
-          const Eigen::Vector3d& p = leg[i];
-          const Eigen::Vector3d& q = leg[(i + 1) % 3];
-          mast_members_.push_back(
-              {p + Eigen::Vector3d(0, 0, z1), q + Eigen::Vector3d(0, 0, z1), 0.04});
-          mast_members_.push_back(
-              {p + Eigen::Vector3d(0, 0, z0), q + Eigen::Vector3d(0, 0, z1), 0.04});
-        }
+            {p + Eigen::Vector3d(0, 0, z1), q + Eigen::Vector3d(0, 0, z1), 0.04});
+        mast_members_.push_back(
+            {p + Eigen::Vector3d(0, 0, z0), q + Eigen::Vector3d(0, 0, z1), 0.04});
       }
     }
-    mast_ranges_.emplace_back(first, mast_members_.size());
-    mast_boxes_.emplace_back(Eigen::Vector3d(m.x - reach, m.y - reach, zg),
-                             Eigen::Vector3d(m.x + reach, m.y + reach, ztop + 0.1));
   }
+  mast_ranges_.emplace_back(first, mast_members_.size());
+  mast_boxes_.emplace_back(Eigen::Vector3d(m.x - reach, m.y - reach, zg),
+                           Eigen::Vector3d(m.x + reach, m.y + reach, ztop + 0.1));
 }
 
 double World::groundPlaneHeight(double x, double y) const {

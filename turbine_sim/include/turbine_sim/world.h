@@ -107,6 +107,13 @@ class World {
   const std::vector<Cylinder>& mastMembers() const { return mast_members_; }
 
  private:
+  // Construction, in this order (the clutter stands on the ground).
+  void initTurbine();  ///< tower, nacelle, hub, rotor frame and motion
+  void initGround();   ///< slope and roughness
+  void addTreesAndBushes();
+  void addBuildings();
+  void addMast(const Mast& m);
+
   bool castGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tmax, Hit* hit) const;
   bool castTower(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tmin, double tmax,
                  Hit* hit) const;
