@@ -3,6 +3,7 @@
 #include <turbine_description/geometry.h>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -926,16 +927,21 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       if (g.second.size() > 1) candidates.push_back(g.second);
   }
   // Horizontal distance from the farm position to a candidate's footprint (0 inside it).
-  const auto prior_distance = [&](const std::vector<int>& cand) {
-    float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+  // Its footprint: the union of its clusters' boxes [x0, y0, x1, y1].
+  const auto footprint = [&](const std::vector<int>& cand) {
+    std::array<float, 4> f{1e9f, 1e9f, -1e9f, -1e9f};
     for (int ci : cand) {
-      x0 = std::min(x0, box[std::size_t(ci)][0]);
-      y0 = std::min(y0, box[std::size_t(ci)][1]);
-      x1 = std::max(x1, box[std::size_t(ci)][2]);
-      y1 = std::max(y1, box[std::size_t(ci)][3]);
+      f[0] = std::min(f[0], box[std::size_t(ci)][0]);
+      f[1] = std::min(f[1], box[std::size_t(ci)][1]);
+      f[2] = std::max(f[2], box[std::size_t(ci)][2]);
+      f[3] = std::max(f[3], box[std::size_t(ci)][3]);
     }
-    const double dx = std::max({double(x0) - cfg_.prior_x_m, 0.0, cfg_.prior_x_m - double(x1)});
-    const double dy = std::max({double(y0) - cfg_.prior_y_m, 0.0, cfg_.prior_y_m - double(y1)});
+    return f;
+  };
+  const auto prior_distance = [&](const std::vector<int>& cand) {
+    const std::array<float, 4> f = footprint(cand);
+    const double dx = std::max({double(f[0]) - cfg_.prior_x_m, 0.0, cfg_.prior_x_m - double(f[2])});
+    const double dy = std::max({double(f[1]) - cfg_.prior_y_m, 0.0, cfg_.prior_y_m - double(f[3])});
     return std::hypot(dx, dy);
   };
   if (cfg_.prior_enabled)  // near the farm position first
@@ -951,8 +957,11 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       for (int ci : cand) far.cluster_size += clusters[std::size_t(ci)].size();
       far.rejection = Rejection::kFarFromPrior;
       std::ostringstream r;
-      r << "footprint " << prior_distance(cand) << " m from the farm position (" << cfg_.prior_x_m
-        << ", " << cfg_.prior_y_m << ") > prior_radius_m " << cfg_.prior_radius_m << "; ";
+      const std::array<float, 4> f = footprint(cand);
+      r << "candidate at (" << 0.5 * (double(f[0]) + f[2]) << ", " << 0.5 * (double(f[1]) + f[3])
+        << "): its footprint is " << prior_distance(cand) << " m from the farm position ("
+        << cfg_.prior_x_m << ", " << cfg_.prior_y_m << ") > prior_radius_m " << cfg_.prior_radius_m
+        << "; ";
       far.reason = r.str();
       if (!ev->have_match) {
         ev->best = far;
@@ -984,8 +993,9 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
           std::hypot(m.T_world_turbine.x - cfg_.prior_x_m, m.T_world_turbine.y - cfg_.prior_y_m);
       if (dp > cfg_.prior_radius_m) {
         std::ostringstream r;
-        r << "tower axis " << dp << " m from the farm position > prior_radius_m "
-          << cfg_.prior_radius_m << "; ";
+        r << "tower axis at (" << m.T_world_turbine.x << ", " << m.T_world_turbine.y << ") is "
+          << dp << " m from the farm position (" << cfg_.prior_x_m << ", " << cfg_.prior_y_m
+          << ") > prior_radius_m " << cfg_.prior_radius_m << "; ";
         m.plausible = false;
         m.rejection = Rejection::kFarFromPrior;
         m.reason = r.str();

@@ -5,6 +5,7 @@
 #include <pcl/segmentation/extract_clusters.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -896,6 +897,21 @@ TEST(States, AFarmPriorRefusesATurbineFarFromItsPosition) {
       EXPECT_EQ(ev.best.rejection, Rejection::kFarFromPrior) << ev.status;
       EXPECT_NE(ev.status.find("farm position"), std::string::npos) << ev.status;
       EXPECT_EQ(ev.candidates_evaluated, 0) << "refused before any ICP";
+      // the status says what was refused: the candidate's position (its footprint's centre, the
+      // tower plus the rotor disc: within a rotor radius of the tower foot), the farm position
+      // and the radius
+      double cx = 0, cy = 0, d = 0, px = 0, py = 0, r = 0;
+      ASSERT_EQ(std::sscanf(ev.status.c_str(),
+                            "best cluster rejected (farther than prior_radius_m from the farm "
+                            "position): candidate at (%lf, %lf): its footprint is %lf m from the "
+                            "farm position (%lf, %lf) > prior_radius_m %lf",
+                            &cx, &cy, &d, &px, &py, &r),
+                6)
+          << ev.status;
+      EXPECT_LT(std::hypot(cx - truth.x, cy - truth.y), 30.0) << ev.status;
+      EXPECT_DOUBLE_EQ(px, cfg.prior_x_m);
+      EXPECT_DOUBLE_EQ(r, 30.0);
+      EXPECT_GT(d, 60.0) << ev.status;
       std::printf("[seed 12] prior 120 m away: %s\n", ev.status.c_str());
     }
   }
