@@ -50,9 +50,17 @@
   <!-- The turbine's dimensions from the farm file (one value per argument, read by
        turbine_inspection's farm_turbine tool; a missing id or a bad row stops the launch). -->
   <arg name="farm_turbine" value="$(find turbine_inspection)/scripts/farm_turbine $(arg farm_file) $(arg turbine_id)" doc="the lookup command (not to be set)"/>
+  <!-- The turbine's farm position in world is the matcher's prior (issue 18): farm_turbine
+       converts it (PROJ, turbine_inspection.farm.prior_world) through the simulated world's
+       georeference (the simulated turbine at simulated_turbine_id's farm position) while
+       roslaunch reads this file, so the matcher's prior/x_m, prior/y_m are set before it starts.
+       The matcher refuses a turbine farther than its prior/radius_m (TurbineMatch.status); the
+       mission reports that refusal. -->
+  <arg name="farm_prior" value="$(arg farm_turbine) --simulated-world $(arg sim_scenario) $(arg simulated_turbine_id)" doc="the prior command (not to be set)"/>
   <include file="$(dirname)/matching.launch">
     <arg name="points" value="$(arg points_topic)"/>
     <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
+    <arg name="prior_cmd" value="$(arg farm_prior)"/>
   </include>
 
   <!-- The trajectory node writes the plan's CSVs (into a staging folder unique to this launch;
@@ -97,6 +105,7 @@
     <param name="farm_file" value="$(arg farm_file)"/>
     <param name="turbine_id" value="$(arg turbine_id)"/>
     <param name="simulated_turbine_id" value="$(arg simulated_turbine_id)"/>
+    <param name="matcher_node" value="/turbine_matching/matcher"/>
     <param name="scenario" value="$(arg sim_scenario)"/>
     <param name="max_stations" value="$(arg max_stations)"/>
     <param name="nacelle_yaw_at_fraction" value="$(eval arg('nacelle_yaw_at_fraction') if arg('nacelle_yaw') else 0.0)"/>

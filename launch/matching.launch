@@ -18,14 +18,21 @@
   <arg name="config" default="$(find turbine_matching)/config/matching.yaml" doc="pipeline parameters (units in the file)"/>
   <arg name="use_sim_time" default="false" doc="true when playing a bag with --clock"/>
   <arg name="farm_turbine_cmd" default="" doc="command printing one turbine dimension per call (turbine_inspection/scripts/farm_turbine FARM_FILE ID): when set, the dimensions come from the farm file instead of the arguments above"/>
-  <arg name="prior_enabled" default="false" doc="true: the turbine's farm position (prior_x_m, prior_y_m in world_frame) is the matcher's prior: candidates nearest first, farther than prior_radius_m refused (TurbineMatch.status says so)"/>
-  <arg name="prior_x_m" default="0.0" doc="m, the turbine's tower foot in world_frame (used when prior_enabled)"/>
-  <arg name="prior_y_m" default="0.0" doc="m, the turbine's tower foot in world_frame (used when prior_enabled)"/>
-  <arg name="prior_radius_m" default="30.0" doc="m, a candidate farther than this from the prior is refused (used when prior_enabled)"/>
+  <arg name="prior_cmd" default="" doc="command printing the farm prior's prior_x_m / prior_y_m (m, the turbine's tower foot in world_frame) per call (turbine_inspection/scripts/farm_turbine FARM_FILE ID --simulated-world SCENARIO SIM_ID or --georeference LAT LON H YAW): when set, the matcher's prior is enabled at that position, read while roslaunch reads this file (before the matcher starts); wins over prior_enabled"/>
+  <arg name="prior_enabled" default="false" doc="true (and prior_cmd empty): the turbine's position prior_x_m, prior_y_m in world_frame is the matcher's prior: candidates nearest first, farther than prior/radius_m refused (TurbineMatch.status says so)"/>
+  <arg name="prior_x_m" default="0.0" doc="m, the turbine's tower foot in world_frame (used when prior_enabled and no prior_cmd)"/>
+  <arg name="prior_y_m" default="0.0" doc="m, the turbine's tower foot in world_frame (used when prior_enabled and no prior_cmd)"/>
+  <arg name="prior_radius_m" default="" doc="m, a candidate farther than this from the prior is refused; empty = config's matcher/prior/radius_m (30 m)"/>
   <arg name="manager" default="turbine_matching_manager" doc="nodelet manager name"/>
   <arg name="start_manager" default="true" doc="false: load the stages into an already running manager named $(arg manager)"/>
   <arg name="ns" default="turbine_matching" doc="namespace of the pipeline's topics and parameters"/>
   <arg name="num_worker_threads" default="2" doc="manager threads (the matcher is heavy; keep >= 2)"/>
+
+  <!-- the farm prior (issue 18): from prior_cmd (the farm file through the world's
+       georeference, run while roslaunch reads this file, before any node starts), else from the
+       prior_* values -->
+  <arg name="prior_from_cmd" value="$(eval prior_cmd != '')" doc="(not to be set)"/>
+  <arg name="prior_from_values" value="$(eval prior_cmd == '' and prior_enabled)" doc="(not to be set)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
@@ -57,10 +64,13 @@
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="turbine_frame" value="$(arg turbine_frame)"/>
       <param name="model_pcd" value="$(arg model_pcd)"/>
-      <param if="$(arg prior_enabled)" name="prior/enabled" value="true"/>
-      <param if="$(arg prior_enabled)" name="prior/x_m" type="double" value="$(arg prior_x_m)"/>
-      <param if="$(arg prior_enabled)" name="prior/y_m" type="double" value="$(arg prior_y_m)"/>
-      <param if="$(arg prior_enabled)" name="prior/radius_m" type="double" value="$(arg prior_radius_m)"/>
+      <!-- the farm prior (see prior_from_cmd above) -->
+      <param if="$(eval prior_from_cmd or prior_from_values)" name="prior/enabled" value="true"/>
+      <param if="$(arg prior_from_cmd)" name="prior/x_m" type="double" command="$(arg prior_cmd) prior_x_m"/>
+      <param if="$(arg prior_from_cmd)" name="prior/y_m" type="double" command="$(arg prior_cmd) prior_y_m"/>
+      <param if="$(arg prior_from_values)" name="prior/x_m" type="double" value="$(arg prior_x_m)"/>
+      <param if="$(arg prior_from_values)" name="prior/y_m" type="double" value="$(arg prior_y_m)"/>
+      <param unless="$(eval prior_radius_m == '')" name="prior/radius_m" type="double" value="$(arg prior_radius_m)"/>
       <param if="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" value="$(arg hub_height)"/>
       <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
       <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" value="$(arg rotor_width)"/>

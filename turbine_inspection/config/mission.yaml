@@ -23,7 +23,8 @@ uart1_start_s: 0.5            # s simulated before the first range-finder frame 
 jpeg_quality: 95              # 1..100, JPEG quality of the geotagged stills
 farm_file: ""                 # farm layout CSV (turbine_inspection/config/farms/); the launch file sets it
 turbine_id: ""                # the inspected turbine's id in farm_file; the launch file sets it
-prior_max_distance_m: 30.0    # m, refuse a match further than this (horizontally) from the farm position
+matcher_node: /turbine_matching/matcher  # the matcher's parameters: its farm prior (prior/*, set by the launch file from farm_file) is read from there; the matcher refuses a turbine far from it
+far_refusals_to_stop: 5       # consecutive evaluations the matcher refuses as far from the farm prior (TurbineMatch.status) before the mission stops and reports it
 simulated_turbine_id: T01     # demo only: the farm row the simulator's turbine stands at (georeferences world)
 blur_threshold: 100.0         # variance of the Laplacian below which an image counts as blurred
 level_tolerance_m: 2.0        # m, the tagger's "on" band around hub height

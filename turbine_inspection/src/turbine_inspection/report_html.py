@@ -222,8 +222,8 @@ def build(folder: str, report: Dict[str, Any]) -> str:
                 _num(m.get("time_to_accept_s"), "%.1f"), _num(m.get("horizontal_error_m"), "%.3f"),
                 _num(m.get("yaw_error_deg"), "%.3f"), m.get("reference"))
              if m.get("accepted") else "NOT accepted"),
-            ("match distance from the farm position", "%s m (refused beyond %s m)" % (
-                camp.get("match_distance_from_prior_m"), camp.get("prior_max_distance_m"))),
+            ("match distance from the farm position", "%s m (the matcher refuses beyond %s m)"
+             % (camp.get("match_distance_from_prior_m"), camp.get("prior_radius_m"))),
             ("trajectory", "%s of %s stations, %s m, %s s; min clearance %s m (required %s m)" % (
                 t.get("stations_flown"), t.get("stations_planned"), t.get("length_m"),
                 t.get("duration_s"), t.get("min_clearance_m"), t.get("safe_distance_m"))),

@@ -69,6 +69,20 @@ def test_prior_is_the_farm_position_in_world():
         math.radians(43.61))) < 3 and abs(z - 9.0) < 0.1
 
 
+def test_simulated_world_puts_the_simulated_turbine_on_its_farm_position():
+    """The demo's georeference: the simulator's tower foot (any world position) lands on the farm
+    position of the simulated row; the prior of that row is then that world position (< 1 cm)."""
+    t1 = farm.turbine(FARM, "T01")
+    for p in ([-60.62, -35.0, 0.04], [250.0, -410.0, 3.0]):
+        g = farm.simulated_world_georeference(t1, p)
+        lat, lon, h = g.to_geodetic(p)
+        assert abs(lat - t1["latitude_deg"]) < 1e-8 and abs(lon - t1["longitude_deg"]) < 1e-8
+        assert abs(h - t1["ground_ellipsoidal_height_m"]) < 1e-3
+        assert math.dist(farm.prior_world(t1, g), p) < 0.001
+    with pytest.raises(farm.FarmError, match="3 finite numbers"):
+        farm.simulated_world_georeference(t1, [1.0, float("nan"), 0.0])
+
+
 def test_campaign_folders_never_reused(tmp_path):
     a = campaign.inspection_dir(str(tmp_path), "pometeno_brdo", "T01", now_s=1797500000.0)
     b = campaign.inspection_dir(str(tmp_path), "pometeno_brdo", "T01", now_s=1797500000.0)

@@ -10,6 +10,7 @@ the 80 ms lag; the hard bar over many stations is in test/core/test_seeded_stati
 a bad parameter stops the mission at once with the reason."""
 import glob
 import json
+import math
 import os
 import socket
 import subprocess
@@ -123,18 +124,59 @@ def test_bad_parameter_refused(tmp_path):
     assert not (out / "report.json").exists()
 
 
-def test_wrong_turbine_refused(tmp_path):
+FAR_FROM_PRIOR = "(farther than prior_radius_m from the farm position)"
+
+
+def test_wrong_turbine_refused_by_the_matcher(tmp_path):
     """Sent to T02 while the simulated turbine stands at T01's farm position (~360 m away): the
-    match is refused as another turbine (prior_max_distance_m), nothing is flown, the failure
-    report (report.json + report.html) is filed under T02."""
+    launch gives the matcher T02's farm position as its prior, the matcher refuses the turbine it
+    sees (kFarFromPrior: no world -> turbine TF, the reason in TurbineMatch.status and on
+    /diagnostics, read back from the inspection's matching.bag), and the mission stops saying so
+    (what the matcher saw, where the farm file puts T02, the distance, the radius): nothing is
+    flown, the failure report (report.json + report.html) is filed under T02."""
+    import re
+    import rosbag
     root = tmp_path / "demo"
     res = _roslaunch(tmp_path, ["output:=%s" % root, "turbine_id:=T02", "max_stations:=1",
-                                "time_scale:=0", "record_bag:=false"], 480)
+                                "firmware_backend:=host"], 480)
+    log = res.stdout[-4000:]
     runs = glob.glob(str(root / "pometeno_brdo" / "T02" / "2*"))
-    assert len(runs) == 1, res.stdout[-3000:]
+    assert len(runs) == 1, log
     r = json.loads(open(os.path.join(runs[0], "report.json")).read())
-    assert not r["success"] and "another turbine?" in r["problems"][0], r["problems"]
+    assert not r["success"] and len(r["problems"]) == 1, (r["problems"], log)
+    why = r["problems"][0]
+    # the matcher's refusal, reported: its status (what it saw, the distance, the radius) and T02
+    assert "the matcher refuses the turbine it sees" in why and FAR_FROM_PRIOR in why, why
+    px, py = r["campaign"]["prior_world_m"]
+    assert r["campaign"]["prior_radius_m"] == 30.0
+    m = re.search(r"candidate at \(([-0-9.e]+), ([-0-9.e]+)\): its footprint is ([0-9.e]+) m from "
+                  r"the farm position \(([-0-9.e]+), ([-0-9.e]+)\) > prior_radius_m 30", why)
+    assert m, why
+    cx, cy, d, fx, fy = (float(v) for v in m.groups())
+    tx, ty = r["match"]["true_pose"][:2]
+    assert math.hypot(cx - tx, cy - ty) < 30.0, (why, r["match"]["true_pose"])  # the turbine
+    assert math.hypot(fx - px, fy - py) < 0.01 and d > 300.0, (why, px, py)
+    m = re.search(r"puts T02 at 43\.614900, 16\.481200, \(([-0-9.]+), ([-0-9.]+)\) in world", why)
+    assert m and math.hypot(float(m.group(1)) - px, float(m.group(2)) - py) < 0.01, (why, px, py)
+    assert "prior/radius_m 30.0 m" in why, why
     assert r["stations"] == [] and not glob.glob(os.path.join(runs[0], "images", "*.jpg"))
+    assert not r["match"]["accepted"]
     assert os.path.isfile(os.path.join(runs[0], "report.html"))
-    # record_bag:=false (issue 18.4's switch): no matching.bag, report.json bag null
-    assert r["bag"] is None and not glob.glob(os.path.join(runs[0], "*.bag*")), r.get("bag")
+    # the matching topics as recorded: never a world -> turbine TF, never an accepted match, the
+    # refusal in TurbineMatch.status and on /diagnostics
+    assert r["bag"]["recorded"], r["bag"]
+    tf_children, statuses, diag = set(), [], []
+    with rosbag.Bag(os.path.join(runs[0], r["bag"]["file"])) as bag:
+        for topic, msg, _ in bag.read_messages(topics=["/tf", "/turbine_matching/matcher/match_out",
+                                                       "/diagnostics"]):
+            if topic == "/tf":
+                tf_children.update(t.child_frame_id for t in msg.transforms)
+            elif topic == "/diagnostics":
+                diag += [s.message for s in msg.status if "matcher" in s.name]
+            else:
+                statuses.append((msg.accepted, msg.status))
+    assert "base_link" in tf_children and "turbine" not in tf_children, tf_children
+    assert statuses and not any(a for a, _ in statuses), statuses[-3:]
+    far = [s for _, s in statuses if FAR_FROM_PRIOR in s]
+    assert len(far) >= 5, statuses[-5:]
+    assert any(FAR_FROM_PRIOR in s for s in diag), diag[-3:]

@@ -10,7 +10,7 @@ the executive re-plans from where the UAV is. Checked on report.json:
 * coverage: every target station not named as "not re-planned" was shot, and the nominal coverage
   reached >= the still demo's minus those stations;
 * the bag of the matching topics (issue 18.4) is in the inspection folder, closed, with /tf,
-  TurbineMatch and RotorState messages (`record_bag:=false`: test_demo.py's wrong-turbine case).
+  TurbineMatch and RotorState messages (test_demo.py reads the wrong-turbine case's bag).
 
 Seen to fail with re-planning switched off: TI_YAW_REPLAN=false runs the same launch with
 `replan:=false` (the executive flies the plan made before the yaw): no re-plan, and station 3

@@ -1,6 +1,7 @@
 """roslaunch's own checker on the repository-root launch files (what roslaunch_add_file_check
 does, which needs the file inside a package), with the argument combinations that change what is
 included, and every <arg> documented."""
+import math
 import os
 import xml.etree.ElementTree as ET
 
@@ -185,6 +186,76 @@ def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     with pytest.raises(Exception) as e:
         _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=NOPE"])
     assert "hub_height" in str(e.value)  # the lookup command failed for the matcher's parameter
+
+
+FARM = os.path.join(os.path.dirname(PKG), "config", "farms", "pometeno_brdo_example.csv")
+
+
+@pytest.fixture(scope="module")
+def sim_truth():
+    """The demo scenario's truth (turbine_sim make_bag): the simulated turbine's pose in world."""
+    from turbine_inspection import farm
+    return farm.scenario_truth("paper_os1_64")
+
+
+@pytest.mark.parametrize("turbine_id,simulated", [("T01", "T01"), ("T02", "T01"),
+                                                  ("T03", "T01"), ("T02", "T02")])
+def test_demo_turbine_id_sets_the_matchers_prior_to_its_farm_position(sim_truth, turbine_id,
+                                                                      simulated):
+    """issue 18.2: demo.launch turbine_id:=ID puts ID's farm position, converted to world through
+    the simulated world's georeference, into the matcher's prior/* while roslaunch reads the file
+    (before any node starts). Checked against the georeference conversion (within 0.01 m) and
+    against an independent geodesic (pyproj.Geod: distance and azimuth from the simulated turbine's
+    farm position, within 0.05 m)."""
+    import pyproj
+    from camera_trigger import geotag
+    from turbine_inspection import farm
+    cfg = _load("demo.launch", ["turbine_id:=" + turbine_id, "simulated_turbine_id:=" + simulated])
+    p = {k: cfg.params["/turbine_matching/matcher/prior/" + k].value
+         for k in ("enabled", "x_m", "y_m", "radius_m")}
+    assert p["enabled"] is True, p
+    assert p["radius_m"] == 30.0, p  # turbine_matching's config (one default)
+    row, sim = farm.turbine(FARM, turbine_id), farm.turbine(FARM, simulated)
+    t = sim_truth["turbine_pose_world"]
+    # the world's georeference: the simulated tower foot t (world) stands at sim's farm position
+    at_sim = geotag.Georeference(sim["latitude_deg"], sim["longitude_deg"],
+                                 sim["ground_ellipsoidal_height_m"])
+    g = geotag.Georeference(*at_sim.to_geodetic([-t[0], -t[1], -t[2]]))
+    want = g.to_world(row["latitude_deg"], row["longitude_deg"], row["ground_ellipsoidal_height_m"])
+    err = math.hypot(p["x_m"] - want[0], p["y_m"] - want[1])
+    assert err < 0.01, "prior (%.3f, %.3f) vs the georeference's (%.3f, %.3f): %.4f m" % (
+        p["x_m"], p["y_m"], want[0], want[1], err)
+    az, _, dist = pyproj.Geod(ellps="WGS84").inv(sim["longitude_deg"], sim["latitude_deg"],
+                                                 row["longitude_deg"], row["latitude_deg"])
+    dist *= 1.0 + sim["ground_ellipsoidal_height_m"] / 6371000.0  # at the ground's height,
+    # not on the ellipsoid (0.08 m over the 745 m to T03 at 652 m)
+    geo = (t[0] + dist * math.sin(math.radians(az)), t[1] + dist * math.cos(math.radians(az)))
+    err = math.hypot(p["x_m"] - geo[0], p["y_m"] - geo[1])
+    assert err < 0.05, "prior (%.3f, %.3f) vs the geodesic's (%.3f, %.3f): %.4f m (%.1f m away)" \
+        % (p["x_m"], p["y_m"], geo[0], geo[1], err, dist)
+    if turbine_id == simulated:  # the simulated turbine stands at its own farm position
+        assert math.hypot(p["x_m"] - t[0], p["y_m"] - t[1]) < 0.01, (p, t)
+    else:  # the example farm's turbines are 300-700 m apart: far beyond the radius
+        assert dist > 10 * p["radius_m"], dist
+    # the mission reads the matcher's prior from there (it refuses to start without one)
+    assert cfg.params["/mission/matcher_node"].value == "/turbine_matching/matcher"
+
+
+def test_demo_prior_refused_without_a_georeference_or_with_a_bad_one(tmp_path):
+    """farm_turbine's prior fields need the world's georeference; a bad one is one line, exit 2
+    (roslaunch then refuses the file naming the matcher's parameter)."""
+    import subprocess
+    tool = os.path.join(os.path.dirname(PKG), "scripts", "farm_turbine")
+    r = subprocess.run([tool, FARM, "T02", "prior_x_m"], capture_output=True, text=True)
+    assert r.returncode == 2 and "need the world's georeference" in r.stderr, r.stderr
+    r = subprocess.run([tool, FARM, "T02", "--georeference", "43.6124", "16.4783", "652", "0",
+                        "prior_x_m", "prior_y_m"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    x, y = (float(v) for v in r.stdout.split())
+    assert 225 < x < 245 and 270 < y < 285, (x, y)  # ~234 m east, ~278 m north of T01
+    with pytest.raises(Exception) as e:
+        _load("demo.launch", ["scenario:=no_such_scenario"])
+    assert "prior" in str(e.value) and "no_such_scenario" in str(e.value), str(e.value)
 
 
 def test_ground_station_rviz_in_the_uav_namespace_without_raw_clouds():

@@ -55,6 +55,20 @@ def test_matching_launch_farm_prior(given):
     assert p["/turbine_matching/matcher/prior/radius_m"].value == (25.0 if given else 30.0)
 
 
+def test_matching_launch_prior_cmd_is_run_for_the_priors_position():
+    """prior_cmd (in the demo: turbine_inspection's farm_turbine) is run by roslaunch for
+    prior_x_m and prior_y_m while it reads the file; it enables the prior and wins over the
+    prior_* values; the radius stays the config's unless prior_radius_m is given."""
+    cmd = "/usr/bin/python3 -c \"import sys; print({'prior_x_m': 12.5, 'prior_y_m': -7.25}[sys.argv[1]])\""
+    for extra, radius in (([], 30.0), (["prior_radius_m:=40"], 40.0)):
+        p = load("matching.launch", ["prior_cmd:=" + cmd, "prior_enabled:=true", "prior_x_m:=1",
+                                     "prior_y_m:=2"] + extra).params
+        assert p["/turbine_matching/matcher/prior/enabled"].value is True
+        assert p["/turbine_matching/matcher/prior/x_m"].value == 12.5
+        assert p["/turbine_matching/matcher/prior/y_m"].value == -7.25
+        assert p["/turbine_matching/matcher/prior/radius_m"].value == radius
+
+
 @pytest.mark.skipif(not os.path.exists(os.path.join(LAUNCH, "replay.launch")), reason="no replay.launch")
 def test_replay_launch_loads():
     cfg = load("replay.launch", ["bag:=/tmp/none.bag", "rviz:=false"])
