@@ -47,9 +47,10 @@
     <arg name="nacelle_yaw_on_request" value="$(arg nacelle_yaw)"/>
   </include>
 
-  <!-- The turbine's dimensions from the farm file (one value per argument, read by
-       turbine_inspection's farm_turbine tool; a missing id or a bad row stops the launch). -->
-  <arg name="farm_turbine" value="$(find turbine_inspection)/scripts/farm_turbine $(arg farm_file) $(arg turbine_id)" doc="the lookup command (not to be set)"/>
+  <!-- The turbine's dimensions from the farm file (every dimension as one YAML mapping, read by
+       turbine_inspection's farm_turbine tool into each node's turbine/ namespace; a missing id
+       or a bad row stops the launch). -->
+  <arg name="farm_turbine" value="$(find turbine_inspection)/scripts/farm_turbine $(arg farm_file) $(arg turbine_id) --dimensions" doc="the lookup command (not to be set)"/>
   <include file="$(dirname)/matching.launch">
     <arg name="points" value="$(arg points_topic)"/>
     <arg name="farm_turbine_cmd" value="$(arg farm_turbine)"/>
@@ -92,6 +93,8 @@
        Ends the launch. -->
   <node pkg="turbine_inspection" type="mission_node" name="mission" output="screen" required="true">
     <rosparam command="load" file="$(find turbine_inspection)/config/mission.yaml"/>
+    <rosparam command="load" file="$(find trajectory_gen)/config/trajectory.yaml" ns="trajectory"/>
+    <param name="trajectory/turbine" type="yaml" command="$(arg farm_turbine)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="trajectory_dir" value="$(arg trajectory_staging)"/>
     <param name="farm_file" value="$(arg farm_file)"/>

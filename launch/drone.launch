@@ -28,14 +28,7 @@
   <arg name="use_sim_time" default="false" doc="true when replaying a bag with --clock (tests)"/>
   <arg name="base_frame" default="$(eval arg('ns') + '/base_link' if arg('ns') else 'base_link')" doc="UAV body frame"/>
   <arg name="turbine_frame" default="$(eval arg('ns') + '/turbine' if arg('ns') else 'turbine')" doc="frame broadcast once the match is accepted"/>
-  <arg name="hub_height" default="45.0" doc="m, ground to hub centre"/>
-  <arg name="rotor_radius" default="30.0" doc="m, hub centre to blade tip"/>
-  <arg name="rotor_width" default="2.0" doc="m, thickness of the swept disc in the model"/>
-  <arg name="rotor_overhang" default="4.0" doc="m, tower axis to rotor plane"/>
-  <arg name="rotor_tilt_deg" default="5.0" doc="deg, upward tilt of the rotor axis"/>
-  <arg name="tower_diameter_foot" default="4.0" doc="m, tower diameter at the ground"/>
-  <arg name="tower_diameter_top" default="2.5" doc="m, tower diameter below the nacelle"/>
-  <arg name="hub_diameter" default="3.0" doc="m, spinner sphere"/>
+  <arg name="turbine_file" default="$(find turbine_description)/config/turbines/default.yaml" doc="the inspected turbine's dimensions (turbine_description config/turbines/*.yaml: every dimension, units in the file; default the paper's 45 m / 30 m turbine): one file for the matcher, the trajectory node, the executive, the trigger bridge and the tagger"/>
   <arg name="port" default="/dev/ttyACM0" doc="serial device of the trigger board (Arduino Mega 2560 USB)"/>
   <arg name="image_topic" default="camera/image_raw" doc="camera images (sensor_msgs/Image) for the tagger, relative to ns"/>
   <arg name="gimbal_pitch_topic" default="gimbal/pitch" doc="measured gimbal pitch (std_msgs/Float64, rad, negative = down), relative to ns"/>
@@ -52,22 +45,17 @@
   </node>
 
   <include file="$(dirname)/matching.launch">
+    <arg name="turbine_file" value="$(arg turbine_file)"/>
     <arg name="points" value="$(arg points)"/>
     <arg name="lidar_driver" value="$(arg lidar_driver)"/>
     <arg name="use_sim_time" value="$(arg use_sim_time)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
     <arg name="body_frame" value="$(arg base_frame)"/>
-    <arg name="hub_height" value="$(arg hub_height)"/>
-    <arg name="rotor_radius" value="$(arg rotor_radius)"/>
-    <arg name="rotor_width" value="$(arg rotor_width)"/>
-    <arg name="rotor_overhang" value="$(arg rotor_overhang)"/>
-    <arg name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <arg name="tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-    <arg name="tower_diameter_top" value="$(arg tower_diameter_top)"/>
   </include>
 
   <include file="$(find trajectory_gen)/launch/trajectory.launch">
+    <arg name="turbine_file" value="$(arg turbine_file)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
     <arg name="output_dir" value="$(arg output)/trajectory"/>
@@ -77,6 +65,7 @@
   </include>
 
   <include file="$(find turbine_inspection)/launch/executive.launch">
+    <arg name="turbine_file" value="$(arg turbine_file)"/>
     <arg name="tracker" value="$(arg tracker)"/>
     <arg name="match_topic" value="turbine_matching/matcher/match_out"/>
     <arg name="turbine_publisher" value="$(arg matcher_node)"/>
@@ -88,6 +77,7 @@
   <param name="executive/gimbal/interface" value="$(arg gimbal_interface)"/>
 
   <include file="$(find camera_trigger)/launch/camera_trigger.launch">
+    <arg name="turbine_file" value="$(arg turbine_file)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="image_topic" value="$(arg image_topic)"/>
     <arg name="gimbal_pitch_topic" value="$(arg gimbal_pitch_topic)"/>
@@ -98,48 +88,6 @@
     <arg name="base_frame" value="$(arg base_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
   </include>
-
-  <!-- One set of turbine dimensions for every node (after the includes: these override their
-       YAML defaults; names as docs/CONTRACTS.md section 2). -->
-  <group ns="trajectory_node/turbine">
-    <param name="hub_height" value="$(arg hub_height)"/>
-    <param name="rotor_radius" value="$(arg rotor_radius)"/>
-    <param name="rotor_width" value="$(arg rotor_width)"/>
-    <param name="rotor_overhang" value="$(arg rotor_overhang)"/>
-    <param name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <param name="tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-    <param name="tower_diameter_top" value="$(arg tower_diameter_top)"/>
-    <param name="hub_diameter" value="$(arg hub_diameter)"/>
-  </group>
-  <group ns="trigger_bridge/turbine">
-    <param name="hub_height" value="$(arg hub_height)"/>
-    <param name="rotor_radius" value="$(arg rotor_radius)"/>
-    <param name="rotor_width" value="$(arg rotor_width)"/>
-    <param name="rotor_overhang" value="$(arg rotor_overhang)"/>
-    <param name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <param name="tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-    <param name="tower_diameter_top" value="$(arg tower_diameter_top)"/>
-    <param name="hub_diameter" value="$(arg hub_diameter)"/>
-  </group>
-  <group ns="image_tagger/turbine">
-    <param name="hub_height" value="$(arg hub_height)"/>
-    <param name="rotor_radius" value="$(arg rotor_radius)"/>
-    <param name="rotor_width" value="$(arg rotor_width)"/>
-    <param name="rotor_overhang" value="$(arg rotor_overhang)"/>
-    <param name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <param name="hub_diameter" value="$(arg hub_diameter)"/>
-  </group>
-
-  <group ns="executive/trajectory/turbine">
-    <param name="hub_height" value="$(arg hub_height)"/>
-    <param name="rotor_radius" value="$(arg rotor_radius)"/>
-    <param name="rotor_width" value="$(arg rotor_width)"/>
-    <param name="rotor_overhang" value="$(arg rotor_overhang)"/>
-    <param name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <param name="tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-    <param name="tower_diameter_top" value="$(arg tower_diameter_top)"/>
-    <param name="hub_diameter" value="$(arg hub_diameter)"/>
-  </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find turbine_inspection)/../rviz/inspection.rviz"/>

@@ -1,23 +1,17 @@
 <launch>
   <!-- The turbine matching pipeline: four nodelets in one manager. Subscribes to a LiDAR cloud,
        broadcasts TF world_frame -> turbine_frame once a match is accepted.
-       roslaunch launch/matching.launch points:=/velodyne_points hub_height:=80 rotor_radius:=45 -->
+       roslaunch launch/matching.launch points:=/velodyne_points turbine_file:=/path/to/my_turbine.yaml -->
   <arg name="points" default="/os_cloud_node/points" doc="sensor_msgs/PointCloud2 topic of the LiDAR (any driver of docs/CONTRACTS.md 3), any frame connected by TF to world_frame"/>
   <arg name="lidar_driver" default="auto" doc="point-time convention: auto (decided from each cloud's field name, type and values) | velodyne | ouster_example1 | ouster_example2 | ouster_ros | livox_ros_driver2 (docs/CONTRACTS.md 8.3)"/>
   <arg name="world_frame" default="world" doc="odometry / map frame the scans are registered in"/>
   <arg name="turbine_frame" default="turbine" doc="name of the broadcast turbine frame (origin at the tower foot, +x out of the rotor's front)"/>
   <arg name="body_frame" default="base_link" doc="UAV body frame, for the self-filter box"/>
-  <arg name="hub_height" default="45.0" doc="m, ground to hub centre"/>
-  <arg name="rotor_radius" default="30.0" doc="m, hub centre to blade tip"/>
-  <arg name="rotor_width" default="2.0" doc="m, thickness of the swept disc in the model"/>
-  <arg name="rotor_overhang" default="4.0" doc="m, tower axis to rotor plane"/>
-  <arg name="rotor_tilt_deg" default="5.0" doc="deg, upward tilt of the rotor axis"/>
-  <arg name="tower_diameter_foot" default="4.0" doc="m"/>
-  <arg name="tower_diameter_top" default="2.5" doc="m"/>
-  <arg name="model_pcd" default="" doc="optional model PCD (e.g. models/pometeno_brdo.pcd); empty = build the model from the dimensions above"/>
+  <arg name="turbine_file" default="$(find turbine_description)/config/turbines/default.yaml" doc="the turbine's dimensions (a turbine_description config/turbines/*.yaml file: every dimension, units in the file; default the paper's 45 m / 30 m turbine), loaded into matcher/turbine and rotor/turbine; unused when farm_turbine_cmd is set"/>
+  <arg name="model_pcd" default="" doc="optional model PCD (e.g. models/pometeno_brdo.pcd); empty = build the model from the turbine's dimensions"/>
   <arg name="config" default="$(find turbine_matching)/config/matching.yaml" doc="pipeline parameters (units in the file)"/>
   <arg name="use_sim_time" default="false" doc="true when playing a bag with --clock"/>
-  <arg name="farm_turbine_cmd" default="" doc="command printing one turbine dimension per call (turbine_inspection/scripts/farm_turbine FARM_FILE ID): when set, the dimensions come from the farm file instead of the arguments above"/>
+  <arg name="farm_turbine_cmd" default="" doc="command printing every turbine dimension as one YAML mapping (turbine_inspection/scripts/farm_turbine FARM_FILE ID --dimensions): when set, the dimensions come from the farm file instead of turbine_file"/>
   <arg name="prior_enabled" default="false" doc="true: the turbine's farm position (prior_x_m, prior_y_m in world_frame) is the matcher's prior: candidates nearest first, farther than prior_radius_m refused (TurbineMatch.status says so)"/>
   <arg name="prior_x_m" default="0.0" doc="m, the turbine's tower foot in world_frame (used when prior_enabled)"/>
   <arg name="prior_y_m" default="0.0" doc="m, the turbine's tower foot in world_frame (used when prior_enabled)"/>
@@ -61,20 +55,8 @@
       <param if="$(arg prior_enabled)" name="prior/x_m" type="double" value="$(arg prior_x_m)"/>
       <param if="$(arg prior_enabled)" name="prior/y_m" type="double" value="$(arg prior_y_m)"/>
       <param if="$(arg prior_enabled)" name="prior/radius_m" type="double" value="$(arg prior_radius_m)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" value="$(arg hub_height)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" value="$(arg rotor_width)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" value="$(arg rotor_overhang)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_top" value="$(arg tower_diameter_top)"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" type="double" command="$(arg farm_turbine_cmd) hub_height"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" type="double" command="$(arg farm_turbine_cmd) rotor_radius"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" type="double" command="$(arg farm_turbine_cmd) rotor_width"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" type="double" command="$(arg farm_turbine_cmd) rotor_overhang"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" type="double" command="$(arg farm_turbine_cmd) rotor_tilt_deg"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_foot" type="double" command="$(arg farm_turbine_cmd) tower_diameter_foot"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/tower_diameter_top" type="double" command="$(arg farm_turbine_cmd) tower_diameter_top"/>
+      <rosparam if="$(eval farm_turbine_cmd == '')" command="load" file="$(arg turbine_file)" ns="turbine"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine" type="yaml" command="$(arg farm_turbine_cmd)"/>
     </node>
     <!-- Rotor speed and blade azimuth (turbine_matching/RotorState on $(arg ns)/rotor_state, >= 2 Hz once the match is accepted) -->
     <node pkg="nodelet" type="nodelet" name="rotor" args="load turbine_matching/Rotor $(arg manager)" output="screen">
@@ -82,16 +64,8 @@
       <remap from="~match_in" to="matcher/match_out"/>
       <remap from="~rotor_state_out" to="rotor_state"/>
       <param name="turbine_frame" value="$(arg turbine_frame)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" value="$(arg hub_height)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" value="$(arg rotor_width)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" value="$(arg rotor_overhang)"/>
-      <param if="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/hub_height" type="double" command="$(arg farm_turbine_cmd) hub_height"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_radius" type="double" command="$(arg farm_turbine_cmd) rotor_radius"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_width" type="double" command="$(arg farm_turbine_cmd) rotor_width"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_overhang" type="double" command="$(arg farm_turbine_cmd) rotor_overhang"/>
-      <param unless="$(eval farm_turbine_cmd == '')" name="turbine/rotor_tilt_deg" type="double" command="$(arg farm_turbine_cmd) rotor_tilt_deg"/>
+      <rosparam if="$(eval farm_turbine_cmd == '')" command="load" file="$(arg turbine_file)" ns="turbine"/>
+      <param unless="$(eval farm_turbine_cmd == '')" name="turbine" type="yaml" command="$(arg farm_turbine_cmd)"/>
     </node>
   </group>
 </launch>

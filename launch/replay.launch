@@ -10,16 +10,10 @@
   <arg name="start" default="0.0" doc="s, start this far into the bag (rosbag play -s)"/>
   <arg name="loop" default="false" doc="true: play the bag in a loop (the pipeline resets on the jump back in time)"/>
   <arg name="delay" default="3.0" doc="s of wall time to wait before playing, so the pipeline and RVIZ are subscribed"/>
-  <arg name="hub_height" default="45.0" doc="m, ground to hub centre"/>
-  <arg name="rotor_radius" default="30.0" doc="m, hub centre to blade tip"/>
-  <arg name="rotor_width" default="2.0" doc="m, thickness of the swept disc in the model"/>
-  <arg name="rotor_overhang" default="4.0" doc="m, tower axis to rotor plane"/>
-  <arg name="rotor_tilt_deg" default="5.0" doc="deg, upward tilt of the rotor axis"/>
-  <arg name="tower_diameter_foot" default="4.0" doc="m, tower diameter at the ground"/>
-  <arg name="tower_diameter_top" default="2.5" doc="m, tower diameter below the nacelle"/>
-  <arg name="model_pcd" default="" doc="optional model PCD for the matcher; empty = build the model from the dimensions above"/>
+  <arg name="turbine_file" default="$(find turbine_description)/config/turbines/default.yaml" doc="the turbine's dimensions (turbine_description config/turbines/*.yaml, every dimension; default the paper's 45 m / 30 m turbine), for the matcher and the trajectory node"/>
+  <arg name="model_pcd" default="" doc="optional model PCD for the matcher; empty = build the model from turbine_file"/>
   <arg name="trajectory" default="true" doc="true: run trajectory_gen's node on the accepted TF (path and markers in RVIZ)"/>
-  <arg name="trajectory_config" default="$(find trajectory_gen)/config/trajectory.yaml" doc="trajectory_node parameters; the turbine dimensions above override its turbine/* entries"/>
+  <arg name="trajectory_config" default="$(find trajectory_gen)/config/trajectory.yaml" doc="trajectory_node parameters; the turbine comes from turbine_file"/>
   <arg name="trajectory_output_dir" default="/tmp/trajectory_gen" doc="where trajectory_node writes its CSVs (empty: do not write)"/>
   <arg name="rviz" default="true" doc="true: start RVIZ with rviz_config"/>
   <arg name="rviz_config" default="$(dirname)/../rviz/inspection.rviz" doc="RVIZ configuration file"/>
@@ -28,13 +22,7 @@
   <include file="$(dirname)/matching.launch">
     <arg name="use_sim_time" value="true"/>
     <arg name="points" value="$(arg points)"/>
-    <arg name="hub_height" value="$(arg hub_height)"/>
-    <arg name="rotor_radius" value="$(arg rotor_radius)"/>
-    <arg name="rotor_width" value="$(arg rotor_width)"/>
-    <arg name="rotor_overhang" value="$(arg rotor_overhang)"/>
-    <arg name="rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <arg name="tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-    <arg name="tower_diameter_top" value="$(arg tower_diameter_top)"/>
+    <arg name="turbine_file" value="$(arg turbine_file)"/>
     <arg name="model_pcd" value="$(arg model_pcd)"/>
   </include>
 
@@ -47,13 +35,7 @@
   <node if="$(arg trajectory)" pkg="trajectory_gen" type="trajectory_node" name="trajectory_node" output="screen">
     <rosparam command="load" file="$(arg trajectory_config)"/>
     <param name="output_dir" value="$(arg trajectory_output_dir)"/>
-    <param name="turbine/hub_height" value="$(arg hub_height)"/>
-    <param name="turbine/rotor_radius" value="$(arg rotor_radius)"/>
-    <param name="turbine/rotor_width" value="$(arg rotor_width)"/>
-    <param name="turbine/rotor_overhang" value="$(arg rotor_overhang)"/>
-    <param name="turbine/rotor_tilt_deg" value="$(arg rotor_tilt_deg)"/>
-    <param name="turbine/tower_diameter_foot" value="$(arg tower_diameter_foot)"/>
-    <param name="turbine/tower_diameter_top" value="$(arg tower_diameter_top)"/>
+    <rosparam command="load" file="$(arg turbine_file)" ns="turbine"/>
     <!-- it acts only on a fresh accepted match from the matcher's manager (docs/CONTRACTS.md 8.2) -->
     <remap from="~match_in" to="/turbine_matching/matcher/match_out"/>
   </node>

@@ -15,6 +15,8 @@
   <depend>roscpp</depend>
   <depend>xmlrpcpp</depend>
   <exec_depend>rospy</exec_depend>
+  <!-- StrictLoader.turbine(): the one dimensions type and validator -->
+  <exec_depend>turbine_description</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

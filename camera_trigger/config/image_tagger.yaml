@@ -1,5 +1,7 @@
 # image_tagger parameters (private namespace). Units in the comments. Loaded strictly (param_loader):
 # every key is required, typed and ranged; an unknown key stops the node (exit 2).
+# The turbine (turbine/*, every dimension of docs/CONTRACTS.md section 2) is not here: the launch
+# file loads turbine_description's config/turbines/default.yaml (turbine_file:=) or the farm row.
 output_dir: /tmp/camera_trigger_images   # where images + sidecars go (created)
 jpeg_quality: 95            # 1..100, JPEG quality of the stored images
 pair_tolerance_s: 0.05      # s, an image further than this from its shot is not paired
@@ -17,15 +19,7 @@ tf_timeout_s: 0.2           # s, wait for TF at the shot's stamp
 trajectory_csv: ""          # trajectory_gen CSV (station_id per hold); "" = no station ids
 trajectory_frame: turbine   # frame of the CSV positions: turbine | world
 station_radius_m: 1.5       # m, the UAV within this of a station's hold position is at it
-blades: 3                   # blades on the rotor
 rpm: 0.0                    # rotor speed for blade indexing; 0 = estimate from the shot intervals
-turbine:                    # docs/CONTRACTS.md section 2
-  hub_height: 45.0
-  rotor_radius: 30.0
-  rotor_width: 2.0
-  rotor_overhang: 4.0
-  rotor_tilt_deg: 5.0
-  hub_diameter: 3.0
 camera:                     # EXIF Make/Model and optics (tools compute the field of view from them)
   make: "unknown"           # EXIF Make: set it to the real camera's
   model: "unknown"          # EXIF Model

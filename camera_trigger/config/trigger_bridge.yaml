@@ -1,4 +1,6 @@
 # trigger_bridge parameters (private namespace). Units in the comments; validated at start.
+# The turbine (turbine/*, every dimension of docs/CONTRACTS.md section 2) is not here: the launch
+# file loads turbine_description's config/turbines/default.yaml (turbine_file:=) or the farm row.
 port: /dev/ttyACM0          # serial device of the trigger board (a pty in the tests)
 baud: 115200                # bit/s, 8N1 (docs/CONTRACTS.md section 6)
 reconnect_period_s: 1.0     # s between attempts to reopen a lost port
@@ -15,16 +17,6 @@ gimbal_frame: ""            # if set, the ray is +x of TF world -> gimbal_frame;
 gimbal_offset_m: [0.0, 0.0, 0.0]   # m, gimbal (range finder + camera) position in base_link
 gimbal_yaw_rad: 0.0         # rad, gimbal yaw about base_link z (0 = looking along +x)
 gimbal_pitch_rad: 0.0       # rad, initial pitch, negative = down (as trajectory_gen's gimbal_pitch); ~gimbal_pitch_in overrides
-
-turbine:                    # docs/CONTRACTS.md section 2
-  hub_height: 45.0          # m
-  rotor_radius: 30.0        # m
-  rotor_width: 2.0          # m
-  rotor_overhang: 4.0       # m
-  rotor_tilt_deg: 5.0       # deg
-  tower_diameter_foot: 4.0  # m
-  tower_diameter_top: 2.5   # m
-  hub_diameter: 3.0         # m (rays inside the hub see no blade)
 
 window:
   margin_m: 2.0             # m, added on both sides of the blade slab along the ray

@@ -16,8 +16,13 @@
   <arg name="shutter_lag_ms" default="80" doc="ms, the camera's shutter lag: predictive pulses lead the blade by it"/>
   <arg name="turbine_publisher" default="/turbine_matching/turbine_matching_manager" doc="the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)"/>
 
+  <arg name="turbine_file" default="$(find turbine_description)/config/turbines/default.yaml" doc="the turbine's dimensions (turbine_description config/turbines/*.yaml: every dimension, units in the file; default the paper's 45 m / 30 m turbine), loaded into ~turbine of the bridge and the tagger; unused when farm_turbine_cmd is set"/>
+  <arg name="farm_turbine_cmd" default="" doc="command printing every turbine dimension as one YAML mapping (turbine_inspection/scripts/farm_turbine FARM_FILE ID --dimensions): when set, turbine/* comes from the farm file instead of turbine_file"/>
+
   <node pkg="camera_trigger" type="trigger_bridge" name="trigger_bridge" output="screen">
     <rosparam command="load" file="$(find camera_trigger)/config/trigger_bridge.yaml"/>
+    <rosparam if="$(eval farm_turbine_cmd == '')" command="load" file="$(arg turbine_file)" ns="turbine"/>
+    <param unless="$(eval farm_turbine_cmd == '')" name="turbine" type="yaml" command="$(arg farm_turbine_cmd)"/>
     <param name="port" value="$(arg port)"/>
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
@@ -32,6 +37,8 @@
 
   <node if="$(arg with_tagger)" pkg="camera_trigger" type="image_tagger" name="image_tagger" output="screen">
     <rosparam command="load" file="$(find camera_trigger)/config/image_tagger.yaml"/>
+    <rosparam if="$(eval farm_turbine_cmd == '')" command="load" file="$(arg turbine_file)" ns="turbine"/>
+    <param unless="$(eval farm_turbine_cmd == '')" name="turbine" type="yaml" command="$(arg farm_turbine_cmd)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="trajectory_csv" value="$(arg trajectory_csv)"/>
     <param name="trajectory_frame" value="$(arg trajectory_frame)"/>

@@ -31,6 +31,7 @@
 #include "camera_trigger/turbine_guard.h"
 #include "param_loader/strict_loader.h"
 #include "tf2_msgs/TFMessage.h"
+#include "turbine_description/load.h"
 #include "turbine_matching/RotorState.h"
 #include "turbine_matching/TurbineMatch.h"
 
@@ -101,15 +102,8 @@ bool loadConfig(const ros::NodeHandle& pnh, BridgeConfig* c) {
   p.get("max_turbine_age_s", &c->guard.max_turbine_age_s, Range::above(0.0));
   p.get("turbine_publisher", &c->guard.turbine_publisher, false);
 
-  TurbineDimensions& t = c->turbine;
-  p.get("turbine/hub_height", &t.hub_height);
-  p.get("turbine/rotor_radius", &t.rotor_radius);
-  p.get("turbine/rotor_width", &t.rotor_width);
-  p.get("turbine/rotor_overhang", &t.rotor_overhang);
-  p.get("turbine/rotor_tilt_deg", &t.rotor_tilt_deg);
-  p.get("turbine/tower_diameter_foot", &t.tower_diameter_foot);
-  p.get("turbine/tower_diameter_top", &t.tower_diameter_top);
-  p.get("turbine/hub_diameter", &t.hub_diameter);
+  // every dimension under turbine/ (the launch file loads a turbine_description turbine file)
+  turbine_description::loadDimensions(p, "turbine/", &c->turbine);
 
   WindowConfig& w = c->window;
   p.get("window/margin_m", &w.margin_m);

@@ -86,3 +86,42 @@ def test_check_adds_cross_field_errors():
     p.check("", "unused")
     with pytest.raises(ParamError, match="lo must be < hi"):
         p.finish()
+
+
+# ------------------------------------------------------------------ the turbine (turbine/*)
+def _default_turbine():
+    import yaml
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "turbine_description", "config",
+                        "turbines", "default.yaml")
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def test_turbine_reads_every_dimension_of_the_default_file():
+    p = loader({"turbine": _default_turbine()})
+    d = p.turbine("turbine")
+    p.finish()
+    assert (d.hub_height, d.rotor_radius, d.blades, d.nacelle_length) == (45.0, 30.0, 3, 10.0)
+
+
+@pytest.mark.parametrize("change,needle", [
+    (("DELETE", "nacelle_width"), "turbine/nacelle_width: required parameter missing"),
+    (("blades", 2.5), "turbine/blades = 2.5: wrong type: float, expected an integer"),
+    (("hub_height", "high"), "turbine/hub_height = 'high': wrong type: str, expected a number"),
+    (("hub_heigth", 45.0), "turbine/hub_heigth: unknown parameter"),
+    (("rotor_tilt_deg", 20.0), "turbine: rotor_tilt_deg (20 deg) must be in [0, 15] deg"),
+    (("rotor_radius", 50.0), "turbine: rotor_radius (50 m) + 2 m must be below hub_height (45 m): "
+                             "the blade tips would hit the ground"),
+])
+def test_turbine_refuses_missing_wrong_type_unknown_and_nonsense(change, needle):
+    t = _default_turbine()
+    if change[0] == "DELETE":
+        del t[change[1]]
+    else:
+        t[change[0]] = change[1]
+    p = loader({"turbine": t})
+    got = p.turbine("turbine")
+    assert (got is None) == (change[0] != "hub_heigth")  # a typo beside a full turbine: finish()
+    with pytest.raises(ParamError) as e:
+        p.finish()
+    assert needle in str(e.value), str(e.value)

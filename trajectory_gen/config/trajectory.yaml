@@ -1,5 +1,6 @@
-# trajectory_node parameters (private namespace). Units in the comments; names of the turbine
-# dimensions as in docs/CONTRACTS.md section 2.
+# trajectory_node parameters (private namespace). Units in the comments.
+# The turbine (turbine/*, every dimension of docs/CONTRACTS.md section 2) is not here: the launch
+# file loads turbine_description's config/turbines/default.yaml (turbine_file:=) or the farm row.
 world_frame: world            # fixed frame the trajectory is published in
 turbine_frame: turbine        # the accepted turbine TF (published by turbine_matching)
 turbine_publisher: /turbine_matching/turbine_matching_manager  # the only trusted publisher of world -> turbine (node name on the master; a nodelet's manager)
@@ -12,19 +13,6 @@ tf_check_period_s: 0.1        # s, how often the guard is evaluated and the TFs 
 tf_wait_log_period_s: 5.0     # s, throttle of the "waiting for TF" message
 regen_translation_threshold_m: 0.5  # m, regenerate when the turbine TF moves more than this
 regen_yaw_threshold_deg: 2.0  # deg, or turns by more than this about z
-
-turbine:
-  hub_height: 45.0            # m
-  rotor_radius: 30.0          # m
-  rotor_width: 2.0            # m, disc thickness along the rotor axis
-  rotor_overhang: 4.0         # m
-  rotor_tilt_deg: 5.0         # deg
-  tower_diameter_foot: 4.0    # m
-  tower_diameter_top: 2.5     # m
-  nacelle_length: 10.0        # m
-  nacelle_width: 3.5          # m
-  nacelle_height: 3.5         # m
-  hub_diameter: 3.0           # m
 
 inspection:
   safe_distance: 15.0         # m, required clearance from rotor slab, hub, tower, nacelle

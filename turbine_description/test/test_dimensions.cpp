@@ -4,11 +4,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
 
 #include "turbine_description/dimensions.h"
 #include "turbine_description/geometry.h"
+#include "turbine_description/load.h"
 
 namespace td = turbine_description;
 
@@ -213,4 +215,47 @@ TEST(Geometry, DerivedPartsOfTheDefaultTurbine) {
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
+}
+
+// ------------------------------------------------------------------ loadDimensions
+namespace {
+// A parameter source as param_loader::StrictLoader looks to loadDimensions: get() false when the
+// key is missing (the source records it).
+struct MapSource {
+  std::map<std::string, double> values;
+  std::vector<std::string> missing;
+  template <typename T>
+  bool get(const std::string& key, T* out) {
+    const auto it = values.find(key);
+    if (it == values.end()) {
+      missing.push_back(key);
+      return false;
+    }
+    *out = static_cast<T>(it->second);
+    return true;
+  }
+};
+}  // namespace
+
+TEST(Load, ReadsEveryFieldOfTheSchemaUnderThePrefix) {
+  MapSource src;
+  const td::TurbineDimensions defaults;
+  for (const td::FieldSpec& f : td::fields())
+    src.values[std::string("turbine/") + f.name] = f.get(defaults) + 1.0;
+  td::TurbineDimensions d;
+  EXPECT_TRUE(td::loadDimensions(src, "turbine/", &d));
+  EXPECT_TRUE(src.missing.empty());
+  for (const td::FieldSpec& f : td::fields()) EXPECT_EQ(f.get(d), f.get(defaults) + 1.0) << f.name;
+}
+
+TEST(Load, AMissingKeyIsTheSourcesErrorAndFalse) {
+  MapSource src;
+  const td::TurbineDimensions defaults;
+  for (const td::FieldSpec& f : td::fields())
+    src.values[std::string("t/") + f.name] = f.get(defaults);
+  src.values.erase("t/blades");
+  src.values.erase("t/nacelle_length");
+  td::TurbineDimensions d;
+  EXPECT_FALSE(td::loadDimensions(src, "t/", &d));
+  EXPECT_EQ(src.missing, (std::vector<std::string>{"t/nacelle_length", "t/blades"}));
 }

@@ -1,6 +1,8 @@
 # mission_node parameters (private namespace). Units in the comments. Every key is required
 # (param_loader, docs/CONTRACTS.md 8.1): the defaults live here only. output_dir is the campaign
-# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
+# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/. trajectory/ is not
+# here: the launch file loads trajectory_gen's config/trajectory.yaml and the turbine (the farm row)
+# there, as for the executive.
 output_dir: out/demo           # campaign root (relative: to the working directory); the launch file sets it
 trajectory_dir: ""            # trajectory_gen's staging folder of this launch (filed into the run's trajectory/); the launch file sets it
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
@@ -9,7 +11,7 @@ max_stations: 0               # 0 = every station; N = only the first N (short t
 accept_timeout_s: 300.0       # s (wall) to wait for an accepted match (and the climb) before giving up
 mission_timeout_s: 1800.0     # s (wall) after the hand-over for the executive to finish
 handover_min_height_m: 10.0   # m, the simulated UAV takes over once the simulator's UAV is this high
-executive_node: /executive    # where the executive's parameters (trajectory/turbine, /inspection) live
+executive_node: /executive    # the executive (its tracker adapter is named in the report)
 uav_sim_node: /uav_sim        # the simulated UAV's parameters (written into the report)
 world_frame: world            # odometry / map frame
 base_frame: base_link         # UAV body frame (the simulator's TF at the hand-over)

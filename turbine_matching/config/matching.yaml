@@ -1,6 +1,7 @@
 # turbine_matching pipeline parameters. Loaded into the namespace of the nodelet group; each
 # stage reads its own section (the private namespace of the nodelet of that name). Units in comments.
-# The turbine dimensions come from launch/matching.launch args and override matcher/turbine/*.
+# The turbine is not here: launch/matching.launch loads every dimension into matcher/turbine and
+# rotor/turbine from turbine_description's config/turbines/*.yaml (turbine_file:=) or the farm file.
 
 map_builder:
   world_frame: world         # frame the map is built in (odometry frame)
@@ -51,18 +52,7 @@ matcher:
   state_check_rate_hz: 10.0     # Hz (wall clock), scan-gap / staleness check between evaluations
   model_pcd: ""                 # optional PCD (PointXYZL, label 0 tower / 1 disc / 2 nacelle); "" = build from turbine/*
   time_jump_back_s: 1.0         # s, ROS time (or the map stamps) going back by more than this resets the match
-  turbine:                      # overridden by the launch file's args
-    hub_height: 45.0            # m
-    rotor_radius: 30.0          # m
-    rotor_width: 2.0            # m, thickness of the swept disc in the model
-    rotor_overhang: 4.0         # m, tower axis to rotor plane
-    rotor_tilt_deg: 5.0         # deg
-    tower_diameter_foot: 4.0    # m
-    tower_diameter_top: 2.5     # m
-    with_nacelle: true
-    nacelle_length: 10.0        # m
-    nacelle_width: 3.5          # m
-    nacelle_height: 3.5         # m
+  model_with_nacelle: true      # the matching model includes the nacelle box (turbine/nacelle_*)
   model_spacing_m: 0.5          # m, point spacing of the matching model
   icp_voxel_m: 1.0              # m, clusters thinned to one point per voxel before ICP
   coarse_max_points: 600        # points per cluster, coarse stage (all initial yaws)
@@ -115,12 +105,6 @@ matcher:
 rotor:                          # rotor speed and blade azimuth (issue 15; README "Rotor state")
   turbine_frame: turbine        # frame_id of RotorState (the matcher's turbine frame)
   publish_period_s: 0.25        # s (scan time), RotorState at most this often once accepted (4 Hz)
-  turbine:                      # overridden by the launch file's args (the matcher's)
-    hub_height: 45.0            # m
-    rotor_radius: 30.0          # m
-    rotor_width: 2.0            # m
-    rotor_overhang: 4.0         # m
-    rotor_tilt_deg: 5.0         # deg
   slab:
     axial_margin_m: 0.25        # m, points within rotor_width/2 + this of the rotor plane (tilted axis)
     min_radius_m: 3.0           # m, ... and at least this far from the hub (spinner, nacelle front)

@@ -81,13 +81,16 @@ class YamlSource {
   YamlSource(const YAML::Node& section, const std::string& name)
       : name_(name), p_(tree(section, name, &bad_), name, name) {}
 
+  /// True when the key was read and is valid.
   template <typename T>
-  void get(const std::string& key, T* v) {
-    p_.get(key, v);
+  bool get(const std::string& key, T* v) {
+    return p_.get(key, v);
   }
-  void get(const std::string& key, Eigen::Vector3f* v) {
+  bool get(const std::string& key, Eigen::Vector3f* v) {
     std::vector<double> d;
-    if (p_.get(key, &d, 3)) *v = Eigen::Vector3f(float(d[0]), float(d[1]), float(d[2]));
+    if (!p_.get(key, &d, 3)) return false;
+    *v = Eigen::Vector3f(float(d[0]), float(d[1]), float(d[2]));
+    return true;
   }
   /// A key or group of this section read by someone else (the nodelets), not by the tool.
   void ignore(const std::string& key_or_group) { p_.ignore(key_or_group); }

@@ -48,6 +48,8 @@ from test_bridge_board import TURBINE, UAV, WIN_CM, yaw_tf  # noqa: E402
 PERIOD_S = 1.0
 BRIDGE = "/trigger_bridge"
 YAML = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config", "trigger_bridge.yaml")
+TURBINE = os.path.join(rospkg.RosPack().get_path("turbine_description"), "config", "turbines",
+                       "default.yaml")
 
 
 def firmware_host_timeout_s():
@@ -80,6 +82,8 @@ class BridgeFaults(unittest.TestCase):
         cls.tf_thread.start()
         for params, ns in rosparam.load_file(YAML, default_namespace=BRIDGE):
             rosparam.upload_params(ns, params)
+        for params, ns in rosparam.load_file(TURBINE, default_namespace=BRIDGE + "/turbine"):
+            rosparam.upload_params(ns, params)  # as the launch files: turbine_description's file
         for k, v in (("port", cls.pty), ("reconnect_period_s", 0.5), ("status_period_s", 0.5),
                      ("turbine/rotor_tilt_deg", 0.0), ("arming/dwell_s", 1.0),
                      ("turbine_publisher", rospy.get_name()), ("ping_period_s", 0.25)):

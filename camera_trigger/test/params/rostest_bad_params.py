@@ -16,6 +16,9 @@ import rostest
 CONFIG = os.path.join(rospkg.RosPack().get_path("camera_trigger"), "config")
 YAML = {"trigger_bridge": os.path.join(CONFIG, "trigger_bridge.yaml"),
         "image_tagger": os.path.join(CONFIG, "image_tagger.yaml")}
+# the turbine every launch file loads under ~turbine (turbine_description's default turbine)
+TURBINE = os.path.join(rospkg.RosPack().get_path("turbine_description"), "config", "turbines",
+                       "default.yaml")
 
 CASES = [
     ("trigger_bridge", ["_baud:=12345"], "baud 12345 unsupported"),
@@ -37,6 +40,10 @@ CASES = [
     ("image_tagger", ["_jpeg_quality:=0"], "jpeg_quality = 0: must be >= 1"),
     ("image_tagger", ["DELETE:output_dir"], "output_dir: required parameter missing"),
     ("image_tagger", ["_turbine/hub_height:=10.0"], "the blade tips would hit the ground"),
+    ("image_tagger", ["DELETE:turbine/blades"], "turbine/blades: required parameter missing"),
+    ("trigger_bridge", ["DELETE:turbine/nacelle_length"],
+     "turbine/nacelle_length: required parameter missing"),
+    ("trigger_bridge", ["_turbine/rotor_tilt_deg:=20.0"], "rotor_tilt_deg (20 deg) must be in [0, 15] deg"),
     ("image_tagger", ["_max_wait:=1.0"], "max_wait: unknown parameter"),
     ("image_tagger", ["DELETE:blur_threshold"], "blur_threshold: required parameter missing"),
     ("image_tagger", ["_pair_tolerance_s:=fast"], "pair_tolerance_s = 'fast': wrong type"),
@@ -50,6 +57,8 @@ class BadParams(unittest.TestCase):
         for i, (node, args, expected) in enumerate(CASES):
             name = "%s_bad_%d" % (node, i)
             for params, ns in rosparam.load_file(YAML[node], default_namespace="/" + name):
+                rosparam.upload_params(ns, params)
+            for params, ns in rosparam.load_file(TURBINE, default_namespace="/%s/turbine" % name):
                 rosparam.upload_params(ns, params)
             if node == "image_tagger":  # never the default folder
                 rosparam.set_param("/%s/output_dir" % name, "/tmp/camera_trigger_bad_%d" % i)

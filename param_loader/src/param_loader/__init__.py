@@ -10,6 +10,7 @@ the node's private namespace that nobody reads (a typo) is an error naming the k
     rate_hz = p.float("rate_hz", above=0.0)
     frame = p.str("world_frame", non_empty=True)
     mode = p.choice("mode", ("reactive", "predictive"))
+    turbine = p.turbine("turbine")                      # every dimension, one validator
     p.finish()                                          # raises ParamError
 
     load_or_exit(lambda p: MyConfig(...), "my_node")    # a node: log the errors, exit status 2
@@ -156,6 +157,26 @@ class StrictLoader:
         if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
             return self._fail(key, v, "must be a list of strings")
         return self._ok(key, list(v))
+
+    def turbine(self, prefix="turbine"):
+        """The turbine of docs/CONTRACTS.md section 2: every dimension of turbine_description's
+        schema under `prefix/`, each required and typed (the launch files load a
+        config/turbines/*.yaml file or the farm row there), checked by turbine_description's one
+        validator. A turbine_description.TurbineDimensions, or None (the problems recorded)."""
+        import turbine_description as td  # the one dimensions type and validator of the stack
+
+        values, complete = {}, True
+        for f in td.FIELDS:
+            v = (self.int if f.type is int else self.float)(prefix + "/" + f.name)
+            complete = complete and v is not None
+            values[f.name] = v
+        if not complete:
+            return None
+        d = td.TurbineDimensions(**values)
+        problems = td.problems(d)
+        for msg in problems:
+            self._problems.append(f"{prefix}: {msg}")
+        return None if problems else d
 
     # ------------------------------------------------------------------ the rest
     def ignore(self, key_or_group):

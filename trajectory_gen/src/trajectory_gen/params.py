@@ -138,5 +138,33 @@ def inspection_from_dict(values):
     return _from_dict(InspectionParams, values, "inspection")
 
 
+def load_params(p, prefix="", ignore_rest=False):
+    """The turbine and the inspection from a param_loader.StrictLoader, every key required and
+    typed: `prefix + "turbine/*"` (every dimension, turbine_description's validator) and
+    `prefix + "inspection/*"` (every InspectionParams field). The one reader of the trajectory
+    node, the executive and the mission. Returns (TurbineDimensions or None, InspectionParams or
+    None); None when a key was missing or bad (the problems are the loader's). ignore_rest: the
+    other keys under `prefix` (trajectory_gen's YAML loaded whole: the trajectory node's frames,
+    output_dir ...) are not this reader's and are ignored by name."""
+    if ignore_rest:
+        group = p.tree
+        for part in prefix.strip("/").split("/"):
+            group = group.get(part, {}) if isinstance(group, dict) and part else group
+        for k in (group if isinstance(group, dict) else {}):
+            if k not in ("turbine", "inspection"):
+                p.ignore(prefix + k)
+    turbine = p.turbine(prefix + "turbine")
+    insp = {f.name: (p.int if f.type in (int, "int") else p.float)(prefix + "inspection/" + f.name)
+            for f in fields(InspectionParams)}
+    inspection = None
+    if all(v is not None for v in insp.values()):
+        try:
+            inspection = inspection_from_dict(insp)
+        except InfeasibleParameters as e:
+            for msg in e.problems:
+                p.check(False, prefix + "inspection: " + msg)
+    return turbine, inspection
+
+
 def as_dict(params):
     return asdict(params)

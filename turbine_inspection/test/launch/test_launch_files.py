@@ -70,20 +70,22 @@ def test_every_arg_documented(path):
     assert not undocumented
 
 
-def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node():
+def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node(tmp_path):
+    turbine = _turbine_file(tmp_path, hub_height=80.0, rotor_radius=45.0)
     for lidar, topic in (("velodyne", "/velodyne_points"), ("auto", "/os_cloud_node/points"),
                          ("ouster_example1", "/os1_node/points"),
                          ("ouster_example2", "/os_cloud_node/points"),
                          ("ouster_ros", "/ouster/points"), ("livox_ros_driver2", "/livox/lidar")):
-        cfg = _load("drone.launch", ["lidar_driver:=" + lidar, "hub_height:=80", "rotor_radius:=45"])
+        cfg = _load("drone.launch", ["lidar_driver:=" + lidar, "turbine_file:=" + turbine])
         assert cfg.params["/turbine_matching/map_builder/lidar_driver"].value == lidar
         mb = [n for n in cfg.nodes if n.name == "map_builder"][0]
         assert ["~points_in", topic] in [list(r) for r in mb.remap_args]
         for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/",
                    "/trigger_bridge/turbine/", "/image_tagger/turbine/",
                    "/executive/trajectory/turbine/"):
-            assert cfg.params[ns + "hub_height"].value == 80.0, ns
-            assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
+            assert _turbine_param(cfg, ns, "hub_height") == 80.0, ns
+            assert _turbine_param(cfg, ns, "rotor_radius") == 45.0, ns
+            assert _turbine_param(cfg, ns, "blades") == 3, ns
 
 
 def test_ns_names_the_frames_and_odom_topic_starts_odometry_to_tf():
@@ -98,6 +100,26 @@ def test_ns_names_the_frames_and_odom_topic_starts_odometry_to_tf():
     plain = _load("drone.launch", [])
     assert not [n for n in plain.nodes if n.name == "odometry_to_tf"]
     assert plain.params["/turbine_matching/map_builder/world_frame"].value == "world"
+
+
+def _turbine_file(tmp_path, **changes):
+    """turbine_description's default turbine file with some dimensions changed."""
+    import yaml
+    src = os.path.join(os.path.dirname(os.path.dirname(PKG)), "turbine_description", "config",
+                       "turbines", "default.yaml")
+    d = yaml.safe_load(open(src))
+    d.update(changes)
+    path = tmp_path / "turbine.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return str(path)
+
+
+def _turbine_param(cfg, ns, key):
+    """A dimension as the master will hold it: a leaf (rosparam load of a turbine file) or a key
+    of the one mapping the farm file's <param type="yaml" command=...> sets."""
+    if ns + key in cfg.params:
+        return cfg.params[ns + key].value
+    return cfg.params[ns.rstrip("/")].value[key]
 
 
 def _resolve(name, node):
@@ -177,14 +199,18 @@ def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     farm = tmp_path / "farm.csv"
     farm.write_text("\n".join(lines + [",".join(row)]) + "\n")
     cfg = _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=BIG"])
-    for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/"):
-        assert cfg.params[ns + "hub_height"].value == 80.0, ns
-        assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
-    assert cfg.params["/trajectory_node/turbine/nacelle_length"].value == 10.0
+    for ns in ("/turbine_matching/matcher/turbine/", "/turbine_matching/rotor/turbine/",
+               "/trajectory_node/turbine/", "/executive/trajectory/turbine/",
+               "/mission/trajectory/turbine/"):
+        assert _turbine_param(cfg, ns, "hub_height") == 80.0, ns
+        assert _turbine_param(cfg, ns, "rotor_radius") == 45.0, ns
+        assert _turbine_param(cfg, ns, "blades") == 3, ns
+    assert _turbine_param(cfg, "/trajectory_node/turbine/", "nacelle_length") == 10.0
     assert cfg.params["/mission/turbine_id"].value == "BIG"
     with pytest.raises(Exception) as e:
         _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=NOPE"])
-    assert "hub_height" in str(e.value)  # the lookup command failed for the matcher's parameter
+    # the lookup command failed for the matcher's turbine (farm_turbine said why on stderr)
+    assert "farm_turbine" in str(e.value) and 'name="turbine"' in str(e.value), str(e.value)
 
 
 def test_ground_station_rviz_in_the_uav_namespace_without_raw_clouds():

@@ -3,6 +3,8 @@
 // ROS-free. Keys are relative to the stage's section/namespace; units are in config/matching.yaml.
 #pragma once
 
+#include <turbine_description/load.h>
+
 #include "turbine_matching/pipeline.h"
 
 namespace turbine_matching {
@@ -38,20 +40,16 @@ void loadClustering(Src& p, ClusteringConfig* c) {
   p.get("clustering/min_points", &c->min_points);
   p.get("clustering/max_points", &c->max_points);
 }
+/// The matcher's turbine: every dimension under `turbine/` (the launch files load it from
+/// turbine_description's config/turbines/*.yaml or the farm file). The offline tools take the
+/// dimensions from the bag's truth file instead and do not call this.
+template <typename Src>
+void loadMatcherTurbine(Src& p, MatcherConfig* c) {
+  turbine_description::loadDimensions(p, "turbine/", &c->turbine);
+}
 template <typename Src>
 void loadMatcher(Src& p, MatcherConfig* c) {
-  TurbineDimensions& d = c->turbine;
-  p.get("turbine/hub_height", &d.hub_height);
-  p.get("turbine/rotor_radius", &d.rotor_radius);
-  p.get("turbine/rotor_width", &d.rotor_width);
-  p.get("turbine/rotor_overhang", &d.rotor_overhang);
-  p.get("turbine/rotor_tilt_deg", &d.rotor_tilt_deg);
-  p.get("turbine/tower_diameter_foot", &d.tower_diameter_foot);
-  p.get("turbine/tower_diameter_top", &d.tower_diameter_top);
-  p.get("turbine/with_nacelle", &d.with_nacelle);
-  p.get("turbine/nacelle_length", &d.nacelle_length);
-  p.get("turbine/nacelle_width", &d.nacelle_width);
-  p.get("turbine/nacelle_height", &d.nacelle_height);
+  p.get("model_with_nacelle", &c->turbine.with_nacelle);
   p.get("model_spacing_m", &c->model_spacing_m);
   p.get("icp_voxel_m", &c->icp_voxel_m);
   p.get("coarse_max_points", &c->coarse_max_points);

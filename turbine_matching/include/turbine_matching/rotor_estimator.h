@@ -195,14 +195,4 @@ void loadRotorEstimator(Src& p, RotorEstimatorConfig* c) {
   p.get("valid/max_peak_ratio", &c->max_peak_ratio);
 }
 
-/// The rotor-relevant turbine dimensions (`turbine/*`, as the matcher's).
-template <typename Src>
-void loadRotorDimensions(Src& p, TurbineDimensions* d) {
-  p.get("turbine/hub_height", &d->hub_height);
-  p.get("turbine/rotor_radius", &d->rotor_radius);
-  p.get("turbine/rotor_width", &d->rotor_width);
-  p.get("turbine/rotor_overhang", &d->rotor_overhang);
-  p.get("turbine/rotor_tilt_deg", &d->rotor_tilt_deg);
-}
-
 }  // namespace turbine_matching

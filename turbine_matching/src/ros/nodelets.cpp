@@ -448,6 +448,7 @@ class MatcherNodelet : public nodelet::Nodelet {
     p.get("model_pcd", &model_pcd_);
     p.get("time_jump_back_s", &jump_.threshold_s);
     loadMatcher(p, &cfg_);
+    loadMatcherTurbine(p, &cfg_);
     p.check(validate(cfg_));
     p.check(!world_frame_.empty() && !turbine_frame_.empty() && world_frame_ != turbine_frame_,
             "world_frame and turbine_frame must be set and differ");

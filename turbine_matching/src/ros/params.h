@@ -20,13 +20,16 @@ class ParamLoader {
   ParamLoader(const ros::NodeHandle& pnh, const std::string& log_name)
       : p_(param_loader::StrictLoader::fromNodeHandle(pnh, log_name)) {}
 
+  /// True when the key was read and is valid.
   template <typename T>
-  void get(const std::string& key, T* value) {
-    p_.get(key, value);
+  bool get(const std::string& key, T* value) {
+    return p_.get(key, value);
   }
-  void get(const std::string& key, Eigen::Vector3f* value) {
+  bool get(const std::string& key, Eigen::Vector3f* value) {
     std::vector<double> v;
-    if (p_.get(key, &v, 3)) *value = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
+    if (!p_.get(key, &v, 3)) return false;
+    *value = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
+    return true;
   }
   /// Appends a validation message (empty = fine).
   void check(const std::string& msg) { p_.check(msg); }

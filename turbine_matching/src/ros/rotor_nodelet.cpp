@@ -28,14 +28,13 @@ class RotorNodelet : public nodelet::Nodelet {
     ParamLoader p(pnh, getName());
     p.get("turbine_frame", &turbine_frame_);
     p.get("publish_period_s", &publish_period_s_);
-    loadRotorDimensions(p, &dims_);
+    turbine_description::loadDimensions(p, "turbine/", &dims_);  // every dimension, as the matcher
     loadRotorEstimator(p, &cfg_);
     p.check(validate(cfg_));
     if (turbine_frame_.empty()) p.check("turbine_frame must not be empty; ");
     if (!(publish_period_s_ > 0.0 && publish_period_s_ <= 0.5))
       p.check("publish_period_s must be in (0, 0.5] s (RotorState at >= 2 Hz); ");
-    if (!(dims_.rotor_radius > 0 && dims_.rotor_width > 0 && dims_.hub_height > dims_.rotor_radius))
-      p.check("turbine/* must have rotor_radius, rotor_width > 0 and hub_height > rotor_radius; ");
+    p.check(turbine_description::validate(dims_));
     if (!p.finish()) return;
     estimator_ = std::make_unique<RotorEstimator>(cfg_, dims_);
     pub_ = pnh.advertise<turbine_matching::RotorState>("rotor_state_out", 10);

@@ -60,12 +60,20 @@ def test_replay_loads(args):
         assert os.path.samefile(rviz_args[rviz_args.index("-d") + 1], CONFIG)
 
 
-def test_dimensions_reach_matcher_and_trajectory():
-    cfg = load(REPLAY, ["bag:=/tmp/none.bag", "hub_height:=80", "rotor_radius:=45", "tower_diameter_top:=3"])
+def test_dimensions_reach_matcher_and_trajectory(tmp_path):
+    """turbine_file:= (a turbine_description turbine file) reaches the matcher and the trajectory
+    node, every dimension."""
+    d = yaml.safe_load(open(os.path.join(ROOT, "turbine_description", "config", "turbines",
+                                         "default.yaml")))
+    d.update(hub_height=80.0, rotor_radius=45.0, tower_diameter_top=3.0)
+    turbine = tmp_path / "turbine.yaml"
+    turbine.write_text(yaml.safe_dump(d))
+    cfg = load(REPLAY, ["bag:=/tmp/none.bag", "turbine_file:=%s" % turbine])
     for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/"):
         assert cfg.params[ns + "hub_height"].value == 80.0, ns
         assert cfg.params[ns + "rotor_radius"].value == 45.0, ns
         assert cfg.params[ns + "tower_diameter_top"].value == 3.0, ns
+        assert cfg.params[ns + "blades"].value == 3, ns
     # the rest of trajectory_gen's YAML is still loaded
     assert cfg.params["/trajectory_node/inspection/safe_distance"].value == 15.0
 
