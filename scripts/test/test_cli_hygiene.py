@@ -230,9 +230,14 @@ def test_render_bag(tmp_path, nodir):
     bag = str(tmp_path / "none.bag")
     out = str(tmp_path / "a.png")
     for flag in ("--every", "--max-points", "--dpi"):
-        for v in ("5x", "0", "-1", "2.0", " 5", "1_0"):
+        for v in ("5x", "2.0", " 5", "1_0"):
             assert_one_line_refusal(run([PY, script, bag, "--out", out, flag, v]),
-                                    "not an integer >= 1: %r" % v, (flag, v))
+                                    "render_bag: argument %s: %r: not an integer" % (flag, v),
+                                    (flag, v))
+        for v in ("0", "-1"):
+            assert_one_line_refusal(run([PY, script, bag, "--out", out, flag, v]),
+                                    "render_bag: argument %s: %r: must be in [1, inf)" % (flag, v),
+                                    (flag, v))
     assert_one_line_refusal(run([PY, script, bag, "--out", nodir]), "cannot write --out", "out")
     assert_one_line_refusal(run([PY, script, bag, "--out", out]), "cannot read", "bag", code=1)
     assert not (tmp_path / "a.png").exists()

@@ -36,7 +36,7 @@ def test_cli_rejects_infeasible(tmp_path):
     r = run(["--overlap", "1.5", "--camera-hfov-deg", "200", "--out", str(out)])
     assert r.returncode == 2 and "overlap" in r.stderr and "camera_hfov_deg" in r.stderr
     r = run(["--hub-height", "abc", "--out", str(out)])
-    assert r.returncode == 2 and "--hub-height: not a number: 'abc'" in r.stderr
+    assert r.returncode == 2 and "argument --hub-height: 'abc': not a number" in r.stderr
 
 
 def test_cli_world_pose_and_plot(tmp_path):
@@ -51,14 +51,14 @@ def test_cli_strict_numbers_and_unwritable_output(tmp_path):
     exit 2, never a traceback; nothing is written on any of these."""
     out = tmp_path / "traj.csv"
     for args, msg in (
-            (["--turbine-pose", "nan", "0", "0", "0"], "not a number: 'nan'"),
-            (["--turbine-pose", "0", "inf", "0", "0"], "not a number: 'inf'"),
-            (["--turbine-pose", "0", "0", "1e999", "0"], "not a finite number: '1e999'"),
-            (["--v-max", "5x"], "not a number: '5x'"),
-            (["--v-max", " 2"], "not a number: ' 2'"),
-            (["--hub-height", "2abc"], "not a number: '2abc'"),
-            (["--blades", "3.0"], "not an integer: '3.0'"),
-            (["--blades", "1_0"], "not an integer: '1_0'"),
+            (["--turbine-pose", "nan", "0", "0", "0"], "'nan': not a number"),
+            (["--turbine-pose", "0", "inf", "0", "0"], "'inf': not a number"),
+            (["--turbine-pose", "0", "0", "1e999", "0"], "'1e999': not a finite number"),
+            (["--v-max", "5x"], "'5x': not a number"),
+            (["--v-max", " 2"], "' 2': not a number"),
+            (["--hub-height", "2abc"], "'2abc': not a number"),
+            (["--blades", "3.0"], "'3.0': not an integer"),
+            (["--blades", "1_0"], "'1_0': not an integer"),
             (["--v-max", "-1"], "v_max"),  # parsed, then refused as infeasible
     ):
         r = run(args + ["--out", str(out)])

@@ -6,15 +6,14 @@ With --odometry the points are moved with the /tf odometry instead (the blur a m
 
 usage: render_bag.py FILE.bag --out FILE.png [--every N] [--max-points N] [--title T]
 """
-import argparse
 import os
-import re
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bag_tools  # noqa: E402
+from param_loader import cli  # noqa: E402
 
 
 def render(points, truth, out_png, title, dpi=110):
@@ -51,41 +50,20 @@ def render(points, truth, out_png, title, dpi=110):
     plt.close(fig)
 
 
-def positive_int(text):
-    """argparse type: the whole text a base-10 integer >= 1 (no '5x', ' 5', '1_0', '2.0')."""
-    if not re.fullmatch(r"[0-9]+", text) or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"not an integer >= 1: {text!r}")
-    return int(text)
-
-
-def cannot_write(path):
-    """None if `path` can be written, else the reason (no file left behind, none truncated)."""
-    if os.path.isdir(path):
-        return "is a directory"
-    existed = os.path.lexists(path)
-    try:
-        with open(path, "a"):
-            pass
-    except OSError as e:
-        return e.strerror or str(e)
-    if not existed:
-        os.unlink(path)
-    return None
-
-
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    # strict numbers, one-line refusals: the stack's one implementation (param_loader.cli)
+    ap = cli.ArgumentParser(prog="render_bag", description=__doc__.split("\n")[0])
     ap.add_argument("bag")
     ap.add_argument("--out", required=True, help="PNG file to write")
-    ap.add_argument("--every", type=positive_int, default=5, help="use every N-th scan (default 5)")
-    ap.add_argument("--max-points", type=positive_int, default=400000,
+    ap.add_argument("--every", type=cli.integer(minimum=1), default=5, help="use every N-th scan (default 5)")
+    ap.add_argument("--max-points", type=cli.integer(minimum=1), default=400000,
                     help="random subsample (seed 0)")
     ap.add_argument("--title", default=None)
-    ap.add_argument("--dpi", type=positive_int, default=110, help="PNG resolution (default 110)")
+    ap.add_argument("--dpi", type=cli.integer(minimum=1), default=110, help="PNG resolution (default 110)")
     ap.add_argument("--odometry", action="store_true",
                     help="move points with the /tf odometry instead of the true pose")
-    args = ap.parse_args()  # a bad value: one usage line, exit status 2
-    why = cannot_write(args.out)
+    args = ap.parse_args()  # a bad value: one line on stderr, exit status 2
+    why = cli.cannot_write(args.out)
     if why:
         print(f"render_bag: cannot write --out {args.out!r}: {why}", file=sys.stderr)
         return 2

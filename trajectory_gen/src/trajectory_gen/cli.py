@@ -1,10 +1,10 @@
 """`generate_trajectory`: writes the checked inspection trajectory as CSV, no ROS needed."""
 import argparse
 import math
-import os
-import re
 import sys
 from dataclasses import fields
+
+from param_loader import cli
 
 from .csv_io import write_csv
 from .params import TURBINE_KEYS, InfeasibleParameters, InspectionParams, TurbineParams
@@ -34,45 +34,15 @@ HELP = {
 }
 
 
-_INT = re.compile(r"[+-]?[0-9]+")
-_FLOAT = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
-
-
-def finite_float(text):
-    """argparse type: the whole text as a finite number (no '5x', ' 5', 'nan', 'inf', '1e999')."""
-    if not _FLOAT.fullmatch(text):
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}")
-    v = float(text)
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return v
-
-
-def strict_int(text):
-    """argparse type: the whole text as a base-10 integer (no '5x', '2.0', '1_000', ' 5')."""
-    if not _INT.fullmatch(text):
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
-    return int(text)
-
-
-def cannot_write(path):
-    """None if `path` can be written (created or appended to), else the reason. Leaves no file
-    behind and never truncates an existing one."""
-    if os.path.isdir(path):
-        return "is a directory"
-    existed = os.path.lexists(path)
-    try:
-        with open(path, "a"):
-            pass
-    except OSError as e:
-        return e.strerror or str(e)
-    if not existed:
-        os.unlink(path)
-    return None
+# Strict numbers and writable outputs: the stack's one implementation (param_loader.cli,
+# docs/CONTRACTS.md 8.1): the whole text parsed, finite; a refusal is one line, exit status 2.
+finite_float = cli.number()
+strict_int = cli.integer()
+cannot_write = cli.cannot_write
 
 
 def build_parser():
-    ap = argparse.ArgumentParser(
+    ap = cli.ArgumentParser(
         prog="generate_trajectory",
         description="Generate the wind-turbine inspection trajectory (turbine frame unless "
         "--turbine-pose is given), check its safety and write it as CSV.",
@@ -111,7 +81,7 @@ def summary(traj):
 
 def main(argv=None):
     ap = build_parser()
-    args = ap.parse_args(argv)  # a bad value: one usage line and exit status 2
+    args = ap.parse_args(argv)  # a bad value: one line on stderr and exit status 2
     for flag, path in (("--out", args.out), ("--plot", args.plot)):
         why = cannot_write(path) if path is not None else None
         if why:
