@@ -27,13 +27,22 @@ import math
 import os
 import sys
 
-CLEARANCE_M = 2.0  # blade tips must clear the ground by this much (docs/CONTRACTS.md)
-NACELLE_GAP_M = 1.5  # the nacelle box starts this far behind the hub centre (docs/CONTRACTS.md)
-MAX_TILT_DEG = 30.0
 
-LENGTHS = ["hub_height", "rotor_radius", "rotor_width", "rotor_overhang", "tower_diameter_foot",
-           "tower_diameter_top", "nacelle_length", "nacelle_width", "nacelle_height"]
 
+def _import_turbine_description():
+    """turbine_description's Python module (the stack's one dimensions type and validator).
+    Blender's Python does not read PYTHONPATH, so its entries are added here, after the source
+    tree's copy beside this script (models/ -> ../turbine_description/src)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for path in [os.path.join(here, "..", "turbine_description", "src")] + \
+            os.environ.get("PYTHONPATH", "").split(os.pathsep):
+        if path and os.path.isdir(path) and path not in sys.path:
+            sys.path.append(path)
+    import turbine_description
+    return turbine_description
+
+
+td = _import_turbine_description()
 
 def parse_args(argv):
     ap = argparse.ArgumentParser(
@@ -67,32 +76,10 @@ def parse_args(argv):
 
 
 def validate(a):
-    """Same rules and wording as turbine_matching::validateDimensions(). Returns the errors."""
-    errors = []
-    all_positive = True
-    for name in LENGTHS:
-        v = getattr(a, name)
-        if not math.isfinite(v) or v <= 0.0:
-            errors.append(f"{name} ({v:g} m) must be a finite length > 0")
-            all_positive = False
-    if not math.isfinite(a.rotor_tilt_deg) or not 0.0 <= a.rotor_tilt_deg < MAX_TILT_DEG:
-        errors.append(f"rotor_tilt_deg ({a.rotor_tilt_deg:g} deg) must be in "
-                      f"[0, {MAX_TILT_DEG:g}) deg")
-    if all_positive:
-        if not a.rotor_radius + CLEARANCE_M < a.hub_height:
-            errors.append(f"rotor_radius ({a.rotor_radius:g} m) + 2 m must be below hub_height "
-                          f"({a.hub_height:g} m): the blades would hit the ground")
-        limit = 0.5 * a.tower_diameter_top + 0.5 * a.rotor_width
-        if not a.rotor_overhang > limit:
-            errors.append(f"rotor_overhang ({a.rotor_overhang:g} m) must exceed "
-                          f"tower_diameter_top/2 + rotor_width/2 ({limit:g} m): "
-                          "the disc would cut the tower")
-        if not a.tower_diameter_top <= a.tower_diameter_foot:
-            errors.append(f"tower_diameter_top ({a.tower_diameter_top:g} m) must not exceed "
-                          f"tower_diameter_foot ({a.tower_diameter_foot:g} m)")
-        if not a.hub_height - 0.5 * a.nacelle_height > 0.0:
-            errors.append(f"nacelle_height/2 ({0.5 * a.nacelle_height:g} m) must be below "
-                          f"hub_height ({a.hub_height:g} m): the tower would have no height")
+    """The dimensions by turbine_description's one validator (its ranges, tilt [0, 15] deg, its
+    rules and messages), then the script's own arguments. Returns the errors."""
+    dims = {f.name: getattr(a, f.name) for f in td.FIELDS if hasattr(a, f.name)}
+    errors = td.problems(td.TurbineDimensions(**dims))  # the rest: the contract defaults
     if not 8 <= a.segments <= 4096:
         errors.append(f"segments ({a.segments}) must be in [8, 4096]")
     out_dir = os.path.dirname(os.path.abspath(a.out))
@@ -123,7 +110,7 @@ def build_model(bpy, a):
     disc = bpy.context.active_object
     objects = [(tower, "tower"), (disc, "rotor_disc")]
     if not a.no_nacelle:
-        x1 = a.rotor_overhang - NACELLE_GAP_M
+        x1 = a.rotor_overhang - td.NACELLE_GAP_M
         bpy.ops.mesh.primitive_cube_add(
             size=1.0, location=(x1 - 0.5 * a.nacelle_length, 0.0, a.hub_height),
             scale=(a.nacelle_length, a.nacelle_width, a.nacelle_height))

@@ -104,15 +104,17 @@ def test_no_nacelle_and_segments(tmp_path):
 
 # ------------------------------------------------------------------ Blender: bad input
 BAD_INPUTS = [
-    (["--hub-height", "0"], "hub_height (0 m) must be a finite length > 0"),
-    (["--rotor-width", "-2"], "rotor_width (-2 m) must be a finite length > 0"),
-    (["--tower-diameter-top", "nan"], "tower_diameter_top (nan m) must be a finite length > 0"),
+    (["--hub-height", "0"], "hub_height (0 m) must be in (0, 300] m"),
+    (["--rotor-width", "-2"], "rotor_width (-2 m) must be in (0, 20] m"),
+    (["--tower-diameter-top", "nan"], "tower_diameter_top (nan m) must be in (0, 20] m"),
     (["--rotor-radius", "50"], "rotor_radius (50 m) + 2 m must be below hub_height (45 m): "
-                               "the blades would hit the ground"),
+                               "the blade tips would hit the ground"),
     (["--rotor-overhang", "1.5"], "the disc would cut the tower"),
     (["--tower-diameter-top", "5", "--rotor-overhang", "6"], "must not exceed tower_diameter_foot"),
-    (["--rotor-tilt-deg", "45"], "rotor_tilt_deg (45 deg) must be in [0, 30) deg"),
-    (["--nacelle-height", "95"], "the tower would have no height"),
+    (["--rotor-tilt-deg", "45"], "rotor_tilt_deg (45 deg) must be in [0, 15] deg"),
+    (["--hub-height", "10", "--rotor-radius", "5", "--nacelle-height", "19"],
+     "the tower would be 1 m tall or less"),
+    (["--rotor-tilt-deg", "20"], "rotor_tilt_deg (20 deg) must be in [0, 15] deg"),
     (["--segments", "4"], "segments (4) must be in [8, 4096]"),
     (["--hub-height", "abc"], "argument --hub-height: invalid float value: 'abc'"),
 ]
@@ -261,7 +263,7 @@ def test_make_model_reports_bad_dimensions(sample_model, tmp_path):
     proc = subprocess.run(["bash", MAKE_MODEL, tmp_path / "m", "--rotor-radius", "44"],
                           capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 2
-    assert "the blades would hit the ground" in proc.stderr
+    assert "the blade tips would hit the ground" in proc.stderr
 
 
 def test_make_model_without_blender_says_how_to_install(tmp_path):
