@@ -2,7 +2,8 @@
   <!-- Replays a recorded (or simulated) flight through the same matching pipeline as the real
        flight, optionally generates the inspection trajectory from the accepted TF, and shows it all
        in RVIZ (rviz/inspection.rviz).
-       rosrun turbine_sim make_bag --scenario paper_os1_64 --seed 1 --out /tmp/p.bag
+       first a bag: rosrun turbine_sim make_bag with the flags scenario paper_os1_64, seed 1, out
+       /tmp/p.bag (XML comments cannot hold a double dash: see rviz/README.md for the command line)
        roslaunch launch/replay.launch bag:=/tmp/p.bag
        roslaunch launch/replay.launch bag:=/tmp/v.bag points:=/velodyne_points rate:=0.5 rviz:=false -->
   <arg name="bag" doc="bag file to play (required), e.g. written by `rosrun turbine_sim make_bag`"/>
