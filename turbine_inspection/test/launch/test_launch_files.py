@@ -80,12 +80,10 @@ def test_lidar_arg_chooses_the_points_topic_and_dimensions_reach_every_node(tmp_
         assert cfg.params["/turbine_matching/map_builder/lidar_driver"].value == lidar
         mb = [n for n in cfg.nodes if n.name == "map_builder"][0]
         assert ["~points_in", topic] in [list(r) for r in mb.remap_args]
-        for ns in ("/turbine_matching/matcher/turbine/", "/trajectory_node/turbine/",
-                   "/trigger_bridge/turbine/", "/image_tagger/turbine/",
-                   "/executive/trajectory/turbine/"):
-            assert _turbine_param(cfg, ns, "hub_height") == 80.0, ns
-            assert _turbine_param(cfg, ns, "rotor_radius") == 45.0, ns
-            assert _turbine_param(cfg, ns, "blades") == 3, ns
+        _assert_turbine(cfg, ("/turbine_matching/matcher/turbine/",
+                              "/turbine_matching/rotor/turbine/", "/trajectory_node/turbine/",
+                              "/trigger_bridge/turbine/", "/image_tagger/turbine/",
+                              "/executive/trajectory/turbine/"), 80.0, 45.0)
 
 
 def test_ns_names_the_frames_and_odom_topic_starts_odometry_to_tf():
@@ -120,6 +118,13 @@ def _turbine_param(cfg, ns, key):
     if ns + key in cfg.params:
         return cfg.params[ns + key].value
     return cfg.params[ns.rstrip("/")].value[key]
+
+
+def _assert_turbine(cfg, namespaces, hub_height, rotor_radius):
+    """The one turbine reached every namespace: the given dimensions and the file's blades."""
+    for ns in namespaces:
+        got = [_turbine_param(cfg, ns, k) for k in ("hub_height", "rotor_radius", "blades")]
+        assert got == [hub_height, rotor_radius, 3], (ns, got)
 
 
 def _resolve(name, node):
@@ -199,12 +204,9 @@ def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     farm = tmp_path / "farm.csv"
     farm.write_text("\n".join(lines + [",".join(row)]) + "\n")
     cfg = _load("demo.launch", ["farm_file:=%s" % farm, "turbine_id:=BIG"])
-    for ns in ("/turbine_matching/matcher/turbine/", "/turbine_matching/rotor/turbine/",
-               "/trajectory_node/turbine/", "/executive/trajectory/turbine/",
-               "/mission/trajectory/turbine/"):
-        assert _turbine_param(cfg, ns, "hub_height") == 80.0, ns
-        assert _turbine_param(cfg, ns, "rotor_radius") == 45.0, ns
-        assert _turbine_param(cfg, ns, "blades") == 3, ns
+    _assert_turbine(cfg, ("/turbine_matching/matcher/turbine/", "/turbine_matching/rotor/turbine/",
+                          "/trajectory_node/turbine/", "/executive/trajectory/turbine/",
+                          "/mission/trajectory/turbine/"), 80.0, 45.0)
     assert _turbine_param(cfg, "/trajectory_node/turbine/", "nacelle_length") == 10.0
     assert cfg.params["/mission/turbine_id"].value == "BIG"
     with pytest.raises(Exception) as e:
