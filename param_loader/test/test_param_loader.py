@@ -6,6 +6,8 @@ import sys
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
+# StrictLoader.turbine() imports turbine_description (its source tree, as this package's)
+sys.path.insert(1, os.path.join(os.path.dirname(__file__), "..", "..", "turbine_description", "src"))
 from param_loader import ParamError, StrictLoader  # noqa: E402
 
 
