@@ -76,3 +76,37 @@ def test_cli_strict_numbers_and_unwritable_output(tmp_path):
         assert not out.exists()
     r = run(["--out", str(tmp_path)])  # a directory
     assert r.returncode == 2 and "is a directory" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_cli_defaults_are_the_yaml_files(tmp_path):
+    """Defaults once: the flags default to trajectory_gen's config/trajectory.yaml (inspection)
+    and turbine_description's default turbine, the files the nodes load."""
+    import yaml
+    from trajectory_gen.cli import build_parser, default_turbine_file
+    a = build_parser(["--out", "x.csv"]).parse_args(["--out", "x.csv"])
+    cfg = yaml.safe_load(open(os.path.join(HERE, "..", "config", "trajectory.yaml")))["inspection"]
+    for k, v in cfg.items():
+        assert getattr(a, k) == v, (k, getattr(a, k), v)
+    turbine = yaml.safe_load(open(default_turbine_file()))
+    assert (a.hub_height, a.rotor_radius, a.file_dimensions["blades"]) == (
+        turbine["hub_height"], turbine["rotor_radius"], turbine["blades"])
+
+
+def test_cli_turbine_file_and_its_refusal(tmp_path):
+    import yaml
+    from trajectory_gen.cli import default_turbine_file
+    d = yaml.safe_load(open(default_turbine_file()))
+    d.update(hub_height=80.0, rotor_radius=45.0)
+    big = tmp_path / "big.yaml"
+    big.write_text(yaml.safe_dump(d))
+    out = tmp_path / "t.csv"
+    r = run(["--turbine-file", str(big), "--out", str(out)])
+    assert r.returncode == 0, r.stderr
+    assert csv_io.read_csv(str(out))["t_z"].max() > 80.0  # the above line of the 80 m hub
+    d["rotor_tilt_deg"] = 20.0
+    big.write_text(yaml.safe_dump(d))
+    r = run(["--turbine-file", str(big), "--out", str(tmp_path / "u.csv")])
+    assert r.returncode == 2 and "rotor_tilt_deg (20 deg) must be in [0, 15] deg" in r.stderr, \
+        r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "u.csv").exists()

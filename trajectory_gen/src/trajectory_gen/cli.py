@@ -1,13 +1,16 @@
 """`generate_trajectory`: writes the checked inspection trajectory as CSV, no ROS needed."""
 import argparse
 import math
+import os
 import sys
 from dataclasses import fields
 
+import turbine_description as td
 from param_loader import cli
 
 from .csv_io import write_csv
-from .params import TURBINE_KEYS, InfeasibleParameters, InspectionParams, TurbineParams
+from .params import (TURBINE_KEYS, InfeasibleParameters, InspectionParams, TurbineParams,
+                     inspection_from_dict)
 from .safety import SafetyViolation
 from .trajectory import generate, pose4_to_matrix, transformed
 
@@ -41,20 +44,72 @@ strict_int = cli.integer()
 cannot_write = cli.cannot_write
 
 
-def build_parser():
+def config_file(package, module_file, *rel):
+    """A package's config file: beside the sources (source tree, devel space: the module is in
+    PKG/src/PKG/) or in the package's installed share/ folder (found with rospkg)."""
+    here = os.path.join(os.path.dirname(os.path.abspath(module_file)), "..", "..", *rel)
+    if os.path.isfile(here):
+        return os.path.normpath(here)
+    try:
+        import rospkg
+        return os.path.join(rospkg.RosPack().get_path(package), *rel)
+    except Exception:  # noqa: BLE001 - no ROS: the source-tree path, named in the refusal
+        return os.path.normpath(here)
+
+
+def default_turbine_file():
+    return config_file("turbine_description", td.__file__, "config", "turbines", "default.yaml")
+
+
+def defaults(turbine_file):
+    """The flags' defaults, once, from the files the nodes load: the turbine file (every
+    dimension, turbine_description's strict reader and validator) and trajectory_gen's
+    config/trajectory.yaml `inspection:` (every InspectionParams key, no other)."""
+    import yaml
+    turbine = td.load_yaml(turbine_file)
+    path = config_file("trajectory_gen", __file__, "config", "trajectory.yaml")
+    with open(path) as f:
+        insp = (yaml.safe_load(f) or {}).get("inspection")
+    names = {f.name for f in fields(InspectionParams)}
+    if not isinstance(insp, dict) or set(insp) != names:
+        raise InfeasibleParameters([f"{path}: inspection must hold exactly the keys "
+                                    f"{', '.join(sorted(names))}"])
+    return {**td.to_dict(turbine), **_values(inspection_from_dict(insp))}
+
+
+def _values(params):
+    return {f.name: getattr(params, f.name) for f in fields(params)}
+
+
+def build_parser(argv=None):
+    """The parser; its defaults come from --turbine-file (default turbine_description's
+    default turbine) and trajectory_gen's YAML. A file that cannot be read or holds a bad value:
+    one line, exit 2."""
+    pre = cli.ArgumentParser(prog="generate_trajectory", add_help=False)
+    pre.add_argument("--turbine-file", default=default_turbine_file())
+    known, _ = pre.parse_known_args(argv)
+    try:
+        d = defaults(known.turbine_file)
+    except (OSError, ValueError) as e:  # td.InvalidDimensions and InfeasibleParameters too
+        cli.refuse("generate_trajectory", f"bad defaults: {e}")
     ap = cli.ArgumentParser(
         prog="generate_trajectory",
         description="Generate the wind-turbine inspection trajectory (turbine frame unless "
         "--turbine-pose is given), check its safety and write it as CSV.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("--turbine-file", default=known.turbine_file,
+                    help="turbine_description turbine file (every dimension); the flags below "
+                    "override its values")
     turbine_fields = [f for f in fields(TurbineParams) if f.name in TURBINE_KEYS]
     for group, flds in (("turbine (docs/CONTRACTS.md)", turbine_fields),
-                        ("inspection", fields(InspectionParams))):
+                        ("inspection (defaults: trajectory_gen's config/trajectory.yaml)",
+                         fields(InspectionParams))):
         g = ap.add_argument_group(group)
         for f in flds:
-            g.add_argument("--" + f.name.replace("_", "-"), dest=f.name, default=f.default,
+            g.add_argument("--" + f.name.replace("_", "-"), dest=f.name, default=d[f.name],
                            type=strict_int if f.type in (int, "int") else finite_float,
                            help=HELP[f.name])
+    ap.set_defaults(file_dimensions=d)
     ap.add_argument("--turbine-pose", nargs=4, type=finite_float, metavar=("X", "Y", "Z", "YAW"),
                     help="write in world: the turbine pose [m, m, m, rad] (default: turbine frame)")
     ap.add_argument("--out", required=True, help="output CSV file")
@@ -80,14 +135,16 @@ def summary(traj):
 
 
 def main(argv=None):
-    ap = build_parser()
+    ap = build_parser(argv)
     args = ap.parse_args(argv)  # a bad value: one line on stderr and exit status 2
     for flag, path in (("--out", args.out), ("--plot", args.plot)):
         why = cannot_write(path) if path is not None else None
         if why:
             print(f"generate_trajectory: cannot write {flag} {path!r}: {why}", file=sys.stderr)
             return 2
-    turbine = TurbineParams(**{k: getattr(args, k) for k in TURBINE_KEYS})
+    # the file's dimensions, the flags over them
+    turbine = TurbineParams(**{f.name: getattr(args, f.name, args.file_dimensions[f.name])
+                               for f in fields(TurbineParams)})
     insp = InspectionParams(**{f.name: getattr(args, f.name) for f in fields(InspectionParams)})
     try:
         traj = generate(turbine, insp)
