@@ -15,6 +15,8 @@
   <depend>roscpp</depend>
   <depend>xmlrpcpp</depend>
   <exec_depend>rospy</exec_depend>
+  <!-- StrictLoader.turbine(): the one dimensions type and validator -->
+  <exec_depend>turbine_description</exec_depend>
   <!-- param_loader.sim_clock, the time-jump tests' /clock + /tf fixture -->
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
