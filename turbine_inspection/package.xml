@@ -32,6 +32,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
   <exec_depend>turbine_sim</exec_depend>
   <exec_depend>turbine_matching</exec_depend>
   <exec_depend>trajectory_gen</exec_depend>

@@ -46,6 +46,19 @@ class BagRecorder:
         atexit.register(self.stop)  # never leave the recorder running (a crashed mission)
         return True
 
+    def subscribed(self, topic):
+        """True once the ROS master lists the recorder among the subscribers of `topic` (from
+        then on the bag holds what is published there: a failure's evidence is in it)."""
+        if self.proc is None or self.proc.poll() is not None:
+            return False
+        import rosgraph
+        try:
+            _, subs, _ = rosgraph.Master("/matching_bag_check").getSystemState()
+        except Exception:  # master unreachable: not (yet) known
+            return False
+        return any(t == topic and any(n.endswith("/matching_bag_recorder") for n in nodes)
+                   for t, nodes in subs)
+
     def stop(self, timeout_s=20.0):
         """SIGINT (rosbag closes and renames the bag), then wait; True when the bag is closed."""
         if self.proc is None:
