@@ -36,7 +36,7 @@ def test_cli_rejects_infeasible(tmp_path):
     r = run(["--overlap", "1.5", "--camera-hfov-deg", "200", "--out", str(out)])
     assert r.returncode == 2 and "overlap" in r.stderr and "camera_hfov_deg" in r.stderr
     r = run(["--hub-height", "abc", "--out", str(out)])
-    assert r.returncode == 2 and "--hub-height: not a number: 'abc'" in r.stderr
+    assert r.returncode == 2 and "argument --hub-height: 'abc': not a number" in r.stderr
 
 
 def test_cli_world_pose_and_plot(tmp_path):
@@ -51,14 +51,14 @@ def test_cli_strict_numbers_and_unwritable_output(tmp_path):
     exit 2, never a traceback; nothing is written on any of these."""
     out = tmp_path / "traj.csv"
     for args, msg in (
-            (["--turbine-pose", "nan", "0", "0", "0"], "not a number: 'nan'"),
-            (["--turbine-pose", "0", "inf", "0", "0"], "not a number: 'inf'"),
-            (["--turbine-pose", "0", "0", "1e999", "0"], "not a finite number: '1e999'"),
-            (["--v-max", "5x"], "not a number: '5x'"),
-            (["--v-max", " 2"], "not a number: ' 2'"),
-            (["--hub-height", "2abc"], "not a number: '2abc'"),
-            (["--blades", "3.0"], "not an integer: '3.0'"),
-            (["--blades", "1_0"], "not an integer: '1_0'"),
+            (["--turbine-pose", "nan", "0", "0", "0"], "'nan': not a number"),
+            (["--turbine-pose", "0", "inf", "0", "0"], "'inf': not a number"),
+            (["--turbine-pose", "0", "0", "1e999", "0"], "'1e999': not a finite number"),
+            (["--v-max", "5x"], "'5x': not a number"),
+            (["--v-max", " 2"], "' 2': not a number"),
+            (["--hub-height", "2abc"], "'2abc': not a number"),
+            (["--blades", "3.0"], "'3.0': not an integer"),
+            (["--blades", "1_0"], "'1_0': not an integer"),
             (["--v-max", "-1"], "v_max"),  # parsed, then refused as infeasible
     ):
         r = run(args + ["--out", str(out)])
@@ -76,3 +76,37 @@ def test_cli_strict_numbers_and_unwritable_output(tmp_path):
         assert not out.exists()
     r = run(["--out", str(tmp_path)])  # a directory
     assert r.returncode == 2 and "is a directory" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_cli_defaults_are_the_yaml_files(tmp_path):
+    """Defaults once: the flags default to trajectory_gen's config/trajectory.yaml (inspection)
+    and turbine_description's default turbine, the files the nodes load."""
+    import yaml
+    from trajectory_gen.cli import build_parser, default_turbine_file
+    a = build_parser(["--out", "x.csv"]).parse_args(["--out", "x.csv"])
+    cfg = yaml.safe_load(open(os.path.join(HERE, "..", "config", "trajectory.yaml")))["inspection"]
+    for k, v in cfg.items():
+        assert getattr(a, k) == v, (k, getattr(a, k), v)
+    turbine = yaml.safe_load(open(default_turbine_file()))
+    assert (a.hub_height, a.rotor_radius, a.file_dimensions["blades"]) == (
+        turbine["hub_height"], turbine["rotor_radius"], turbine["blades"])
+
+
+def test_cli_turbine_file_and_its_refusal(tmp_path):
+    import yaml
+    from trajectory_gen.cli import default_turbine_file
+    d = yaml.safe_load(open(default_turbine_file()))
+    d.update(hub_height=80.0, rotor_radius=45.0)
+    big = tmp_path / "big.yaml"
+    big.write_text(yaml.safe_dump(d))
+    out = tmp_path / "t.csv"
+    r = run(["--turbine-file", str(big), "--out", str(out)])
+    assert r.returncode == 0, r.stderr
+    assert csv_io.read_csv(str(out))["t_z"].max() > 80.0  # the above line of the 80 m hub
+    d["rotor_tilt_deg"] = 20.0
+    big.write_text(yaml.safe_dump(d))
+    r = run(["--turbine-file", str(big), "--out", str(tmp_path / "u.csv")])
+    assert r.returncode == 2 and "rotor_tilt_deg (20 deg) must be in [0, 15] deg" in r.stderr, \
+        r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "u.csv").exists()

@@ -1,6 +1,8 @@
 # mission_node parameters (private namespace). Units in the comments. Every key is required
 # (param_loader, docs/CONTRACTS.md 8.1): the defaults live here only. output_dir is the campaign
-# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/.
+# root: each run files into output_dir/<farm>/<turbine_id>/<UTC date-time>/. trajectory/ is not
+# here: the launch file loads trajectory_gen's config/trajectory.yaml and the turbine (the farm row)
+# there, as for the executive.
 output_dir: out/demo           # campaign root (relative: to the working directory); the launch file sets it
 trajectory_dir: ""            # trajectory_gen's staging folder of this launch (filed into the run's trajectory/); the launch file sets it
 scenario: paper_os1_64        # turbine_sim scenario: the truth, rotor speed/phase, range finder
@@ -9,7 +11,7 @@ max_stations: 0               # 0 = every station; N = only the first N (short t
 accept_timeout_s: 300.0       # s (wall) to wait for an accepted match (and the climb) before giving up
 mission_timeout_s: 1800.0     # s (wall) after the hand-over for the executive to finish
 handover_min_height_m: 10.0   # m, the simulated UAV takes over once the simulator's UAV is this high
-executive_node: /executive    # where the executive's parameters (trajectory/turbine, /inspection) live
+executive_node: /executive    # the executive (its tracker adapter is named in the report)
 uav_sim_node: /uav_sim        # the simulated UAV's parameters (written into the report)
 world_frame: world            # odometry / map frame
 base_frame: base_link         # UAV body frame (the simulator's TF at the hand-over)
@@ -23,7 +25,8 @@ uart1_start_s: 0.5            # s simulated before the first range-finder frame 
 jpeg_quality: 95              # 1..100, JPEG quality of the geotagged stills
 farm_file: ""                 # farm layout CSV (turbine_inspection/config/farms/); the launch file sets it
 turbine_id: ""                # the inspected turbine's id in farm_file; the launch file sets it
-prior_max_distance_m: 30.0    # m, refuse a match further than this (horizontally) from the farm position
+matcher_node: /turbine_matching/matcher  # the matcher's parameters: its farm prior (prior/*, set by the launch file from farm_file) is read from there; the matcher refuses a turbine far from it
+far_refusals_to_stop: 5       # consecutive evaluations the matcher refuses as far from the farm prior (TurbineMatch.status) before the mission stops and reports it
 simulated_turbine_id: T01     # demo only: the farm row the simulator's turbine stands at (georeferences world)
 blur_threshold: 100.0         # variance of the Laplacian below which an image counts as blurred
 level_tolerance_m: 2.0        # m, the tagger's "on" band around hub height
