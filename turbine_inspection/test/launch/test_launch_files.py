@@ -107,7 +107,7 @@ def test_ns_names_the_frames_and_odom_topic_starts_odometry_to_tf():
 def _turbine_file(tmp_path, **changes):
     """turbine_description's default turbine file with some dimensions changed."""
     import yaml
-    src = os.path.join(os.path.dirname(os.path.dirname(PKG)), "turbine_description", "config",
+    src = os.path.join(os.path.dirname(TI_DIR), "turbine_description", "config",
                        "turbines", "default.yaml")
     d = yaml.safe_load(open(src))
     d.update(changes)
@@ -219,7 +219,7 @@ def test_turbine_id_takes_the_dimensions_from_the_farm_file(tmp_path):
     assert "farm_turbine" in str(e.value) and 'name="turbine"' in str(e.value), str(e.value)
 
 
-FARM = os.path.join(os.path.dirname(PKG), "config", "farms", "pometeno_brdo_example.csv")
+FARM = os.path.join(TI_DIR, "config", "farms", "pometeno_brdo_example.csv")
 
 
 @pytest.fixture(scope="module")
@@ -276,7 +276,7 @@ def test_demo_prior_refused_without_a_georeference_or_with_a_bad_one(tmp_path):
     """farm_turbine's prior fields need the world's georeference; a bad one is one line, exit 2
     (roslaunch then refuses the file naming the matcher's parameter)."""
     import subprocess
-    tool = os.path.join(os.path.dirname(PKG), "scripts", "farm_turbine")
+    tool = os.path.join(TI_DIR, "scripts", "farm_turbine")
     r = subprocess.run([tool, FARM, "T02", "prior_x_m"], capture_output=True, text=True)
     assert r.returncode == 2 and "need the world's georeference" in r.stderr, r.stderr
     r = subprocess.run([tool, FARM, "T02", "--georeference", "43.6124", "16.4783", "652", "0",
