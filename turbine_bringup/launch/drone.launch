@@ -14,6 +14,7 @@
        the TF the matcher needs when the autopilot publishes none (odometry_to_tf).
          roslaunch launch/drone.launch ns:=red tracker:=topp lidar_driver:=velodyne port:=/dev/ttyACM0
          roslaunch launch/drone.launch lidar_driver:=livox_ros_driver2 ns:=red odom_topic:=/red/odometry
+         roslaunch launch/drone.launch ns:=red farm_file:=FARM.csv turbine_id:=T01 georeference:="43.61 16.47 702.0 0.0"
        (tested command lines per driver: turbine_matching/README.md "LiDAR drivers") -->
   <arg name="ns" default="" doc="the UAV's namespace (LARICS: UAV_NAMESPACE, e.g. red): every topic below is relative to it, and the frames default to ns/map, ns/base_link, ns/turbine; empty = no namespace, frames world, base_link, turbine"/>
   <arg name="tracker" default="topp" doc="topp (LARICS TOPP tracker: tracker/input_trajectory at its sampling rate, tracker/status, tracker/enable, tracker/reset) or pose (tracker/input_pose)"/>
@@ -29,6 +30,12 @@
   <arg name="base_frame" default="$(eval arg('ns') + '/base_link' if arg('ns') else 'base_link')" doc="UAV body frame"/>
   <arg name="turbine_frame" default="$(eval arg('ns') + '/turbine' if arg('ns') else 'turbine')" doc="frame broadcast once the match is accepted"/>
   <arg name="turbine_file" default="$(find turbine_description)/config/turbines/default.yaml" doc="the inspected turbine's dimensions (turbine_description config/turbines/*.yaml: every dimension, units in the file; default the paper's 45 m / 30 m turbine): one file for the matcher, the trajectory node, the executive, the trigger bridge and the tagger"/>
+  <arg name="farm_file" default="" doc="farm layout CSV (turbine_inspection config/farms/*.csv: turbine id, WGS 84 position, ground height, dimensions); with turbine_id set, the dimensions come from its row instead of turbine_file and its position is the matcher's prior (a turbine farther than prior/radius_m is refused); empty = no farm"/>
+  <arg name="turbine_id" default="" doc="the inspected turbine's id in farm_file (required with farm_file)"/>
+  <arg name="georeference" default="" doc="the world frame's origin on WGS 84 as 'LAT_DEG LON_DEG ELLIPSOIDAL_HEIGHT_M YAW_DEG' (yaw: world +x counter-clockwise from East; the autopilot's local-frame origin): converts the farm position into world_frame for the prior (required with farm_file) and georeferences the tagger's images; empty = image_tagger.yaml's georeference"/>
+  <arg name="farm_turbine" value="$(eval '' if not arg('farm_file') else find('turbine_inspection') + '/scripts/farm_turbine ' + arg('farm_file') + ' ' + (arg('turbine_id') or 'TURBINE_ID_NOT_SET'))" doc="the farm lookup command (not to be set)"/>
+  <arg name="farm_dimensions" value="$(eval arg('farm_turbine') + ' --dimensions' if arg('farm_turbine') else '')" doc="(not to be set)"/>
+  <arg name="farm_prior" value="$(eval arg('farm_turbine') + ' --georeference ' + arg('georeference') if arg('farm_turbine') else '')" doc="(not to be set)"/>
   <arg name="port" default="/dev/ttyACM0" doc="serial device of the trigger board (Arduino Mega 2560 USB)"/>
   <arg name="image_topic" default="camera/image_raw" doc="camera images (sensor_msgs/Image) for the tagger, relative to ns"/>
   <arg name="gimbal_pitch_topic" default="gimbal/pitch" doc="measured gimbal pitch (std_msgs/Float64, rad, negative = down), relative to ns"/>
@@ -46,6 +53,8 @@
 
   <include file="$(find turbine_bringup)/launch/matching.launch">
     <arg name="turbine_file" value="$(arg turbine_file)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_dimensions)"/>
+    <arg name="prior_cmd" value="$(arg farm_prior)"/>
     <arg name="points" value="$(arg points)"/>
     <arg name="lidar_driver" value="$(arg lidar_driver)"/>
     <arg name="use_sim_time" value="$(arg use_sim_time)"/>
@@ -56,6 +65,7 @@
 
   <include file="$(find trajectory_gen)/launch/trajectory.launch">
     <arg name="turbine_file" value="$(arg turbine_file)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_dimensions)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
     <arg name="output_dir" value="$(arg output)/trajectory"/>
@@ -66,6 +76,7 @@
 
   <include file="$(find turbine_inspection)/launch/executive.launch">
     <arg name="turbine_file" value="$(arg turbine_file)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_dimensions)"/>
     <arg name="tracker" value="$(arg tracker)"/>
     <arg name="match_topic" value="turbine_matching/matcher/match_out"/>
     <arg name="turbine_publisher" value="$(arg matcher_node)"/>
@@ -78,6 +89,7 @@
 
   <include file="$(find camera_trigger)/launch/camera_trigger.launch">
     <arg name="turbine_file" value="$(arg turbine_file)"/>
+    <arg name="farm_turbine_cmd" value="$(arg farm_dimensions)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="image_topic" value="$(arg image_topic)"/>
     <arg name="gimbal_pitch_topic" value="$(arg gimbal_pitch_topic)"/>
@@ -88,6 +100,14 @@
     <arg name="base_frame" value="$(arg base_frame)"/>
     <arg name="turbine_frame" value="$(arg turbine_frame)"/>
   </include>
+
+  <!-- the georeference of world_frame for the images, the same one the prior is converted with -->
+  <group unless="$(eval arg('georeference') == '')">
+    <param name="image_tagger/georeference/latitude_deg" type="double" value="$(eval arg('georeference').split()[0])"/>
+    <param name="image_tagger/georeference/longitude_deg" type="double" value="$(eval arg('georeference').split()[1])"/>
+    <param name="image_tagger/georeference/ellipsoidal_height_m" type="double" value="$(eval arg('georeference').split()[2])"/>
+    <param name="image_tagger/georeference/yaw_deg" type="double" value="$(eval arg('georeference').split()[3])"/>
+  </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find turbine_bringup)/rviz/inspection.rviz"/>

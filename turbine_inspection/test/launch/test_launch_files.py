@@ -272,6 +272,48 @@ def test_demo_turbine_id_sets_the_matchers_prior_to_its_farm_position(sim_truth,
     assert cfg.params["/mission/matcher_node"].value == "/turbine_matching/matcher"
 
 
+def test_drone_farm_file_gives_dimensions_prior_and_image_georeference():
+    """issue 18.2 on the real flight: drone.launch farm_file:= turbine_id:= georeference:= gives
+    every node the farm row's dimensions, the matcher the row's position converted into world
+    through that georeference (the conversion of turbine_inspection.farm, within 0.01 m), and the
+    tagger the same georeference for the images."""
+    from camera_trigger import geotag
+    from turbine_inspection import farm
+    ref = (43.6110, 16.4790, 700.0, 15.0)  # world origin near the example farm, world +x 15 deg N of E
+    cfg = _load("drone.launch", ["ns:=red", "farm_file:=" + FARM, "turbine_id:=T02",
+                                 "georeference:=%s %s %s %s" % ref])
+    row = farm.turbine(FARM, "T02")
+    _assert_turbine(cfg, ("/red/turbine_matching/matcher/turbine/", "/red/turbine_matching/rotor/turbine/",
+                          "/red/trajectory_node/turbine/", "/red/executive/trajectory/turbine/",
+                          "/red/trigger_bridge/turbine/", "/red/image_tagger/turbine/"),
+                    row["hub_height"], row["rotor_radius"])
+    p = {k: cfg.params["/red/turbine_matching/matcher/prior/" + k].value for k in ("enabled", "x_m", "y_m")}
+    want = geotag.Georeference(*ref).to_world(row["latitude_deg"], row["longitude_deg"],
+                                              row["ground_ellipsoidal_height_m"])
+    assert p["enabled"] is True, p
+    err = math.hypot(p["x_m"] - want[0], p["y_m"] - want[1])
+    assert err < 0.01, "prior (%.3f, %.3f) vs the georeference's (%.3f, %.3f)" % (p["x_m"], p["y_m"], *want[:2])
+    assert math.hypot(*want[:2]) > 50.0, want  # a real offset, not the origin
+    got = [cfg.params["/red/image_tagger/georeference/" + k].value
+           for k in ("latitude_deg", "longitude_deg", "ellipsoidal_height_m", "yaw_deg")]
+    assert got == list(ref), got
+    plain = _load("drone.launch", [])  # no farm: no prior, the turbine file's dimensions
+    assert plain.params["/turbine_matching/matcher/prior/enabled"].value is False
+
+
+@pytest.mark.parametrize("args,says", [(["turbine_id:=T02"], "georeference"),
+                                       (["georeference:=43.6 16.4 650 0"], "TURBINE_ID_NOT_SET")])
+def test_drone_farm_file_without_its_georeference_or_id_stops_the_launch(args, says, capfd):
+    """A farm file without the world's georeference (or without the turbine id) cannot give a
+    prior: roslaunch stops while reading the file (farm_turbine exits 2), and farm_turbine's one
+    line on the console names what is missing."""
+    with pytest.raises(Exception) as e:
+        _load("drone.launch", ["farm_file:=" + FARM] + args)
+    assert "farm_turbine" in str(e.value) and "code [2]" in str(e.value), str(e.value)
+    err = capfd.readouterr().err
+    assert says in err, err
+
+
 def test_demo_prior_refused_without_a_georeference_or_with_a_bad_one(tmp_path):
     """farm_turbine's prior fields need the world's georeference; a bad one is one line, exit 2
     (roslaunch then refuses the file naming the matcher's parameter)."""
