@@ -32,6 +32,7 @@ add_library(turbine_matching_core
   src/matching.cpp
   src/odometry_tf.cpp
   src/pipeline.cpp
+  src/registration.cpp
   src/rotor_estimator.cpp
   src/segmentation.cpp
   src/tower_fit.cpp
@@ -83,6 +84,9 @@ install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(turbine_matching_test_core test/test_core.cpp)
   target_link_libraries(turbine_matching_test_core turbine_matching_core ${PCL_LIBRARIES})
+
+  catkin_add_gtest(test_registration test/test_registration.cpp)
+  target_link_libraries(test_registration turbine_matching_core ${PCL_LIBRARIES})
 
   catkin_add_gtest(test_cloud_layout test/test_cloud_layout.cpp)
   target_link_libraries(test_cloud_layout turbine_matching_core ${PCL_LIBRARIES})

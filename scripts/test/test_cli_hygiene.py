@@ -153,8 +153,6 @@ def test_offline_tools_refuse_a_bad_config(tmp_path, tool):
     exe = binary("turbine_matching", tool)
     bag = str(tmp_path / "none.bag")
     for what, edit, fragment in BAD_CONFIGS:
-        if tool != "match_bag" and what == "wrong type (bool)":
-            continue  # deskew is match_bag's (ignored by name by the others)
         proc = run([exe, "--bag", bag, "--config", bad_config(tmp_path, edit)])
         assert_clean_refusal(proc, fragment, (tool, what))
         assert "bad config" in proc.stderr.splitlines()[0], (tool, what, proc.stderr)

@@ -9,7 +9,7 @@ map_builder:
   lidar_driver: auto         # point-time convention: auto | velodyne | ouster_example1 | ouster_example2 | ouster_ros | livox_ros_driver2 (docs/CONTRACTS.md 8.3)
   point_time_margin_s: 0.02  # s, point times outside [-scan_duration_s - margin, scan_duration_s + margin] from the stamp are dropped and counted
   deskew: true               # false: every point at the pose of the stamp (for comparisons only)
-  publish_period_s: 1.0      # s (scan time), how often the map goes to the next stages
+  evaluation_period_s: 1.0   # s (scan time), stages 3-6 run (the map goes to the next stages) at most this often
   tf_timeout_s: 0.05         # s, wait at most this for the odometry TF of a scan
   time_jump_back_s: 1.0      # s, ROS time going back by more than this is a time jump: map and TF buffer cleared
   max_future_s: 0.5          # s, a scan stamped further ahead of ROS time is refused (counted, map kept)

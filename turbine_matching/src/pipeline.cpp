@@ -8,15 +8,6 @@
 
 namespace turbine_matching {
 
-std::string validate(const PipelineConfig& c) {
-  std::ostringstream e;
-  e << validate(c.filter) << validate(c.map) << validate(c.ground) << validate(c.clustering)
-    << validate(c.matcher);
-  if (!(c.evaluation_period_s >= 0.0)) e << "evaluation_period_s must be >= 0; ";
-  if (!(c.time_jump_back_s > 0.0)) e << "time_jump_back_s must be > 0; ";
-  return e.str();
-}
-
 const char* toString(ScanVerdict v) {
   switch (v) {
     case ScanVerdict::kAccept:
@@ -96,12 +87,11 @@ std::size_t ScanGuard::refused() const {
 ScanVerdict ScanGuard::check(double stamp_s, double now_s, bool* time_jumped) {
   *time_jumped = false;
   if (!(now_s > 0)) return refuse(ScanVerdict::kNoClock);
-  if (now_s < last_clock_ - cfg_.time_jump_back_s) {  // the clock itself went back: a real jump
+  if (clock_.wentBack(now_s)) {  // the clock itself went back: a real jump
     *time_jumped = true;
     ++jumps_;
     newest_ = -1e300;
   }
-  last_clock_ = now_s;
   if (!(stamp_s > 0) || !std::isfinite(stamp_s)) return refuse(ScanVerdict::kZeroStamp);
   if (stamp_s > now_s + cfg_.max_future_s) return refuse(ScanVerdict::kFutureStamp);
   if (stamp_s < now_s - cfg_.max_past_s) return refuse(ScanVerdict::kPastStamp);
@@ -197,37 +187,24 @@ void RecentPoints::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
 }
 
 Pipeline::Pipeline(const PipelineConfig& cfg, pcl::PointCloud<pcl::PointXYZL>::ConstPtr model)
-    : cfg_(cfg),
-      map_(cfg.map),
-      matcher_(cfg.matcher, std::move(model)),
-      recent_(cfg.recent_window_s, cfg.recent_leaf_m) {}
+    : cfg_(cfg), registrar_(cfg.registration), matcher_(cfg.matcher, std::move(model)) {}
 
 void Pipeline::reset() {
-  map_.clear();
+  registrar_.reset();
   matcher_.reset();
-  recent_.clear();
-  last_stamp_ = -1e300;
-  last_eval_ = -1e300;
+}
+
+ScanResult Pipeline::addScan(const RawCloud& cloud, double clock_now_s, const TfLookup& lookup) {
+  const ScanResult r = registrar_.addScan(cloud, clock_now_s, lookup);
+  if (r.time_jumped) matcher_.reset();  // the registrar cleared its own state
+  return r;
 }
 
 bool Pipeline::addScan(const ScanInput& scan, double stamp_s, ScanStats* stats) {
-  bool ok = true;
-  if (stamp_s < last_stamp_ - cfg_.time_jump_back_s) {
-    reset();
-    ok = false;
-  }
-  last_stamp_ = stamp_s;
-  pcl::PointCloud<pcl::PointXYZ> world;
-  ScanInput in = scan;
-  in.world_points_out = &world;
-  const ScanStats st = map_.insertScan(in, cfg_.filter);
-  recent_.add(stamp_s, std::move(world));
-  if (stats) *stats = st;
-  return ok;
-}
-
-bool Pipeline::evaluationDue(double stamp_s) const {
-  return stamp_s - last_eval_ >= cfg_.evaluation_period_s;
+  const ScanResult r = registrar_.addConverted(scan, stamp_s, stamp_s);
+  if (r.time_jumped) matcher_.reset();
+  if (stats) *stats = r.stats;
+  return !r.time_jumped;
 }
 
 void Pipeline::evaluate(double stamp_s, PipelineResult* out) {
@@ -238,16 +215,15 @@ void Pipeline::evaluate(double stamp_s, PipelineResult* out) {
     return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
   };
   auto ms = [](double a, double b) { return b - a; };
-  last_eval_ = stamp_s;
   const auto t0 = now();
-  map_.extract(&out->map);
+  registrar_.map().extract(&out->map);
   const auto t1 = now();
   out->ground = removeGround(out->map, cfg_.ground, &out->ground_free, &out->ground_points);
   const auto t2 = now();
   out->clusters = euclideanClusters(out->ground_free, cfg_.clustering);
   const auto t3 = now();
   pcl::PointCloud<pcl::PointXYZ> recent;
-  recent_.extract(&recent);
+  registrar_.recent().extract(&recent);
   out->recent_points = recent.size();
   out->evaluation =
       matcher_.evaluate(out->ground_free, out->clusters, &out->ground_points, stamp_s, &recent);

@@ -557,8 +557,8 @@ TEST(Matcher, NeedsStableConsecutiveEvaluations) {
 TEST(Config, InvalidValuesAreRejectedWithTheirNames) {
   PipelineConfig c;
   EXPECT_EQ(validate(c), "");
-  c.map.leaf_size_m = 0;
-  c.filter.max_range_m = 0.5;
+  c.registration.map.leaf_size_m = 0;
+  c.registration.filter.max_range_m = 0.5;
   c.ground.max_slope_deg = 80;
   c.clustering.tolerance_m = -1;
   c.matcher.turbine.rotor_radius = 60;  // above the 45 m hub: blades would hit the ground

@@ -215,7 +215,7 @@ class FairBaseline : public BenchPipeline {
   }
 
   void addScan(const ScanInput& scan, double) override {
-    registerScan(scan, cfg_.filter, pending_.get());
+    registerScan(scan, cfg_.registration.filter, pending_.get());
     sensor_ = scan.T_world_sensor_start.translation();
   }
 
@@ -225,14 +225,15 @@ class FairBaseline : public BenchPipeline {
     // same distance bound as ours (max_distance_m from the sensor).
     *pending_ += *map_;
     pcl::VoxelGrid<pcl::PointXYZ> vg;
-    const float leaf = float(cfg_.map.leaf_size_m);
+    const float leaf = float(cfg_.registration.map.leaf_size_m);
     vg.setLeafSize(leaf, leaf, leaf);
     vg.setInputCloud(pending_);
     Cloud::Ptr voxels(new Cloud);
     vg.filter(*voxels);
     map_.reset(new Cloud);
     map_->reserve(voxels->size());
-    const float max_d2 = float(cfg_.map.max_distance_m * cfg_.map.max_distance_m);
+    const float max_d2 =
+        float(cfg_.registration.map.max_distance_m * cfg_.registration.map.max_distance_m);
     for (const auto& p : *voxels)
       if ((p.getVector3fMap() - sensor_).squaredNorm() <= max_d2) map_->push_back(p);
     pending_.reset(new Cloud);
@@ -333,13 +334,14 @@ class NaiveBaseline : public BenchPipeline {
     Cloud ranged;
     for (const auto& p : valid) {
       const float r = p.getVector3fMap().norm();
-      if (r >= cfg_.filter.min_range_m && r <= cfg_.filter.max_range_m) ranged.push_back(p);
+      if (r >= cfg_.registration.filter.min_range_m && r <= cfg_.registration.filter.max_range_m)
+        ranged.push_back(p);
     }
     pcl::transformPointCloud(ranged, world, scan.T_world_sensor_start.matrix());
     *map_ += world;
     pcl::VoxelGrid<pcl::PointXYZ> vg;
     vg.setInputCloud(map_);
-    const float leaf = float(cfg_.map.leaf_size_m);
+    const float leaf = float(cfg_.registration.map.leaf_size_m);
     vg.setLeafSize(leaf, leaf, leaf);
     Cloud::Ptr filtered(new Cloud);
     vg.filter(*filtered);

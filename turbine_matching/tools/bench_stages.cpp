@@ -29,7 +29,7 @@
 #include <set>
 #include <sstream>
 
-#include "../src/ros/cloud_conversion.h"
+#include "bag_tools.h"
 #include "baselines.h"
 #include "param_loader/strict_cli.h"
 #include "turbine_matching/config_keys.h"
@@ -148,29 +148,20 @@ int main(int argc, char** argv) {
     std::cerr << "bench_stages: cannot read --config " << config << ": " << e.what() << "\n";
     return 2;
   }
-  YamlSource mb{root["map_builder"], "map_builder"}, gf{root["ground_filter"], "ground_filter"},
-      cl{root["clusterer"], "clusterer"}, ma{root["matcher"], "matcher"};
-  tools::ignoreNodeletOnlyKeys(&mb, &ma);
-  mb.ignore({"publish_period_s", "scan_duration_s", "lidar_driver", "point_time_margin_s", "deskew",
-             "recent_window_s", "recent_leaf_m"});  // match_bag's, not the stages'
-  loadFilter(mb, &cfg.filter);
-  loadMap(mb, &cfg.map);
-  loadGround(gf, &cfg.ground);
-  loadClustering(cl, &cfg.clustering);
-  loadMatcher(ma, &cfg.matcher);
-  const std::string errs = tools::allErrors({&mb, &gf, &cl, &ma});
+  tools::PipelineSections sections(root);
+  sections.load(&cfg);
+  const std::string errs = sections.errors();
   if (!errs.empty()) {
     std::cerr << "bench_stages: bad config " << config << ": " << errs << "\n";
     return 2;
   }
-  std::string topic, world = "world", base = "base_link";
+  std::string topic;
   {
     const std::string truth = bag_path.substr(0, bag_path.size() - 4) + ".truth.yaml";
     try {
       const YAML::Node t = YAML::LoadFile(truth);
       topic = t["points_topic"].as<std::string>();
-      if (t["odom_frame"]) world = t["odom_frame"].as<std::string>();
-      if (t["base_frame"]) base = t["base_frame"].as<std::string>();
+      tools::framesFromTruth(t, &cfg.registration);
       TurbineDimensions& d = cfg.matcher.turbine;
       if (t["hub_height"]) d.hub_height = t["hub_height"].as<double>();
       if (t["rotor_radius"]) d.rotor_radius = t["rotor_radius"].as<double>();
@@ -186,52 +177,25 @@ int main(int argc, char** argv) {
     return 1;
   }
   tf2::BufferCore tfb(ros::Duration(1e6));
-  for (const auto& m :
-       rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}))) {
-    auto tfm = m.instantiate<tf2_msgs::TFMessage>();
-    if (tfm)
-      for (const auto& t : tfm->transforms)
-        tfb.setTransform(t, "bag", m.getTopic() == "/tf_static");
-  }
+  tools::loadBagTf(bag, &tfb);
   std::vector<Cloud> scans_world;  // each scan's points after the filter, world frame
   Eigen::Vector3f sensor = Eigen::Vector3f::Zero();
   {
-    Cloud pts;
-    std::vector<float> times;
+    ScanRegistrar reg(cfg.registration);  // the map builder's checks, conversion and poses
     for (const auto& m : rosbag::View(bag, rosbag::TopicQuery(topic))) {
       auto msg = m.instantiate<sensor_msgs::PointCloud2>();
       if (!msg) continue;
-      const ConvertResult conv = convertMsg(*msg, ConvertOptions{}, &pts, &times);  // driver auto
-      if (!conv.error.empty()) continue;
-      const bool has_time = conv.hasTime() && conv.time_max_s > conv.time_min_s;
       ScanInput in;
-      try {
-        // as the map builder: the poses at the first and the last point time (either sign)
-        const double t0 = has_time ? conv.time_min_s : 0.0, t1 = has_time ? conv.time_max_s : 0.0;
-        in.T_world_sensor_start =
-            tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
-                                                      msg->header.stamp + ros::Duration(t0)))
-                .cast<float>();
-        in.T_world_sensor_end =
-            tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
-                                                      msg->header.stamp + ros::Duration(t1)))
-                .cast<float>();
-        in.time_start_s = float(t0);
-        in.time_end_s = float(t1);
-        in.T_body_sensor =
-            tf2::transformToEigen(tfb.lookupTransform(base, msg->header.frame_id, ros::Time(0)))
-                .cast<float>();
-      } catch (const tf2::TransformException&) {
-        continue;
-      }
-      in.points = &pts;
-      in.point_time_s = conv.hasTime() ? &times : nullptr;
+      ScanResult r = reg.prepare(rawCloudOf(*msg), m.getTime().toSec(),
+                                 tools::bagTfLookup(tfb, msg->header.stamp), &in);
+      if (!r.accepted()) continue;
+      reg.commit(in, msg->header.stamp.toSec(), &r, false);  // the map below takes the points
       // The registered points of this scan (the map's own filter and de-skew), deduplicated only
       // within 1 cm.
-      VoxelMapConfig one = cfg.map;
+      VoxelMapConfig one = cfg.registration.map;
       one.leaf_size_m = 0.01;
       VoxelMap tmp(one);
-      tmp.insertScan(in, cfg.filter);
+      tmp.insertScan(in, cfg.registration.filter);
       Cloud w;
       tmp.extract(&w);
       scans_world.push_back(w);
@@ -250,13 +214,13 @@ int main(int argc, char** argv) {
       "| stage | implementation | CPU ms p50 | p95 | max | output |\n|---|---|---|---|---|---|\n");
 
   // ================================================================= 1. voxel map
-  VoxelMap before(cfg.map);  // the map before the last period
+  VoxelMap before(cfg.registration.map);  // the map before the last period
   for (std::size_t i = 0; i + period < n_scans; ++i) before.insertWorldPoints(scans_world[i]);
   Cloud before_map;
   before.extract(&before_map);
   Cloud ours_map;
   {
-    VoxelMap work(cfg.map);
+    VoxelMap work(cfg.registration.map);
     timeIt(
         "voxel map: 10 scans + extract", "ours (flat hash, incremental)", [&] { work = before; },
         [&] {
@@ -267,7 +231,7 @@ int main(int argc, char** argv) {
         "");
     std::printf("|  |  |  |  |  | %zu voxels |\n", ours_map.size());
   }
-  const float leaf = float(cfg.map.leaf_size_m);
+  const float leaf = float(cfg.registration.map.leaf_size_m);
   {
     Cloud::Ptr in(new Cloud);
     Cloud out;

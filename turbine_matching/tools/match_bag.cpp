@@ -1,37 +1,28 @@
-// Offline run of the pipeline on a bag (no roscore): the same core as the nodelets, TF from the
-// bag's /tf and /tf_static, scored against the simulator's truth file. Also runs the benchmark's
-// PCL baselines (tools/baselines.h: "fair" and "naive"). Prints one `key: value` summary (and
-// optionally JSON).
+// Offline run of the pipeline on a bag (no roscore): the same core glue as the nodelets (Pipeline,
+// ScanRegistrar: the stamp checks, conversion, TF, time-jump policy and evaluation schedule of the
+// map builder; docs/CONTRACTS.md 8.6), TF from the bag's /tf and /tf_static, the clock the bag's
+// record time, scored against the simulator's truth file. Also runs the benchmark's PCL baselines
+// (tools/baselines.h: "fair" and "naive") on the same registration. Prints one `key: value`
+// summary (and optionally JSON).
 //
-//   rosrun turbine_matching match_bag --bag FILE.bag [--truth FILE.truth.yaml] [--config
-//   matching.yaml]
-//       [--pipeline ours|fair|naive] [--json OUT.json] [--verbose] [--max-scans N]
-//       [--lidar-driver D] [--no-deskew] [--map-only]
+//   rosrun turbine_matching match_bag --bag FILE.bag --config matching.yaml
+//       [--truth FILE.truth.yaml] [--pipeline ours|fair|naive] [--json OUT.json] [--verbose]
+//       [--max-scans N] [--lidar-driver D] [--no-deskew] [--map-only]
 // --map-only registers the scans without matching (fast; for the tower fit of the map).
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
 #include <sys/resource.h>
-#include <tf2/buffer_core.h>
-#include <tf2_eigen/tf2_eigen.h>
-#include <tf2_msgs/TFMessage.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
-#include <fstream>
 #include <iostream>
 #include <limits>
-#include <set>
+#include <memory>
 #include <sstream>
 
-#include "../src/ros/cloud_conversion.h"
+#include "bag_tools.h"
 #include "baselines.h"
 #include "param_loader/strict_cli.h"
-#include "turbine_matching/config_keys.h"
 #include "turbine_matching/tower_fit.h"
-#include "yaml_source.h"
 
 using namespace turbine_matching;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -39,7 +30,6 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 namespace {
 
 using bench::threadCpuMs;
-
 using tools::YamlSource;
 
 struct Truth {
@@ -64,10 +54,38 @@ struct Truth {
   Pose4D apparentAt(double t) const { return at(series_apparent, apparent, t); }
   Pose4D trueAt(double t) const { return at(series_true, pose, t); }
   double climb_end = 0, start = 0;
-  std::string points_topic, sensor_frame, base_frame = "base_link", odom_frame = "world", scenario,
-                                          sensor;
+  std::string points_topic, scenario, sensor;
   int distractors = 0;
 };
+
+/// Reads a truth file (absent: truth.have stays false); its turbine and frames go into `cfg`.
+Truth readTruth(const std::string& path, PipelineConfig* cfg) {
+  Truth truth;
+  std::ifstream probe(path);
+  if (!probe.good()) return truth;
+  const YAML::Node t = YAML::LoadFile(path);
+  truth.have = true;
+  truth.pose = tools::poseOf(t["turbine_pose_world"]);
+  truth.apparent = t["turbine_pose_world_apparent"]
+                       ? tools::poseOf(t["turbine_pose_world_apparent"])
+                       : truth.pose;
+  truth.climb_end = t["climb_end_time"].as<double>();
+  if (const YAML::Node ser = t["turbine_pose_series"]) {
+    for (const char* which : {"true", "apparent"})
+      for (const auto& row : ser[which])
+        (which[0] == 't' ? truth.series_true : truth.series_apparent)
+            .emplace_back(row[0].as<double>(), Pose4D{row[1].as<double>(), row[2].as<double>(),
+                                                      row[3].as<double>(), row[4].as<double>()});
+  }
+  truth.start = t["start_time"].as<double>();
+  truth.points_topic = t["points_topic"].as<std::string>();
+  truth.scenario = t["scenario"].as<std::string>();
+  truth.sensor = t["sensor"].as<std::string>();
+  truth.distractors = t["distractors"] ? int(t["distractors"].size()) : 0;
+  tools::dimensionsFromTruth(t, &cfg->matcher.turbine);
+  tools::framesFromTruth(t, &cfg->registration);
+  return truth;
+}
 
 struct Args {
   std::string bag, truth, config, pipeline = "ours", json;
@@ -77,11 +95,86 @@ struct Args {
 };
 
 void usage() {
-  std::cerr
-      << "usage: match_bag --bag FILE.bag [--truth FILE.truth.yaml] [--config matching.yaml]\n"
-         "                 [--pipeline ours|fair|naive] [--json OUT.json] [--verbose] [--max-scans "
-         "N]\n"
-         "                 [--lidar-driver D] [--no-deskew] [--map-only]\n";
+  std::cerr << "usage: match_bag --bag FILE.bag --config matching.yaml [--truth FILE.truth.yaml]\n"
+               "                 [--pipeline ours|fair|naive] [--json OUT.json] [--verbose]\n"
+               "                 [--max-scans N] [--lidar-driver D] [--no-deskew] [--map-only]\n";
+}
+
+/// The command line (param_loader/strict_cli.h); false with *status set: exit with it.
+bool parseArgs(int argc, char** argv, Args* a, int* status) {
+  namespace cli = param_loader::cli;
+  try {
+    cli::Args args(argc, argv);
+    while (args.next()) {
+      if (args.is("-h") || args.is("--help")) {
+        usage();
+        *status = 0;
+        return false;
+      } else if (args.is("--bag")) {
+        a->bag = args.text();
+      } else if (args.is("--truth")) {
+        a->truth = args.text();
+      } else if (args.is("--config")) {
+        a->config = args.text();
+      } else if (args.is("--pipeline")) {
+        a->pipeline = args.choice({"ours", "fair", "naive"});
+      } else if (args.is("--json")) {
+        a->json = args.output();
+      } else if (args.is("--max-scans")) {
+        a->max_scans = static_cast<long>(args.integer(1, std::numeric_limits<long>::max()));
+      } else if (args.is("--verbose")) {
+        a->verbose = true;
+      } else if (args.is("--lidar-driver")) {
+        a->lidar_driver = args.choice({"auto", "velodyne", "ouster_example1", "ouster_example2",
+                                       "ouster_ros", "livox_ros_driver2"});
+      } else if (args.is("--no-deskew")) {
+        a->no_deskew = true;
+      } else if (args.is("--map-only")) {
+        a->map_only = true;
+      } else {
+        args.unknown();
+      }
+    }
+    if (a->bag.empty()) throw cli::UsageError("--bag is required");
+    if (a->config.empty())
+      throw cli::UsageError("--config is required (the defaults live in config/matching.yaml)");
+  } catch (const cli::UsageError& e) {
+    *status = cli::usageError("match_bag", e);
+    usage();
+    return false;
+  }
+  if (a->truth.empty()) a->truth = tools::truthPathOf(a->bag);
+  return true;
+}
+
+/// The configuration: the config file's sections (strict), the truth file's turbine and frames,
+/// the command line's overrides. False with *status set: exit with it.
+bool loadConfig(const Args& a, PipelineConfig* cfg, Truth* truth, int* status) {
+  try {
+    const YAML::Node root = YAML::LoadFile(a.config);
+    tools::PipelineSections sections(root);
+    sections.load(cfg);
+    const std::string errs = sections.errors();
+    if (!errs.empty()) {
+      std::cerr << "match_bag: bad config " << a.config << ": " << errs << "\n";
+      *status = 2;
+      return false;
+    }
+    *truth = readTruth(a.truth, cfg);
+  } catch (const YAML::Exception& e) {
+    std::cerr << "match_bag: cannot read YAML: " << e.what() << "\n";
+    *status = 1;
+    return false;
+  }
+  if (!a.lidar_driver.empty()) cfg->registration.lidar_driver = a.lidar_driver;
+  if (a.no_deskew) cfg->registration.deskew = false;
+  const std::string bad = validate(*cfg);
+  if (!bad.empty()) {
+    std::cerr << "match_bag: invalid configuration: " << bad << "\n";
+    *status = 1;
+    return false;
+  }
+  return true;
 }
 
 /// Errors of an estimate against the truth: horizontal, vertical [m], yaw [deg] (full circle).
@@ -114,149 +207,260 @@ Dist distOf(std::vector<double> v) {
   return d;
 }
 
+/// One evaluation as the report sees it.
+struct EvalSample {
+  bool accepted = false;
+  Pose4D pose;
+  double score_m2 = 0, evidence_s = 0;
+};
+
+/// The run over the bag's scans: ours or a baseline on the same registration, and every figure
+/// of the report.
+class Run {
+ public:
+  Run(const Args& a, const PipelineConfig& cfg, const Truth& truth, long scans_total)
+      : a_(a), cfg_(cfg), truth_(truth), ours_(cfg) {
+    if (a.pipeline == "fair") baseline_ = bench::makeFairBaseline(cfg);
+    if (a.pipeline == "naive") baseline_ = bench::makeNaiveBaseline(cfg);
+    half_scan_ = (a.max_scans >= 0 ? std::min(a.max_scans, scans_total) : scans_total) / 2;
+  }
+
+  /// False once --max-scans scans are in.
+  bool wantsMore() const { return a_.max_scans < 0 || scans_ < a_.max_scans; }
+
+  /// One cloud of the bag (`clock_s`: its record time, what rosbag play puts on /clock).
+  void scan(const sensor_msgs::PointCloud2& msg, double clock_s, const tf2::BufferCore& tfb) {
+    const double t0 = threadCpuMs();
+    ScanRegistrar& reg = ours_.registrar();
+    const TfLookup lookup = tools::bagTfLookup(tfb, msg.header.stamp);
+    const RawCloud raw = rawCloudOf(msg);
+    ScanResult r;
+    if (baseline_) {  // the same registration; the baseline's own map takes the scan
+      ScanInput in;
+      r = reg.prepare(raw, clock_s, lookup, &in);
+      if (r.accepted()) {
+        baseline_->addScan(in, raw.stamp_s);
+        reg.commit(in, raw.stamp_s, &r, false);
+      }
+    } else {
+      r = ours_.addScan(raw, clock_s, lookup);
+    }
+    if (!r.new_profile_note.empty())
+      std::cerr << "match_bag: point times: " << r.new_profile_note << "\n";
+    time_jumps_ += r.time_jumped;
+    if (!r.accepted()) {
+      countRefusal(r.verdict);
+      return;
+    }
+    const double stamp = raw.stamp_s;
+    ++scans_;
+    const bool eval_now = !a_.map_only && r.evaluation_due;
+    const double t_eval0 = threadCpuMs();
+    if (eval_now) record(stamp, baseline_ ? evaluateBaseline(stamp) : evaluateOurs(stamp));
+    peak_map_bytes_ =
+        std::max(peak_map_bytes_, baseline_ ? baseline_->memoryBytes() : ours_.map().memoryBytes());
+    const double t1 = threadCpuMs();
+    noteMemory(stamp);
+    cpu_ms_ += t1 - t0;
+    cpu_max_scan_ = std::max(cpu_max_scan_, t_eval0 - t0);
+    reg_ms_.push_back(t_eval0 - t0);
+    amort_ms_.push_back(t1 - t0);
+    if (eval_now) {
+      eval_ms_.push_back(t1 - t_eval0);
+      cpu_eval_max_ = std::max(cpu_eval_max_, t1 - t_eval0);
+    }
+  }
+
+  /// The `key: value` report.
+  std::string report() const;
+
+ private:
+  void countRefusal(ScanVerdict v) {
+    if (v == ScanVerdict::kBadLayout)
+      ++rejected_;
+    else if (v == ScanVerdict::kNoTf)
+      ++skipped_tf_;
+    else
+      ++refused_other_;
+  }
+
+  EvalSample evaluateOurs(double stamp) {
+    PipelineResult r;
+    ours_.evaluate(stamp, &r);
+    EvalSample e;
+    e.accepted = r.evaluation.accepted;
+    e.pose = r.evaluation.T_world_turbine;
+    e.evidence_s = r.evaluation.evidence_stamp_s;
+    e.score_m2 = r.evaluation.have_match ? r.evaluation.best.score_m2 : 0;
+    if (a_.verbose) printOurs(stamp, r, e);
+    map_ms_.push_back(r.ms_extract);
+    ground_ms_.push_back(r.ms_ground);
+    cluster_ms_.push_back(r.ms_cluster);
+    match_ms_.push_back(r.ms_match);
+    peak_buffers_bytes_ = std::max(peak_buffers_bytes_, bench::oursMemoryBytes(ours_, r));
+    return e;
+  }
+
+  EvalSample evaluateBaseline(double stamp) {
+    bench::EvalOut eo;
+    bench::StageMs sm;
+    baseline_->evaluate(stamp, &eo, &sm);
+    EvalSample e;
+    e.accepted = eo.accepted;
+    e.pose = eo.pose;
+    e.score_m2 = eo.score_m2;
+    e.evidence_s = stamp;
+    map_ms_.push_back(sm.map);
+    ground_ms_.push_back(sm.ground);
+    cluster_ms_.push_back(sm.cluster);
+    match_ms_.push_back(sm.match);
+    if (a_.verbose)
+      std::fprintf(stderr,
+                   "t=%6.1f map %6zu free %6zu clusters %3zu | %s | ms %.0f/%.0f/%.0f/%.0f\n",
+                   stamp - truth_.start, eo.map_points, eo.free_points, eo.clusters,
+                   eo.status.c_str(), sm.map, sm.ground, sm.cluster, sm.match);
+    return e;
+  }
+
+  void printOurs(double stamp, const PipelineResult& r, const EvalSample& e) const {
+    char err[96] = "";
+    if (e.accepted && truth_.have) {  // the accepted pose against the truth at its evidence stamp
+      const Errors x = errorsOf(e.pose, truth_.apparentAt(e.evidence_s));
+      std::snprintf(err, sizeof err, " | err %.3f m %.3f m %.2f deg", x.horizontal, x.vertical,
+                    x.yaw_deg);
+    }
+    const Pose4D& b = r.evaluation.best.T_world_turbine;
+    std::fprintf(stderr,
+                 "t=%6.1f map %6zu free %6zu clusters %3zu | %s | best %.2f %.2f %.2f yaw "
+                 "%.1f score %.3f%s | ms %.0f/%.0f/%.0f/%.0f\n",
+                 stamp - truth_.start, r.map.size(), r.ground_free.size(), r.clusters.size(),
+                 r.evaluation.status.c_str(), b.x, b.y, b.z, b.yaw * 180 / M_PI,
+                 r.evaluation.best.score_m2, err, r.ms_extract, r.ms_ground, r.ms_cluster,
+                 r.ms_match);
+  }
+
+  /// One evaluation's outcome: acceptance, the final pose and its errors against the truth.
+  void record(double stamp, const EvalSample& e) {
+    ++evaluations_;
+    if (!e.accepted) return;
+    if (!accepted_) first_accept_ = stamp;
+    accepted_ = true;
+    final_pose_ = e.pose;
+    final_score_ = e.score_m2;
+    final_stamp_ = e.evidence_s;
+    if (truth_.have) {  // against the pose at the TF's own (evidence) stamp
+      const Errors x = errorsOf(e.pose, truth_.apparentAt(e.evidence_s));
+      max_err_h_ = std::max(max_err_h_, x.horizontal);
+      max_err_yaw_ = std::max(max_err_yaw_, x.yaw_deg);
+      if (x.horizontal > kWrongTfHorizontalM || x.yaw_deg > kWrongTfYawDeg) ++wrong_tf_;
+    }
+  }
+
+  void noteMemory(double stamp) {
+    map_bytes_end_ = baseline_ ? baseline_->memoryBytes() : ours_.map().memoryBytes();
+    if (baseline_) peak_buffers_bytes_ = std::max(peak_buffers_bytes_, map_bytes_end_);
+    if (scans_ == half_scan_) map_bytes_at_half_ = map_bytes_end_;
+    if (truth_.have && map_bytes_at_60s_ == 0 && stamp - truth_.start >= 60.0)
+      map_bytes_at_60s_ = map_bytes_end_;
+  }
+
+  /// An accepted pose farther than this from the truth counts as a wrong TF.
+  static constexpr double kWrongTfHorizontalM = 2.0, kWrongTfYawDeg = 10.0;
+
+  const Args& a_;
+  const PipelineConfig& cfg_;
+  const Truth& truth_;
+  Pipeline ours_;  // also the registration of a baseline run
+  std::unique_ptr<bench::BenchPipeline> baseline_;
+  // Thread CPU per scan (registration), per evaluation and per stage of the evaluations [ms].
+  std::vector<double> reg_ms_, eval_ms_, map_ms_, ground_ms_, cluster_ms_, match_ms_, amort_ms_;
+  long rejected_ = 0, skipped_tf_ = 0, refused_other_ = 0, time_jumps_ = 0;
+  long scans_ = 0, evaluations_ = 0, wrong_tf_ = 0, half_scan_ = 0;
+  double cpu_ms_ = 0, cpu_max_scan_ = 0, cpu_eval_max_ = 0;
+  double final_stamp_ = 0, first_accept_ = -1, max_err_h_ = 0, max_err_yaw_ = 0;
+  bool accepted_ = false;
+  Pose4D final_pose_;
+  double final_score_ = 0;
+  std::size_t peak_map_bytes_ = 0, map_bytes_at_60s_ = 0, map_bytes_end_ = 0,
+              peak_buffers_bytes_ = 0, map_bytes_at_half_ = 0;
+};
+
+std::string Run::report() const {
+  rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  TowerFit tower;
+  if (truth_.have && !baseline_) {
+    Cloud map_now;
+    ours_.map().extract(&map_now);
+    tower = fitTowerCircles(map_now, truth_.apparentAt(final_stamp_), cfg_.matcher.turbine);
+  }
+  const bool scored = accepted_ && truth_.have;
+  const Errors e = scored ? errorsOf(final_pose_, truth_.apparentAt(final_stamp_)) : Errors();
+  const Errors et = scored ? errorsOf(final_pose_, truth_.trueAt(final_stamp_)) : Errors();
+  const ScanRegistrar& reg = ours_.registrar();
+  const double MiB = 1 << 20;
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(3);
+  out << "pipeline: " << a_.pipeline << "\nscenario: " << truth_.scenario
+      << "\nsensor: " << truth_.sensor << "\nscans: " << scans_
+      << "\nscans_skipped_no_tf: " << skipped_tf_ << "\nscans_refused: " << refused_other_
+      << "\ntime_jumps: " << time_jumps_ << "\nevaluations: " << evaluations_
+      << "\ncpu_ms_per_scan: " << (scans_ ? cpu_ms_ / double(scans_) : 0)
+      << "\ncpu_ms_max_scan_registration: " << cpu_max_scan_
+      << "\ncpu_ms_max_evaluation: " << cpu_eval_max_
+      << "\npeak_map_MiB: " << double(peak_map_bytes_) / MiB
+      << "\npeak_buffers_MiB: " << double(peak_buffers_bytes_) / MiB
+      << "\nmap_MiB_at_60s: " << double(map_bytes_at_60s_) / MiB
+      << "\nmap_MiB_at_half: " << double(map_bytes_at_half_) / MiB
+      << "\nmap_MiB_at_end: " << double(map_bytes_end_) / MiB
+      << "\npeak_rss_MiB: " << double(ru.ru_maxrss) / 1024.0
+      << "\naccepted: " << (accepted_ ? "true" : "false")
+      << "\nfirst_accept_s: " << (accepted_ ? first_accept_ - truth_.start : -1.0)
+      << "\nclimb_end_s: " << (truth_.have ? truth_.climb_end - truth_.start : -1.0)
+      << "\naccepted_before_climb_end: "
+      << (accepted_ && first_accept_ <= truth_.climb_end ? "true" : "false")
+      << "\nscore_m2: " << final_score_ << "\nx: " << final_pose_.x << "\ny: " << final_pose_.y
+      << "\nz: " << final_pose_.z << "\nyaw_deg: " << final_pose_.yaw * 180 / M_PI
+      << "\nhorizontal_error_m: " << e.horizontal << "\nvertical_error_m: " << e.vertical
+      << "\nyaw_error_deg: " << e.yaw_deg << "\nhorizontal_error_vs_true_pose_m: " << et.horizontal
+      << "\nyaw_error_vs_true_pose_deg: " << et.yaw_deg
+      << "\nmax_horizontal_error_while_accepted_m: " << max_err_h_
+      << "\nmax_yaw_error_while_accepted_deg: " << max_err_yaw_
+      << "\nwrong_tf_evaluations: " << wrong_tf_
+      << "\nlidar_driver: " << cfg_.registration.lidar_driver
+      << "\ndeskew: " << (cfg_.registration.deskew ? "true" : "false")
+      << "\npoint_time_field: " << reg.pointTimeField()
+      << "\npoint_times_out_of_scan: " << reg.timesOutOfScan() << "\nclouds_rejected: " << rejected_
+      << "\nscans_not_deskewed: " << reg.scansNotDeskewed()
+      << "\ntower_fit_points: " << tower.points << "\ntower_fit_slices: " << tower.slices
+      << "\ntower_fit_rms_m: " << tower.rms_m << "\n";
+  // Distributions of thread CPU [ms]: registration per scan, each evaluation and its stages, and
+  // the whole work of each scan (registration + the evaluation it triggered).
+  const std::pair<const char*, const std::vector<double>*> dists[] = {
+      {"registration", &reg_ms_},    {"evaluation", &eval_ms_},       {"stage_map", &map_ms_},
+      {"stage_ground", &ground_ms_}, {"stage_cluster", &cluster_ms_}, {"stage_match", &match_ms_},
+      {"scan_total", &amort_ms_}};
+  for (const auto& [name, v] : dists) {
+    const Dist d = distOf(*v);
+    double sum = 0;
+    for (double x : *v) sum += x;
+    out << "cpu_ms_" << name << "_p50: " << d.p50 << "\ncpu_ms_" << name << "_p95: " << d.p95
+        << "\ncpu_ms_" << name << "_max: " << d.max << "\ncpu_ms_" << name
+        << "_per_scan: " << (scans_ ? sum / double(scans_) : 0) << "\n";
+  }
+  return out.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a;
-  try {
-    namespace cli = param_loader::cli;
-    cli::Args args(argc, argv);
-    while (args.next()) {
-      if (args.is("-h") || args.is("--help")) {
-        usage();
-        return 0;
-      } else if (args.is("--bag")) {
-        a.bag = args.text();
-      } else if (args.is("--truth")) {
-        a.truth = args.text();
-      } else if (args.is("--config")) {
-        a.config = args.text();
-      } else if (args.is("--pipeline")) {
-        a.pipeline = args.text();  // checked below
-      } else if (args.is("--json")) {
-        a.json = args.output();
-      } else if (args.is("--max-scans")) {
-        a.max_scans = static_cast<long>(args.integer(1, std::numeric_limits<long>::max()));
-      } else if (args.is("--verbose")) {
-        a.verbose = true;
-      } else if (args.is("--lidar-driver")) {
-        a.lidar_driver = args.choice({"auto", "velodyne", "ouster_example1", "ouster_example2",
-                                      "ouster_ros", "livox_ros_driver2"});
-      } else if (args.is("--no-deskew")) {
-        a.no_deskew = true;
-      } else if (args.is("--map-only")) {
-        a.map_only = true;
-      } else {
-        args.unknown();
-      }
-    }
-    if (a.bag.empty()) throw cli::UsageError("--bag is required");
-  } catch (const param_loader::cli::UsageError& e) {
-    const int status = param_loader::cli::usageError("match_bag", e);
-    usage();
-    return status;
-  }
-  if (a.bag.empty() || (a.pipeline != "ours" && a.pipeline != "fair" && a.pipeline != "naive")) {
-    usage();
-    return 2;
-  }
-  if (a.truth.empty()) {
-    const std::string stem = a.bag.size() > 4 && a.bag.substr(a.bag.size() - 4) == ".bag"
-                                 ? a.bag.substr(0, a.bag.size() - 4)
-                                 : a.bag;
-    a.truth = stem + ".truth.yaml";
-  }
-  // ---- configuration: config file sections, the turbine dimensions from the truth file
+  int status = 0;
+  if (!parseArgs(argc, argv, &a, &status)) return status;
   PipelineConfig cfg;
   Truth truth;
-  ConvertOptions convert;
-  std::string driver_name = "auto";
-  bool deskew = true;
-  try {
-    if (!a.config.empty()) {
-      const YAML::Node root = YAML::LoadFile(a.config);
-      YamlSource mb{root["map_builder"], "map_builder"}, gf{root["ground_filter"], "ground_filter"},
-          cl{root["clusterer"], "clusterer"}, ma{root["matcher"], "matcher"};
-      tools::ignoreNodeletOnlyKeys(&mb, &ma);
-      loadFilter(mb, &cfg.filter);
-      loadMap(mb, &cfg.map);
-      loadGround(gf, &cfg.ground);
-      loadClustering(cl, &cfg.clustering);
-      loadMatcher(ma, &cfg.matcher);
-      mb.get("publish_period_s", &cfg.evaluation_period_s);
-      mb.get("scan_duration_s", &convert.scan_period_s);
-      mb.get("point_time_margin_s", &convert.time_margin_s);
-      mb.get("lidar_driver", &driver_name);
-      mb.get("deskew", &deskew);
-      mb.get("recent_window_s", &cfg.recent_window_s);
-      mb.get("recent_leaf_m", &cfg.recent_leaf_m);
-      const std::string errs = tools::allErrors({&mb, &gf, &cl, &ma});
-      if (!errs.empty()) {
-        std::cerr << "match_bag: bad config " << a.config << ": " << errs << "\n";
-        return 2;
-      }
-    }
-    std::ifstream tf(a.truth);
-    if (tf.good()) {
-      const YAML::Node t = YAML::LoadFile(a.truth);
-      auto pose = [](const YAML::Node& n) {
-        return Pose4D{n[0].as<double>(), n[1].as<double>(), n[2].as<double>(), n[3].as<double>()};
-      };
-      truth.have = true;
-      truth.pose = pose(t["turbine_pose_world"]);
-      truth.apparent =
-          t["turbine_pose_world_apparent"] ? pose(t["turbine_pose_world_apparent"]) : truth.pose;
-      truth.climb_end = t["climb_end_time"].as<double>();
-      if (const YAML::Node ser = t["turbine_pose_series"]) {
-        for (const char* which : {"true", "apparent"})
-          for (const auto& row : ser[which])
-            (which[0] == 't' ? truth.series_true : truth.series_apparent)
-                .emplace_back(row[0].as<double>(),
-                              Pose4D{row[1].as<double>(), row[2].as<double>(), row[3].as<double>(),
-                                     row[4].as<double>()});
-      }
-      truth.start = t["start_time"].as<double>();
-      truth.points_topic = t["points_topic"].as<std::string>();
-      truth.sensor_frame = t["sensor_frame"].as<std::string>();
-      if (t["base_frame"]) truth.base_frame = t["base_frame"].as<std::string>();
-      if (t["odom_frame"]) truth.odom_frame = t["odom_frame"].as<std::string>();
-      truth.scenario = t["scenario"].as<std::string>();
-      truth.sensor = t["sensor"].as<std::string>();
-      truth.distractors = t["distractors"] ? int(t["distractors"].size()) : 0;
-      TurbineDimensions& d = cfg.matcher.turbine;
-      for (const char* k : {"hub_height", "rotor_radius", "rotor_width", "rotor_overhang",
-                            "rotor_tilt_deg", "tower_diameter_foot", "tower_diameter_top",
-                            "nacelle_length", "nacelle_width", "nacelle_height"}) {
-        if (!t[k]) continue;
-        const double v = t[k].as<double>();
-        const std::string s = k;
-        if (s == "hub_height") d.hub_height = v;
-        if (s == "rotor_radius") d.rotor_radius = v;
-        if (s == "rotor_width") d.rotor_width = v;
-        if (s == "rotor_overhang") d.rotor_overhang = v;
-        if (s == "rotor_tilt_deg") d.rotor_tilt_deg = v;
-        if (s == "tower_diameter_foot") d.tower_diameter_foot = v;
-        if (s == "tower_diameter_top") d.tower_diameter_top = v;
-        if (s == "nacelle_length") d.nacelle_length = v;
-        if (s == "nacelle_width") d.nacelle_width = v;
-        if (s == "nacelle_height") d.nacelle_height = v;
-      }
-    }
-  } catch (const YAML::Exception& e) {
-    std::cerr << "match_bag: cannot read YAML: " << e.what() << "\n";
-    return 1;
-  }
-  if (!a.lidar_driver.empty()) driver_name = a.lidar_driver;
-  if (a.no_deskew) deskew = false;
-  if (!parseLidarDriver(driver_name, &convert.driver)) {
-    std::cerr << "match_bag: unknown lidar driver '" << driver_name << "'\n";
-    return 2;
-  }
-  const std::string bad = validate(cfg);
-  if (!bad.empty()) {
-    std::cerr << "match_bag: invalid configuration: " << bad << "\n";
-    return 1;
-  }
+  if (!loadConfig(a, &cfg, &truth, &status)) return status;
   // ---- the bag: TF first (whole bag), then the scans in order
   rosbag::Bag bag;
   try {
@@ -266,273 +470,21 @@ int main(int argc, char** argv) {
     return 1;
   }
   tf2::BufferCore tfb(ros::Duration(1e6));
-  {
-    rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
-    for (const auto& m : v) {
-      auto tfm = m.instantiate<tf2_msgs::TFMessage>();
-      if (!tfm) continue;
-      for (const auto& t : tfm->transforms)
-        tfb.setTransform(t, "bag", m.getTopic() == "/tf_static");
-    }
-  }
-  std::string topic = truth.points_topic;
-  if (topic.empty()) {
-    rosbag::View all(bag);
-    for (const auto* c : all.getConnections())
-      if (c->datatype == "sensor_msgs/PointCloud2") topic = c->topic;
-  }
-  const std::string world = truth.odom_frame;
-  Pipeline ours(cfg);
-  std::unique_ptr<bench::BenchPipeline> baseline;
-  if (a.pipeline == "fair") baseline = bench::makeFairBaseline(cfg);
-  if (a.pipeline == "naive") baseline = bench::makeNaiveBaseline(cfg);
-  const bool use_baseline = baseline != nullptr;
-  // Thread CPU per scan (registration), per evaluation and per stage of the evaluations [ms].
-  std::vector<double> reg_ms, eval_ms, map_ms, ground_ms, cluster_ms, match_ms, amort_ms;
-  Cloud pts;
-  std::vector<float> times;
-  std::set<std::string> notes;
-  std::size_t time_out_of_scan = 0;
-  long rejected = 0, not_deskewed = 0;
-  std::string time_field = "none";
-  double cpu_ms = 0, cpu_max_scan = 0, cpu_eval_max = 0;
-  long scans = 0, evaluations = 0, skipped_tf = 0, wrong_tf = 0;
-  double final_stamp = 0;
-  double first_accept = -1, last_eval_t = -1e300, max_err_h = 0, max_err_yaw = 0;
-  bool accepted = false;
-  Pose4D final_pose;
-  double final_score = 0;
-  std::size_t peak_map_bytes = 0, map_bytes_at_60s = 0, map_bytes_end = 0, peak_buffers_bytes = 0;
-  long scans_total = 0;
-  {
-    rosbag::View count(bag, rosbag::TopicQuery(topic));
-    scans_total = long(count.size());
-  }
-  const long half_scan = (a.max_scans >= 0 ? std::min(a.max_scans, scans_total) : scans_total) / 2;
-  std::size_t map_bytes_at_half = 0;
+  tools::loadBagTf(bag, &tfb);
+  const std::string topic = tools::pointsTopic(bag, truth.points_topic);
   rosbag::View view(bag, rosbag::TopicQuery(topic));
+  Run run(a, cfg, truth, long(view.size()));
   for (const auto& m : view) {
     auto msg = m.instantiate<sensor_msgs::PointCloud2>();
     if (!msg) continue;
-    if (a.max_scans >= 0 && scans >= a.max_scans) break;
-    const double t0 = threadCpuMs();
-    const ConvertResult conv = convertMsg(*msg, convert, &pts, &times);
-    if (!conv.error.empty()) {
-      ++rejected;
-      continue;
-    }
-    if (!conv.profile_note.empty() && notes.insert(conv.profile_note).second)
-      std::cerr << "match_bag: point times: " << conv.profile_note << "\n";
-    time_out_of_scan += conv.time_out_of_scan;
-    time_field = conv.hasTime() ? conv.time_field + " (" + toString(conv.unit) + ")" : "none";
-    const bool has_time = conv.hasTime() && deskew && conv.time_max_s > conv.time_min_s;
-    ScanInput in;
-    try {
-      in.T_world_sensor_start =
-          tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id, msg->header.stamp))
-              .cast<float>();
-    } catch (const tf2::TransformException&) {
-      ++skipped_tf;
-      continue;
-    }
-    in.T_world_sensor_end = in.T_world_sensor_start;
-    if (has_time) try {
-        // as the map builder: the poses at the first and the last point time (either sign)
-        const auto at = [&](double dt) {
-          return tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
-                                                           msg->header.stamp + ros::Duration(dt)))
-              .cast<float>();
-        };
-        const Eigen::Isometry3f T0 = at(conv.time_min_s), T1 = at(conv.time_max_s);
-        in.T_world_sensor_start = T0;
-        in.T_world_sensor_end = T1;
-        in.time_start_s = float(conv.time_min_s);
-        in.time_end_s = float(conv.time_max_s);
-      } catch (const tf2::TransformException&) {
-        ++not_deskewed;
-      }
-    try {
-      in.T_body_sensor =
-          tf2::transformToEigen(
-              tfb.lookupTransform(truth.base_frame, msg->header.frame_id, ros::Time(0)))
-              .cast<float>();
-    } catch (const tf2::TransformException&) {
-    }
-    in.points = &pts;
-    in.point_time_s = conv.hasTime() ? &times : nullptr;
-    const double stamp = msg->header.stamp.toSec();
-    ++scans;
-    bool eval_now = !a.map_only && stamp - last_eval_t >= cfg.evaluation_period_s;
-    Pose4D pose;
-    double score = 0;
-    bool acc = false;
-    double t_eval0 = 0, evidence = stamp;
-    if (use_baseline) {
-      baseline->addScan(in, stamp);
-      t_eval0 = threadCpuMs();
-      if (eval_now) {
-        bench::EvalOut eo;
-        bench::StageMs sm;
-        baseline->evaluate(stamp, &eo, &sm);
-        acc = eo.accepted;
-        pose = eo.pose;
-        score = eo.score_m2;
-        map_ms.push_back(sm.map);
-        ground_ms.push_back(sm.ground);
-        cluster_ms.push_back(sm.cluster);
-        match_ms.push_back(sm.match);
-        if (a.verbose)
-          std::fprintf(stderr,
-                       "t=%6.1f map %6zu free %6zu clusters %3zu | %s | ms %.0f/%.0f/%.0f/%.0f\n",
-                       stamp - truth.start, eo.map_points, eo.free_points, eo.clusters,
-                       eo.status.c_str(), sm.map, sm.ground, sm.cluster, sm.match);
-      }
-      peak_map_bytes = std::max(peak_map_bytes, baseline->memoryBytes());
-    } else {
-      ours.addScan(in, stamp);
-      t_eval0 = threadCpuMs();
-      if (eval_now) {
-        PipelineResult r;
-        ours.evaluate(stamp, &r);
-        acc = r.evaluation.accepted;
-        pose = r.evaluation.T_world_turbine;
-        evidence = r.evaluation.evidence_stamp_s;
-        score = r.evaluation.have_match ? r.evaluation.best.score_m2 : 0;
-        if (a.verbose) {
-          char err[96] = "";
-          if (acc && truth.have) {  // the accepted pose against the truth at its evidence stamp
-            const Errors e = errorsOf(pose, truth.apparentAt(evidence));
-            std::snprintf(err, sizeof err, " | err %.3f m %.3f m %.2f deg", e.horizontal,
-                          e.vertical, e.yaw_deg);
-          }
-          std::fprintf(stderr,
-                       "t=%6.1f map %6zu free %6zu clusters %3zu | %s | best %.2f %.2f %.2f yaw "
-                       "%.1f score %.3f%s | ms %.0f/%.0f/%.0f/%.0f\n",
-                       stamp - truth.start, r.map.size(), r.ground_free.size(), r.clusters.size(),
-                       r.evaluation.status.c_str(), r.evaluation.best.T_world_turbine.x,
-                       r.evaluation.best.T_world_turbine.y, r.evaluation.best.T_world_turbine.z,
-                       r.evaluation.best.T_world_turbine.yaw * 180 / M_PI,
-                       r.evaluation.best.score_m2, err, r.ms_extract, r.ms_ground, r.ms_cluster,
-                       r.ms_match);
-        }
-        map_ms.push_back(r.ms_extract);
-        ground_ms.push_back(r.ms_ground);
-        cluster_ms.push_back(r.ms_cluster);
-        match_ms.push_back(r.ms_match);
-        peak_buffers_bytes = std::max(peak_buffers_bytes, bench::oursMemoryBytes(ours, r));
-      }
-      peak_map_bytes = std::max(peak_map_bytes, ours.map().memoryBytes());
-    }
-    const double t1 = threadCpuMs();
-    map_bytes_end = use_baseline ? baseline->memoryBytes() : ours.map().memoryBytes();
-    if (use_baseline) peak_buffers_bytes = std::max(peak_buffers_bytes, map_bytes_end);
-    if (scans == half_scan) map_bytes_at_half = map_bytes_end;
-    if (truth.have && map_bytes_at_60s == 0 && stamp - truth.start >= 60.0)
-      map_bytes_at_60s = map_bytes_end;
-    cpu_ms += t1 - t0;
-    cpu_max_scan = std::max(cpu_max_scan, t_eval0 - t0);
-    reg_ms.push_back(t_eval0 - t0);
-    amort_ms.push_back(t1 - t0);
-    if (eval_now) eval_ms.push_back(t1 - t_eval0);
-    if (eval_now) {
-      last_eval_t = stamp;
-      ++evaluations;
-      cpu_eval_max = std::max(cpu_eval_max, t1 - t_eval0);
-      if (acc) {
-        if (!accepted) first_accept = stamp;
-        accepted = true;
-        final_pose = pose;
-        final_score = score;
-        final_stamp = evidence;
-        if (truth.have) {  // against the pose at the TF's own (evidence) stamp
-          const Errors e = errorsOf(pose, truth.apparentAt(evidence));
-          max_err_h = std::max(max_err_h, e.horizontal);
-          max_err_yaw = std::max(max_err_yaw, e.yaw_deg);
-          if (e.horizontal > 2.0 || e.yaw_deg > 10.0) ++wrong_tf;
-        }
-      }
-    }
+    if (!run.wantsMore()) break;
+    run.scan(*msg, m.getTime().toSec(), tfb);
   }
-  rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
-  TowerFit tower;
-  if (truth.have && !use_baseline) {
-    Cloud map_now;
-    ours.map().extract(&map_now);
-    tower = fitTowerCircles(map_now, truth.apparentAt(final_stamp), cfg.matcher.turbine);
-  }
-  const Errors e =
-      accepted && truth.have ? errorsOf(final_pose, truth.apparentAt(final_stamp)) : Errors();
-  const Errors et =
-      accepted && truth.have ? errorsOf(final_pose, truth.trueAt(final_stamp)) : Errors();
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(3);
-  out << "pipeline: " << a.pipeline << "\nscenario: " << truth.scenario
-      << "\nsensor: " << truth.sensor << "\nscans: " << scans
-      << "\nscans_skipped_no_tf: " << skipped_tf << "\nevaluations: " << evaluations
-      << "\ncpu_ms_per_scan: " << (scans ? cpu_ms / double(scans) : 0)
-      << "\ncpu_ms_max_scan_registration: " << cpu_max_scan
-      << "\ncpu_ms_max_evaluation: " << cpu_eval_max
-      << "\npeak_map_MiB: " << double(peak_map_bytes) / (1 << 20)
-      << "\npeak_buffers_MiB: " << double(peak_buffers_bytes) / (1 << 20)
-      << "\nmap_MiB_at_60s: " << double(map_bytes_at_60s) / (1 << 20)
-      << "\nmap_MiB_at_half: " << double(map_bytes_at_half) / (1 << 20)
-      << "\nmap_MiB_at_end: " << double(map_bytes_end) / (1 << 20)
-      << "\npeak_rss_MiB: " << double(ru.ru_maxrss) / 1024.0
-      << "\naccepted: " << (accepted ? "true" : "false")
-      << "\nfirst_accept_s: " << (accepted ? first_accept - truth.start : -1.0)
-      << "\nclimb_end_s: " << (truth.have ? truth.climb_end - truth.start : -1.0)
-      << "\naccepted_before_climb_end: "
-      << (accepted && first_accept <= truth.climb_end ? "true" : "false")
-      << "\nscore_m2: " << final_score << "\nx: " << final_pose.x << "\ny: " << final_pose.y
-      << "\nz: " << final_pose.z << "\nyaw_deg: " << final_pose.yaw * 180 / M_PI
-      << "\nhorizontal_error_m: " << e.horizontal << "\nvertical_error_m: " << e.vertical
-      << "\nyaw_error_deg: " << e.yaw_deg << "\nhorizontal_error_vs_true_pose_m: " << et.horizontal
-      << "\nyaw_error_vs_true_pose_deg: " << et.yaw_deg
-      << "\nmax_horizontal_error_while_accepted_m: " << max_err_h
-      << "\nmax_yaw_error_while_accepted_deg: " << max_err_yaw
-      << "\nwrong_tf_evaluations: " << wrong_tf << "\nlidar_driver: " << driver_name
-      << "\ndeskew: " << (deskew ? "true" : "false") << "\npoint_time_field: " << time_field
-      << "\npoint_times_out_of_scan: " << time_out_of_scan << "\nclouds_rejected: " << rejected
-      << "\nscans_not_deskewed: " << not_deskewed << "\ntower_fit_points: " << tower.points
-      << "\ntower_fit_slices: " << tower.slices << "\ntower_fit_rms_m: " << tower.rms_m << "\n";
-  // Distributions of thread CPU [ms]: registration per scan, each evaluation and its stages, and
-  // the whole work of each scan (registration + the evaluation it triggered).
-  const std::pair<const char*, const std::vector<double>*> dists[] = {
-      {"registration", &reg_ms},    {"evaluation", &eval_ms},       {"stage_map", &map_ms},
-      {"stage_ground", &ground_ms}, {"stage_cluster", &cluster_ms}, {"stage_match", &match_ms},
-      {"scan_total", &amort_ms}};
-  for (const auto& [name, v] : dists) {
-    const Dist d = distOf(*v);
-    double sum = 0;
-    for (double x : *v) sum += x;
-    out << "cpu_ms_" << name << "_p50: " << d.p50 << "\ncpu_ms_" << name << "_p95: " << d.p95
-        << "\ncpu_ms_" << name << "_max: " << d.max << "\ncpu_ms_" << name
-        << "_per_scan: " << (scans ? sum / double(scans) : 0) << "\n";
-  }
-  std::cout << out.str();
-  if (!a.json.empty()) {
-    std::ofstream j(a.json);
-    j << "{";
-    std::istringstream lines(out.str());
-    std::string line;
-    bool first = true;
-    while (std::getline(lines, line)) {
-      const auto c = line.find(": ");
-      const std::string k = line.substr(0, c), v = line.substr(c + 2);
-      const bool num =
-          !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) || v[0] == '-');
-      const bool boolean = v == "true" || v == "false";
-      j << (first ? "" : ", ") << "\"" << k << "\": " << (num || boolean ? v : "\"" + v + "\"");
-      first = false;
-    }
-    j << "}\n";
-    j.close();
-    if (!j) {
-      std::cerr << "match_bag: cannot write --json '" << a.json << "'\n";
-      return 2;
-    }
+  const std::string report = run.report();
+  std::cout << report;
+  if (!a.json.empty() && !tools::writeJsonReport(report, a.json)) {
+    std::cerr << "match_bag: cannot write --json '" << a.json << "'\n";
+    return 2;
   }
   return 0;
 }

@@ -8,38 +8,23 @@
 //
 // Prints `key: value` lines: first_accept_s, first_valid_s, valid_after_accept_s, the max and rms
 // |rpm error| and azimuth error over the valid estimates, the final estimate.
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
-#include <tf2/buffer_core.h>
-#include <tf2_eigen/tf2_eigen.h>
-#include <tf2_msgs/TFMessage.h>
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
-#include "../src/ros/cloud_conversion.h"
+#include "bag_tools.h"
 #include "param_loader/strict_cli.h"
-#include "turbine_matching/config_keys.h"
 #include "turbine_matching/rotor_estimator.h"
-#include "yaml_source.h"
 
 using namespace turbine_matching;
 
 namespace {
 
-/// One section of config/matching.yaml; `strict`: a missing key is an error (the rotor section has
-/// no defaults in code), otherwise the struct's value stays.
+using tools::poseOf;
 using tools::YamlSource;
-
-Pose4D poseOf(const YAML::Node& n) {
-  return Pose4D{n[0].as<double>(), n[1].as<double>(), n[2].as<double>(), n[3].as<double>()};
-}
 
 void usage() {
   std::cerr << "usage: rotor_bag --bag FILE.bag --config matching.yaml [--truth FILE.truth.yaml]\n"
@@ -95,9 +80,7 @@ int main(int argc, char** argv) {
     usage();
     return status;
   }
-  if (truth_path.empty())
-    truth_path =
-        bag_path.substr(0, bag_path.size() - (bag_path.size() > 4 ? 4 : 0)) + ".truth.yaml";
+  if (truth_path.empty()) truth_path = tools::truthPathOf(bag_path);
 
   // ---- configuration (matching.yaml) and truth; the turbine dimensions come from the truth file
   PipelineConfig cfg;
@@ -106,40 +89,20 @@ int main(int argc, char** argv) {
   YAML::Node truth;
   try {
     const YAML::Node root = YAML::LoadFile(config_path);
-    YamlSource mb{root["map_builder"], "map_builder"}, gf{root["ground_filter"], "ground_filter"},
-        cl{root["clusterer"], "clusterer"}, ma{root["matcher"], "matcher"},
-        ro{root["rotor"], "rotor"};
-    tools::ignoreNodeletOnlyKeys(&mb, &ma);
-    // the match_bag keys of the map builder this tool does not use (it reads no conversion
-    // options: the points are converted with the defaults of the bag's driver profile)
-    mb.ignore({"scan_duration_s", "lidar_driver", "point_time_margin_s", "deskew",
-               "recent_window_s", "recent_leaf_m"});
+    tools::PipelineSections sections(root);
+    YamlSource ro{root["rotor"], "rotor"};
     ro.ignore({"turbine_frame", "turbine"});  // the rotor's dimensions come from the truth file
-    loadFilter(mb, &cfg.filter);
-    loadMap(mb, &cfg.map);
-    loadGround(gf, &cfg.ground);
-    loadClustering(cl, &cfg.clustering);
-    loadMatcher(ma, &cfg.matcher);
-    mb.get("publish_period_s", &cfg.evaluation_period_s);
+    sections.load(&cfg);
     loadRotorEstimator(ro, &rcfg);
     ro.get("publish_period_s", &publish_period_s);
-    const std::string errs = tools::allErrors({&mb, &gf, &cl, &ma, &ro}, validate(rcfg));
+    const std::string errs = sections.errors({&ro}, validate(rcfg));
     if (!errs.empty()) {
       std::cerr << "rotor_bag: bad config " << config_path << ": " << errs << "\n";
       return 2;
     }
     truth = YAML::LoadFile(truth_path);
-    TurbineDimensions& d = cfg.matcher.turbine;
-    d.hub_height = truth["hub_height"].as<double>();
-    d.rotor_radius = truth["rotor_radius"].as<double>();
-    d.rotor_width = truth["rotor_width"].as<double>();
-    d.rotor_overhang = truth["rotor_overhang"].as<double>();
-    d.rotor_tilt_deg = truth["rotor_tilt_deg"].as<double>();
-    d.tower_diameter_foot = truth["tower_diameter_foot"].as<double>();
-    d.tower_diameter_top = truth["tower_diameter_top"].as<double>();
-    if (truth["nacelle_length"]) d.nacelle_length = truth["nacelle_length"].as<double>();
-    if (truth["nacelle_width"]) d.nacelle_width = truth["nacelle_width"].as<double>();
-    if (truth["nacelle_height"]) d.nacelle_height = truth["nacelle_height"].as<double>();
+    tools::dimensionsFromTruth(truth, &cfg.matcher.turbine);
+    tools::framesFromTruth(truth, &cfg.registration);
   } catch (const YAML::Exception& e) {
     std::cerr << "rotor_bag: cannot read YAML: " << e.what() << "\n";
     return 1;
@@ -157,9 +120,6 @@ int main(int argc, char** argv) {
   const double az0_true = truth["blade_azimuth_at_start_rad"]
                               ? truth["blade_azimuth_at_start_rad"].as<double>()
                               : -truth["blade_angle_at_start_deg"].as<double>() * M_PI / 180;
-  const std::string world = truth["odom_frame"] ? truth["odom_frame"].as<std::string>() : "world";
-  const std::string base =
-      truth["base_frame"] ? truth["base_frame"].as<std::string>() : "base_link";
   const std::string topic = truth["points_topic"].as<std::string>();
 
   rosbag::Bag bag;
@@ -170,29 +130,21 @@ int main(int argc, char** argv) {
     return 1;
   }
   tf2::BufferCore tfb(ros::Duration(1e6));
-  {
-    rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
-    for (const auto& m : v) {
-      auto tfm = m.instantiate<tf2_msgs::TFMessage>();
-      if (!tfm) continue;
-      for (const auto& t : tfm->transforms)
-        tfb.setTransform(t, "bag", m.getTopic() == "/tf_static");
-    }
-  }
+  tools::loadBagTf(bag, &tfb);
 
+  // The map builder's registration (its de-skewed points are the rotor stage's input) and, with
+  // --pose matched, the matcher on its evaluation schedule.
   Pipeline pipeline(cfg);
   DeskewedScan ds;
-  VoxelMap deskewer(cfg.map);  // the map builder's registration, for its de-skewed points
-  deskewer.setDeskewedOutput(&ds);
+  pipeline.registrar().setDeskewedOutput(&ds);
+  EvaluationSchedule rotor_schedule(publish_period_s);  // the rotor stage's publication period
   RotorEstimator rotor(rcfg, cfg.matcher.turbine);
   if (pose_mode != "matched")
     rotor.setTurbinePose(
         poseOf(truth[pose_mode == "true" ? "turbine_pose_world" : "turbine_pose_world_apparent"])
             .isometry());
-  pcl::PointCloud<pcl::PointXYZ> pts;
-  std::vector<float> times;
   std::vector<double> abs_times;
-  double first_accept = -1, first_valid = -1, last_pub = -1e300, last_eval = -1e300;
+  double first_accept = -1, first_valid = -1;
   bool accepted = pose_mode != "matched";
   if (accepted) first_accept = start;
   Stats rpm_err, az_err, add_ms, est_ms;  // errors; CPU ms of addScan / estimate
@@ -205,49 +157,21 @@ int main(int argc, char** argv) {
   for (const auto& m : view) {
     auto msg = m.instantiate<sensor_msgs::PointCloud2>();
     if (!msg) continue;
-    // the map builder's conversion (cloud_layout.h: point times as the driver defines them)
-    const ConvertResult conv = convertMsg(*msg, ConvertOptions(), &pts, &times);
-    if (!conv.error.empty()) continue;
-    const bool has_time = conv.hasTime();
-    ScanInput in;
-    try {
-      const auto at = [&](double dt) {
-        return tf2::transformToEigen(tfb.lookupTransform(world, msg->header.frame_id,
-                                                         msg->header.stamp + ros::Duration(dt)))
-            .cast<float>();
-      };
-      in.T_world_sensor_start = at(has_time ? conv.time_min_s : 0.0);
-      in.T_world_sensor_end = has_time ? at(conv.time_max_s) : in.T_world_sensor_start;
-      if (has_time) {
-        in.time_start_s = float(conv.time_min_s);
-        in.time_end_s = float(conv.time_max_s);
-      }
-      in.T_body_sensor =
-          tf2::transformToEigen(tfb.lookupTransform(base, msg->header.frame_id, ros::Time(0)))
-              .cast<float>();
-    } catch (const tf2::TransformException&) {
-      continue;
-    }
-    in.points = &pts;
-    in.point_time_s = has_time ? &times : nullptr;
+    const ScanResult r = pipeline.addScan(rawCloudOf(*msg), m.getTime().toSec(),
+                                          tools::bagTfLookup(tfb, msg->header.stamp));
+    if (!r.accepted()) continue;
     const double stamp = msg->header.stamp.toSec();
     ++scans;
-    if (pose_mode == "matched") {
-      pipeline.addScan(in, stamp);
-      if (stamp - last_eval >= cfg.evaluation_period_s) {
-        last_eval = stamp;
-        PipelineResult r;
-        pipeline.evaluate(stamp, &r);
-        if (r.evaluation.accepted) {
-          if (!accepted) first_accept = stamp;
-          accepted = true;
-          rotor.setTurbinePose(r.evaluation.T_world_turbine.isometry());
-        }
+    if (pose_mode == "matched" && r.evaluation_due) {
+      PipelineResult pr;
+      pipeline.evaluate(stamp, &pr);
+      if (pr.evaluation.accepted) {
+        if (!accepted) first_accept = stamp;
+        accepted = true;
+        rotor.setTurbinePose(pr.evaluation.T_world_turbine.isometry());
       }
     }
     if (!accepted) continue;
-    deskewer.insertScan(in, cfg.filter);
-    if (deskewer.size() > 200000) deskewer.clear();  // only its de-skewed output is used
     abs_times.resize(ds.time_s.size());
     for (std::size_t i = 0; i < ds.time_s.size(); ++i) abs_times[i] = stamp + ds.time_s[i];
     const double c0 = threadCpuMs();
@@ -257,8 +181,7 @@ int main(int argc, char** argv) {
         std::max(peak_rotor_bytes,
                  rotor.memoryBytes() + ds.points_world.points.capacity() * sizeof(pcl::PointXYZ) +
                      ds.time_s.capacity() * sizeof(float) + abs_times.capacity() * sizeof(double));
-    if (stamp - last_pub < publish_period_s) continue;
-    last_pub = stamp;
+    if (!rotor_schedule.take(stamp)) continue;
     const double c1 = threadCpuMs();
     const RotorEstimate e = rotor.estimate();
     est_ms.add(threadCpuMs() - c1);
@@ -317,22 +240,9 @@ int main(int argc, char** argv) {
               : "false")
       << "\n";
   std::cout << out.str();
-  if (!json.empty()) {
-    std::ofstream j(json);
-    j << "{";
-    std::istringstream lines(out.str());
-    std::string line;
-    bool first = true;
-    while (std::getline(lines, line)) {
-      const auto c = line.find(": ");
-      const std::string k = line.substr(0, c), v = line.substr(c + 2);
-      const bool num = !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) ||
-                                      (v[0] == '-' && v.size() > 1));
-      const bool boolean = v == "true" || v == "false";
-      j << (first ? "" : ", ") << "\"" << k << "\": " << (num || boolean ? v : "\"" + v + "\"");
-      first = false;
-    }
-    j << "}\n";
+  if (!json.empty() && !tools::writeJsonReport(out.str(), json)) {
+    std::cerr << "rotor_bag: cannot write --json '" << json << "'\n";
+    return 2;
   }
   return 0;
 }

@@ -139,11 +139,11 @@ class YamlSource {
   param_loader::StrictLoader p_;
 };
 
-/// The keys of config/matching.yaml that only the nodelets read (frames, TF and time-jump
-/// handling, diagnostics): the offline tools have no TF listener, no ROS clock and no model file.
+/// The keys of config/matching.yaml that only the nodelets read (the map builder's diagnostics
+/// timer, the matcher's frames, state timer, time-jump threshold and model file). The map
+/// builder's other keys are the core's registration (loadRegistration), the tools' too.
 inline void ignoreNodeletOnlyKeys(YamlSource* map_builder, YamlSource* matcher) {
-  map_builder->ignore({"world_frame", "body_frame", "tf_timeout_s", "time_jump_back_s",
-                       "max_future_s", "max_past_s", "diagnostics_period_s"});
+  map_builder->ignore({"diagnostics_period_s"});
   matcher->ignore(
       {"world_frame", "turbine_frame", "state_check_rate_hz", "model_pcd", "time_jump_back_s"});
 }

@@ -104,4 +104,34 @@ ConvertResult convertCloud(const CloudLayout& layout, const std::uint8_t* data,
                            std::size_t data_size, double stamp_s, const ConvertOptions& options,
                            pcl::PointCloud<pcl::PointXYZ>* points, std::vector<float>* times_s);
 
+/// One cloud as the core's scan registration reads it (ScanRegistrar::addScan): the layout, the
+/// bytes (not owned), the stamp and the frame of the message.
+struct RawCloud {
+  CloudLayout layout;
+  const std::uint8_t* data = nullptr;
+  std::size_t data_size = 0;
+  double stamp_s = 0;
+  std::string frame_id;
+};
+
+/// A RawCloud viewing `msg`: any type with sensor_msgs/PointCloud2's fields (a template: no ROS
+/// include here). The bytes stay the message's.
+template <typename Msg>
+RawCloud rawCloudOf(const Msg& msg) {
+  RawCloud c;
+  c.layout.width = msg.width;
+  c.layout.height = msg.height;
+  c.layout.point_step = msg.point_step;
+  c.layout.row_step = msg.row_step;
+  c.layout.is_bigendian = msg.is_bigendian;
+  c.layout.fields.reserve(msg.fields.size());
+  for (const auto& f : msg.fields)
+    c.layout.fields.push_back(CloudField{f.name, f.offset, f.datatype, f.count});
+  c.data = msg.data.data();
+  c.data_size = msg.data.size();
+  c.stamp_s = msg.header.stamp.toSec();
+  c.frame_id = msg.header.frame_id;
+  return c;
+}
+
 }  // namespace turbine_matching

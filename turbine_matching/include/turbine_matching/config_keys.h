@@ -23,6 +23,29 @@ void loadMap(Src& p, VoxelMapConfig* c) {
   p.get("map/prune_every_scans", &c->prune_every_scans);
 }
 template <typename Src>
+void loadScanGuard(Src& p, ScanGuardConfig* c) {
+  p.get("time_jump_back_s", &c->time_jump_back_s);
+  p.get("max_future_s", &c->max_future_s);
+  p.get("max_past_s", &c->max_past_s);
+}
+/// The map builder's section as the core uses it (the nodelet and the offline tools alike).
+template <typename Src>
+void loadRegistration(Src& p, RegistrationConfig* c) {
+  p.get("world_frame", &c->world_frame);
+  p.get("body_frame", &c->body_frame);
+  p.get("scan_duration_s", &c->scan_duration_s);
+  p.get("lidar_driver", &c->lidar_driver);
+  p.get("point_time_margin_s", &c->point_time_margin_s);
+  p.get("deskew", &c->deskew);
+  p.get("evaluation_period_s", &c->evaluation_period_s);
+  p.get("tf_timeout_s", &c->tf_timeout_s);
+  p.get("recent_window_s", &c->recent_window_s);
+  p.get("recent_leaf_m", &c->recent_leaf_m);
+  loadScanGuard(p, &c->guard);
+  loadFilter(p, &c->filter);
+  loadMap(p, &c->map);
+}
+template <typename Src>
 void loadGround(Src& p, GroundRemovalConfig* c) {
   p.get("ground/distance_threshold_m", &c->distance_threshold_m);
   p.get("ground/max_slope_deg", &c->max_slope_deg);

@@ -1,13 +1,20 @@
-// The whole detection pipeline in one ROS-free object: used by the offline bag tool, the
+// The matching glue, ROS-free (docs/CONTRACTS.md 8.6): scan registration (ScanRegistrar: stamp
+// checks, conversion, TF through a callback, the voxel map and the recent points), the time-jump
+// policy (TimeJump, ScanGuard) and the evaluation schedule (EvaluationSchedule), used by the
+// map-builder nodelet and by Pipeline; Pipeline adds stages 3-6 for the offline tools, the
 // benchmark and the pipeline tests. The nodelets run the same stage functions one per nodelet.
 #pragma once
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
+#include <set>
 #include <string>
 
+#include "turbine_matching/cloud_layout.h"
 #include "turbine_matching/matching.h"
 #include "turbine_matching/segmentation.h"
 #include "turbine_matching/voxel_map.h"
@@ -42,19 +49,24 @@ class RecentPoints {
   std::vector<std::pair<double, pcl::PointCloud<pcl::PointXYZ>>> scans_;
 };
 
-struct PipelineConfig {
-  ScanFilterConfig filter;
-  VoxelMapConfig map;
-  GroundRemovalConfig ground;
-  ClusteringConfig clustering;
-  MatcherConfig matcher;
-  double evaluation_period_s = 1.0;  ///< stages 3-6 run at most this often (scan time)
-  double time_jump_back_s = 1.0;  ///< a stamp this much older than the last one resets everything
-  double recent_window_s = 2.0;   ///< RecentPoints window (scan time)
-  double recent_leaf_m = 0.5;     ///< RecentPoints thinning
-};
+/// The time-jump policy: a time (a clock, or the stamps of a stream) that goes back by more than
+/// `threshold_s` since the previous call is a jump.
+class TimeJump {
+ public:
+  explicit TimeJump(double threshold_s = 1.0) : threshold_s_(threshold_s) {}
+  /// True when t is more than threshold_s before the previous call's t; t becomes the previous.
+  bool wentBack(double t) {
+    const bool jumped = t < last_ - threshold_s_;
+    last_ = t;
+    return jumped;
+  }
+  void reset() { last_ = -1e300; }
+  double threshold_s() const { return threshold_s_; }
 
-std::string validate(const PipelineConfig& cfg);
+ private:
+  double threshold_s_;
+  double last_ = -1e300;
+};
 
 // ------------------------------------------------------------------ input validation
 /// What the map builder does with an incoming scan, decided before any state changes.
@@ -88,7 +100,8 @@ std::string validate(const ScanGuardConfig& cfg);
 /// reset.
 class ScanGuard {
  public:
-  explicit ScanGuard(const ScanGuardConfig& cfg = ScanGuardConfig()) : cfg_(cfg) {}
+  explicit ScanGuard(const ScanGuardConfig& cfg = ScanGuardConfig())
+      : cfg_(cfg), clock_(cfg.time_jump_back_s) {}
   /// Checks the clock first: `*time_jumped` is set when the clock went back by more than
   /// time_jump_back_s since the last call (the caller resets its state; the guard already did).
   /// Then the stamp. Nothing is remembered of a refused scan except the count.
@@ -109,7 +122,8 @@ class ScanGuard {
  private:
   ScanVerdict refuse(ScanVerdict v);
   ScanGuardConfig cfg_;
-  double newest_ = -1e300, last_clock_ = -1e300;
+  TimeJump clock_;  ///< the clock going back: a confirmed time jump
+  double newest_ = -1e300;
   std::size_t counts_[std::size_t(ScanVerdict::kCount)] = {};
   std::size_t jumps_ = 0;
   ScanVerdict last_refusal_ = ScanVerdict::kAccept;
@@ -117,6 +131,131 @@ class ScanGuard {
 
 /// Number of points that are finite and not exactly (0, 0, 0).
 std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points);
+
+// ------------------------------------------------------------------ scan registration
+/// Everything of the map builder's section (`map_builder/*`, loadRegistration in config_keys.h)
+/// the core uses.
+struct RegistrationConfig {
+  std::string world_frame = "world";  ///< the map's frame (odometry frame)
+  std::string body_frame;             ///< the UAV body, for the self box ("" = the sensor frame)
+  ScanFilterConfig filter;
+  VoxelMapConfig map;
+  ScanGuardConfig guard;              ///< also the time-jump threshold (time_jump_back_s)
+  std::string lidar_driver = "auto";  ///< point-time profile (parseLidarDriver)
+  double scan_duration_s = 0.1;       ///< one revolution / frame: the scan window of point times
+  double point_time_margin_s = 0.02;  ///< tolerance of that window
+  bool deskew = true;                 ///< false: every point at the pose of the stamp
+  double tf_timeout_s = 0.05;         ///< wait at most this for the odometry TF of a scan
+  double evaluation_period_s = 1.0;   ///< stages 3-6 run at most this often (scan time)
+  double recent_window_s = 2.0;       ///< RecentPoints window (scan time)
+  double recent_leaf_m = 0.5;         ///< RecentPoints thinning
+  /// The conversion options these fields say (lidar_driver must parse: validate()).
+  ConvertOptions convertOptions() const;
+};
+std::string validate(const RegistrationConfig& cfg);
+
+/// When stages 3-6 run (scan time): at a stamp at least period_s after the last evaluation.
+class EvaluationSchedule {
+ public:
+  explicit EvaluationSchedule(double period_s = 1.0) : period_s_(period_s) {}
+  bool due(double stamp_s) const { return stamp_s - last_s_ >= period_s_; }
+  /// due(), and then stamp_s is the last evaluation.
+  bool take(double stamp_s) {
+    if (!due(stamp_s)) return false;
+    last_s_ = stamp_s;
+    return true;
+  }
+  void reset() { last_s_ = -1e300; }
+  double last_s() const { return last_s_; }
+  double period_s() const { return period_s_; }
+
+ private:
+  double period_s_;
+  double last_s_ = -1e300;
+};
+
+/// The transform T_target_source (maps source-frame points into the target frame) at the scan's
+/// stamp + offset_s (`latest`: the newest available, offset ignored), waiting at most timeout_s.
+/// False, with the reason in *error, when there is none. The shell implements it on its TF buffer
+/// (the stamp arithmetic stays in the message's own time type).
+using TfLookup = std::function<bool(
+    const std::string& target_frame, const std::string& source_frame, double offset_s, bool latest,
+    double timeout_s, Eigen::Isometry3f* T_target_source, std::string* error)>;
+
+/// What happened to one scan (ScanRegistrar::addScan).
+struct ScanResult {
+  ScanVerdict verdict = ScanVerdict::kAccept;
+  std::string detail;            ///< refused: the reason with the values, for one log line
+  bool time_jumped = false;      ///< the clock went back: the registrar cleared its state first
+  bool evaluation_due = false;   ///< accepted and the schedule says evaluate (or publish) now
+  ScanStats stats;               ///< accepted: the map insert's figures
+  ConvertResult conversion;      ///< the conversion (its errors and point times)
+  std::string new_profile_note;  ///< a profile inconsistency not reported before (log it once)
+  bool deskewed = false;         ///< de-skewed between the first and the last point time
+  bool body_tf_missing = false;  ///< no body <- sensor TF: self box in the sensor frame
+  bool accepted() const { return verdict == ScanVerdict::kAccept; }
+};
+
+/// Scan registration (stages 1-2) with its stamp checks, the time-jump policy and the evaluation
+/// schedule: the map builder's whole job, for the nodelet and the offline tools alike. Every check
+/// runs before any state changes (README "Input validation"): the clock and the stamp, the layout,
+/// the points, the TF; only then the map. Not thread-safe.
+class ScanRegistrar {
+ public:
+  explicit ScanRegistrar(const RegistrationConfig& cfg);
+  /// Registers one cloud (`clock_now_s`: the ROS clock; offline, the bag's record time).
+  ScanResult addScan(const RawCloud& cloud, double clock_now_s, const TfLookup& lookup);
+  /// The checks and lookups of addScan without the insert: on acceptance `*in` is the scan ready
+  /// for a map (its buffers are the registrar's, valid until the next call). Then commit().
+  ScanResult prepare(const RawCloud& cloud, double clock_now_s, const TfLookup& lookup,
+                     ScanInput* in);
+  /// A scan already converted and posed (tests, synthetic input): the stamp checks, then commit.
+  ScanResult addConverted(const ScanInput& in, double stamp_s, double clock_now_s);
+  /// Inserts an accepted scan (`into_map` false: another map took it, e.g. a benchmark baseline;
+  /// only the guard and the schedule advance) and sets r->evaluation_due.
+  void commit(const ScanInput& in, double stamp_s, ScanResult* r, bool into_map = true);
+  /// The map, the recent points and the schedule cleared (a time jump does it itself).
+  void reset();
+  /// Receives the de-skewed points of every inserted scan (the rotor stage's input).
+  void setDeskewedOutput(DeskewedScan* out) { map_.setDeskewedOutput(out); }
+
+  const RegistrationConfig& config() const { return cfg_; }
+  const VoxelMap& map() const { return map_; }
+  const RecentPoints& recent() const { return recent_; }
+  const ScanGuard& guard() const { return guard_; }
+  const EvaluationSchedule& schedule() const { return schedule_; }
+  std::size_t scans() const { return scans_; }  ///< accepted scans
+  std::size_t timesOutOfScan() const { return time_out_of_scan_; }
+  std::size_t scansNotDeskewed() const { return scans_not_deskewed_; }
+  const std::string& lastRefusal() const { return last_refusal_detail_; }
+  /// "field (unit)" of the newest converted scan's point times, or "none".
+  const std::string& pointTimeField() const { return time_field_; }
+  const std::set<std::string>& profileNotes() const { return profile_notes_; }
+
+ private:
+  ScanResult refuse(ScanResult r, ScanVerdict v, const std::string& detail, bool counted);
+  RegistrationConfig cfg_;
+  ConvertOptions convert_;
+  ScanGuard guard_;
+  VoxelMap map_;
+  RecentPoints recent_;
+  EvaluationSchedule schedule_;
+  pcl::PointCloud<pcl::PointXYZ> points_;
+  std::vector<float> times_;
+  std::size_t scans_ = 0, time_out_of_scan_ = 0, scans_not_deskewed_ = 0;
+  std::string last_refusal_detail_, time_field_ = "none";
+  std::set<std::string> profile_notes_;
+};
+
+// ------------------------------------------------------------------ the whole pipeline
+struct PipelineConfig {
+  RegistrationConfig registration;  ///< stages 1-2, the stamp checks and the schedule
+  GroundRemovalConfig ground;
+  ClusteringConfig clustering;
+  MatcherConfig matcher;
+};
+
+std::string validate(const PipelineConfig& cfg);
 
 struct PipelineResult {
   Evaluation evaluation;
@@ -133,25 +272,26 @@ class Pipeline {
  public:
   explicit Pipeline(const PipelineConfig& cfg,
                     pcl::PointCloud<pcl::PointXYZL>::ConstPtr model = nullptr);
-  /// Registers a scan. Returns false (and resets) if time jumped backwards.
+  /// Registers a cloud (ScanRegistrar::addScan); a confirmed time jump also resets the matcher.
+  /// Evaluate when the result's evaluation_due says so.
+  ScanResult addScan(const RawCloud& cloud, double clock_now_s, const TfLookup& lookup);
+  /// A scan already converted and posed, on a clock that is its stamp (tests, synthetic input).
+  /// Returns false (and resets) when time jumped backwards.
   bool addScan(const ScanInput& scan, double stamp_s, ScanStats* stats = nullptr);
-  /// True when the last evaluation is at least evaluation_period_s old (scan time).
-  bool evaluationDue(double stamp_s) const;
   /// Stages 3-6 on the current map.
   void evaluate(double stamp_s, PipelineResult* out);
   void reset();
-  const VoxelMap& map() const { return map_; }
-  const RecentPoints& recent() const { return recent_; }
+  ScanRegistrar& registrar() { return registrar_; }
+  const ScanRegistrar& registrar() const { return registrar_; }
+  const VoxelMap& map() const { return registrar_.map(); }
+  const RecentPoints& recent() const { return registrar_.recent(); }
   const TurbineMatcher& matcher() const { return matcher_; }
   const PipelineConfig& config() const { return cfg_; }
 
  private:
   PipelineConfig cfg_;
-  VoxelMap map_;
+  ScanRegistrar registrar_;
   TurbineMatcher matcher_;
-  double last_stamp_ = -1e300;
-  double last_eval_ = -1e300;
-  RecentPoints recent_;
 };
 
 }  // namespace turbine_matching

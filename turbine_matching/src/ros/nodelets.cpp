@@ -27,9 +27,9 @@
 #include <set>
 #include <thread>
 
-#include "cloud_conversion.h"
 #include "deskewed_cloud.h"
-#include "params.h"
+#include "stage_nodelet.h"
+#include "turbine_matching/config_keys.h"
 #include "turbine_matching/pipeline.h"
 
 namespace turbine_matching {
@@ -48,87 +48,33 @@ double cpuMs(double t0_ms) {
   return threadCpuMs() - t0_ms;
 }
 
-diagnostic_msgs::KeyValue kv(const std::string& k, const std::string& v) {
-  diagnostic_msgs::KeyValue out;
-  out.key = k;
-  out.value = v;
-  return out;
-}
-template <typename T>
-diagnostic_msgs::KeyValue kv(const std::string& k, T v) {
-  std::ostringstream s;
-  s << v;
-  return kv(k, s.str());
-}
-
-/// Message stamps (of the maps from the map builder, already validated) going back: the map
-/// builder reset on a confirmed time jump.
-struct StampJump {
-  double last = -1e300;
-  double threshold_s = 1.0;
-  bool jumpedBack(double t) {
-    const bool j = t < last - threshold_s;
-    last = t;
-    return j;
-  }
-};
 }  // namespace
 
 // ============================================================== stage 1 + 2: map builder
-class MapBuilderNodelet : public nodelet::Nodelet {
+// A shell over the core's ScanRegistrar (pipeline.h): the message, the TF buffer behind its
+// lookup callback, the publications and the diagnostics.
+class MapBuilderNodelet : public StageNodelet {
  private:
-  void onInit() override {
-    ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& pnh = getPrivateNodeHandle();
-    ParamLoader p(pnh, getName());
-    p.get("world_frame", &world_frame_);
-    p.get("body_frame", &body_frame_);
-    p.get("scan_duration_s", &scan_duration_s_);
-    p.get("publish_period_s", &publish_period_s_);
-    p.get("tf_timeout_s", &tf_timeout_s_);
-    p.get("time_jump_back_s", &guard_cfg_.time_jump_back_s);
-    p.get("max_future_s", &guard_cfg_.max_future_s);
-    p.get("max_past_s", &guard_cfg_.max_past_s);
+  void loadParameters(ParamLoader& p) override {
+    loadRegistration(p, &cfg_);
     p.get("diagnostics_period_s", &diagnostics_period_s_);
-    p.get("lidar_driver", &lidar_driver_);
-    p.get("point_time_margin_s", &convert_.time_margin_s);
-    p.get("deskew", &deskew_);
-    p.get("recent_window_s", &recent_window_s_);
-    p.get("recent_leaf_m", &recent_leaf_m_);
-    loadFilter(p, &filter_);
-    loadMap(p, &map_cfg_);
-    p.check(validate(filter_));
-    p.check(validate(map_cfg_));
-    p.check(validate(guard_cfg_));
-    p.check(!world_frame_.empty(), "world_frame must not be empty");
-    p.check(scan_duration_s_ > 0.0 && scan_duration_s_ < 1.0,
-            "scan_duration_s must be in (0, 1) s (deskew: false switches de-skew off)");
-    p.check(parseLidarDriver(lidar_driver_, &convert_.driver),
-            "lidar_driver must be auto, velodyne, ouster_example1, ouster_example2, ouster_ros or "
-            "livox_ros_driver2 (got '" +
-                lidar_driver_ + "')");
-    p.check(convert_.time_margin_s >= 0.0 && convert_.time_margin_s < 1.0,
-            "point_time_margin_s must be in [0, 1) s");
-    convert_.scan_period_s = scan_duration_s_;
-    p.check(publish_period_s_ > 0.0, "publish_period_s must be > 0 s");
-    p.check(tf_timeout_s_ >= 0.0 && tf_timeout_s_ < 5.0, "tf_timeout_s must be in [0, 5) s");
+    p.check(validate(cfg_));
     p.check(diagnostics_period_s_ > 0.0 && diagnostics_period_s_ <= 60.0,
             "diagnostics_period_s must be in (0, 60] s");
-    p.check(recent_window_s_ > 0.0 && recent_window_s_ <= 60.0,
-            "recent_window_s must be in (0, 60] s");
-    p.check(recent_leaf_m_ > 0.0 && recent_leaf_m_ <= 5.0, "recent_leaf_m must be in (0, 5] m");
-    if (!p.finish()) return;  // refuse to start; the manager keeps running
-    guard_ = ScanGuard(guard_cfg_);
-    recent_ = RecentPoints(recent_window_s_, recent_leaf_m_);
-    map_ = std::make_unique<VoxelMap>(map_cfg_);
-    map_->setDeskewedOutput(&deskewed_);  // for ~deskewed_out (rotor stage)
+  }
+  bool hasDiagnostics() const override { return true; }
+
+  void start() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    registrar_ = std::make_unique<ScanRegistrar>(cfg_);
+    registrar_->setDeskewedOutput(&deskewed_);  // for ~deskewed_out (rotor stage)
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     map_pub_ = pnh.advertise<CloudXYZ>("map_out", 1);
     scans_pub_ = pnh.advertise<std_msgs::Header>("scans_out", 10);
     recent_pub_ = pnh.advertise<CloudXYZ>("recent_out", 1);
     deskewed_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("deskewed_out", 2);  // rotor stage
-    diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("points_in", 2, &MapBuilderNodelet::cloudCallback, this);
     // Wall timer: diagnostics keep coming when every scan is refused or the clock stands still.
     diag_timer_ = nh.createWallTimer(ros::WallDuration(diagnostics_period_s_),
@@ -137,98 +83,47 @@ class MapBuilderNodelet : public nodelet::Nodelet {
                  map_pub_.getTopic().c_str());
   }
 
-  bool lookup(const std::string& target, const std::string& source, const ros::Time& t,
-              double timeout, Eigen::Isometry3f* T) {
-    try {
-      const auto tf = tf_buffer_->lookupTransform(target, source, t, ros::Duration(timeout));
-      *T = tf2::transformToEigen(tf).cast<float>();
-      return true;
-    } catch (const tf2::TransformException& e) {
-      last_tf_error_ = e.what();
-      return false;
-    }
-  }
-
-  /// Counts (unless the guard already did) and logs a refused scan; nothing else changes.
-  void refuse(ScanVerdict v, const std::string& detail, bool counted = false) {
-    if (!counted) guard_.countRefusal(v);
-    last_refusal_detail_ = std::string(toString(v)) + (detail.empty() ? "" : ": " + detail);
-    NODELET_WARN_THROTTLE(5.0, "scan on %s refused (%s); %zu refused so far, map kept",
-                          sub_.getTopic().c_str(), last_refusal_detail_.c_str(), guard_.refused());
+  /// The core's TfLookup on the TF buffer, at the message's stamp + offset (ros::Time arithmetic).
+  TfLookup lookupAt(const ros::Time& stamp) {
+    return [this, stamp](const std::string& target, const std::string& source, double offset_s,
+                         bool latest, double timeout_s, Eigen::Isometry3f* T, std::string* error) {
+      try {
+        const ros::Time t = latest ? ros::Time(0) : stamp + ros::Duration(offset_s);
+        const auto tf = tf_buffer_->lookupTransform(target, source, t, ros::Duration(timeout_s));
+        *T = tf2::transformToEigen(tf).cast<float>();
+        return true;
+      } catch (const tf2::TransformException& e) {
+        *error = e.what();
+        return false;
+      }
+    };
   }
 
   void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
     const double t0 = threadCpuMs();
     std::lock_guard<std::mutex> lock(mutex_);
-    // Validation before any state changes (README "Input validation"): the clock, the stamp, the
-    // layout, the points, the TF; only then the map.
-    const double stamp = msg->header.stamp.toSec();
-    bool time_jumped = false;
-    const ScanVerdict v = guard_.check(stamp, ros::Time::now().toSec(), &time_jumped);
-    if (time_jumped) {
+    const ScanResult r = registrar_->addScan(rawCloudOf(*msg), ros::Time::now().toSec(),
+                                             lookupAt(msg->header.stamp));
+    if (r.time_jumped) {  // the registrar cleared the map and the recent points
       NODELET_WARN("ROS time jumped backwards (bag loop?): clearing the map and the TF buffer");
-      map_->clear();
-      recent_.clear();
       tf_buffer_->clear();
-      last_publish_ = -1e300;
     }
-    if (v != ScanVerdict::kAccept) {
-      std::ostringstream d;
-      d.precision(3);
-      d << std::fixed << "stamp " << stamp << ", clock " << ros::Time::now().toSec();
-      return refuse(v, d.str(), true);
+    if (!r.new_profile_note.empty())
+      NODELET_ERROR("point times on %s: %s", sub_.getTopic().c_str(), r.new_profile_note.c_str());
+    if (!r.accepted()) {
+      NODELET_WARN_THROTTLE(5.0, "scan on %s refused (%s); %zu refused so far, map kept",
+                            sub_.getTopic().c_str(), r.detail.c_str(),
+                            registrar_->guard().refused());
+      return;
     }
-    // Full layout validation before anything is read; point times as lidar_driver defines them.
-    const ConvertResult conv = convertMsg(*msg, convert_, &points_, &times_);
-    if (!conv.error.empty()) return refuse(ScanVerdict::kBadLayout, conv.error);
-    if (!conv.profile_note.empty() && profile_notes_.insert(conv.profile_note).second)
-      NODELET_ERROR("point times on %s: %s", sub_.getTopic().c_str(), conv.profile_note.c_str());
-    time_unit_ = conv.hasTime() ? conv.time_field + " (" + toString(conv.unit) + ")" : "none";
-    time_out_of_scan_ += conv.time_out_of_scan;
-    const bool has_time = conv.hasTime() && deskew_;
-    // Any valid point at all (stops at the first one: no extra pass over the scan; the map's
-    // insert filters each point again).
-    if (std::none_of(points_.begin(), points_.end(), [](const pcl::PointXYZ& q) {
-          return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) &&
-                 !(q.x == 0.f && q.y == 0.f && q.z == 0.f);
-        }))
-      return refuse(ScanVerdict::kNoValidPoints,
-                    std::to_string(points_.size()) + " points, none valid");
-    const std::string& frame = msg->header.frame_id;
-    ScanInput in;
-    if (!lookup(world_frame_, frame, msg->header.stamp, tf_timeout_s_, &in.T_world_sensor_start))
-      return refuse(ScanVerdict::kNoTf, world_frame_ + " <- " + frame + ": " + last_tf_error_);
-    // De-skew over the span of this scan's point times (either sign around the stamp).
-    in.T_world_sensor_end = in.T_world_sensor_start;
-    if (has_time && conv.time_max_s > conv.time_min_s &&
-        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(conv.time_min_s),
-               tf_timeout_s_, &in.T_world_sensor_start) &&
-        lookup(world_frame_, frame, msg->header.stamp + ros::Duration(conv.time_max_s),
-               tf_timeout_s_, &in.T_world_sensor_end)) {
-      in.time_start_s = float(conv.time_min_s);
-      in.time_end_s = float(conv.time_max_s);
-    } else if (has_time) {
-      ++scans_not_deskewed_;  // the pose at the stamp for every point
-      lookup(world_frame_, frame, msg->header.stamp, 0.0, &in.T_world_sensor_start);
-      in.T_world_sensor_end = in.T_world_sensor_start;
-    }
-    if (!body_frame_.empty() && !lookup(body_frame_, frame, ros::Time(0), 0.0, &in.T_body_sensor)) {
+    if (r.body_tf_missing)
       NODELET_WARN_THROTTLE(10.0, "no TF %s <- %s: self filter box applied in the sensor frame",
-                            body_frame_.c_str(), frame.c_str());
-      in.T_body_sensor.setIdentity();
-    }
-    in.points = &points_;
-    in.point_time_s = conv.hasTime() ? &times_ : nullptr;  // NaN (out-of-scan) times dropped
-    CloudXYZ world;
-    in.world_points_out = &world;
-    const ScanStats st = map_->insertScan(in, filter_);
-    recent_.add(stamp, std::move(world));
-    guard_.accepted(stamp);
-    ++scans_;
+                            cfg_.body_frame.c_str(), msg->header.frame_id.c_str());
     std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
     scans_pub_.publish(h);
     if (deskewed_pub_.getNumSubscribers() > 0)  // the rotor stage's input: this scan, de-skewed
-      deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, world_frame_));
+      deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, cfg_.world_frame));
+    const ScanStats& st = r.stats;
     if (st.inserted == 0)
       NODELET_WARN_THROTTLE(
           5.0, "scan with %zu points had no valid return (%zu invalid, %zu out of range)",
@@ -238,100 +133,86 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     const double ms = cpuMs(t0);
     ms_sum_ += ms;
     last_ms_ = ms;
-    if (stamp - last_publish_ >= publish_period_s_) {
-      last_publish_ = stamp;
-      auto out = boost::make_shared<CloudXYZ>();
-      map_->extract(out.get());
-      out->header.frame_id = world_frame_;
-      out->header.stamp = pcl_conversions::toPCL(msg->header.stamp);
-      out->header.seq = std::uint32_t(map_->scans());  // documented: scans accumulated in the map
-      // the recent points first: the matcher pairs them with the clusters of this map by stamp
-      auto recent = boost::make_shared<CloudXYZ>();
-      recent_.extract(recent.get());
-      recent->header = out->header;
-      recent_pub_.publish(recent);
-      map_pub_.publish(out);
-    }
+    if (r.evaluation_due) publishMap(msg->header.stamp);
+  }
+
+  /// The map and the recent points, for stages 3-6 (the evaluation schedule said so).
+  void publishMap(const ros::Time& stamp) {
+    auto out = boost::make_shared<CloudXYZ>();
+    registrar_->map().extract(out.get());
+    out->header.frame_id = cfg_.world_frame;
+    out->header.stamp = pcl_conversions::toPCL(stamp);
+    out->header.seq = std::uint32_t(registrar_->map().scans());  // documented: scans in the map
+    // the recent points first: the matcher pairs them with the clusters of this map by stamp
+    auto recent = boost::make_shared<CloudXYZ>();
+    registrar_->recent().extract(recent.get());
+    recent->header = out->header;
+    recent_pub_.publish(recent);
+    map_pub_.publish(out);
   }
 
   void diagTimer(const ros::WallTimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
-    diagnostic_msgs::DiagnosticArray arr;
-    arr.header.stamp = ros::Time::now();
+    const ScanRegistrar& reg = *registrar_;
+    const ScanGuard& guard = reg.guard();
     diagnostic_msgs::DiagnosticStatus s;
-    s.name = getName() + ": map";
-    s.hardware_id = "turbine_matching";
-    const std::size_t refused = guard_.refused();
+    const std::size_t refused = guard.refused();
     const bool new_refusals = refused > refused_reported_;
     refused_reported_ = refused;
-    const bool new_bad_times = time_out_of_scan_ > time_out_of_scan_reported_;
-    time_out_of_scan_reported_ = time_out_of_scan_;
-    s.level = new_refusals || new_bad_times || !profile_notes_.empty()
+    const bool new_bad_times = reg.timesOutOfScan() > time_out_of_scan_reported_;
+    time_out_of_scan_reported_ = reg.timesOutOfScan();
+    const auto& notes = reg.profileNotes();
+    s.level = new_refusals || new_bad_times || !notes.empty()
                   ? diagnostic_msgs::DiagnosticStatus::WARN
                   : diagnostic_msgs::DiagnosticStatus::OK;
-    s.message = new_refusals    ? "scans refused: " + last_refusal_detail_
-                : new_bad_times ? "point times outside the scan window (dropped, counted)"
-                : !profile_notes_.empty()
-                    ? "point times not as lidar_driver says: " + *profile_notes_.begin()
-                    : "mapping";
-    s.values = {kv("scans", scans_),
+    s.message = new_refusals     ? "scans refused: " + reg.lastRefusal()
+                : new_bad_times  ? "point times outside the scan window (dropped, counted)"
+                : !notes.empty() ? "point times not as lidar_driver says: " + *notes.begin()
+                                 : "mapping";
+    s.values = {kv("scans", reg.scans()),
                 kv("scans_refused", refused),
-                kv("time_jumps", guard_.jumps()),
-                kv("last_refusal", last_refusal_detail_),
-                kv("newest_scan_stamp", guard_.newest() > 0 ? guard_.newest() : 0.0),
-                kv("voxels", map_->size()),
-                kv("memory_MiB", double(map_->memoryBytes()) / (1 << 20)),
-                kv("recent_memory_MiB", double(recent_.memoryBytes()) / (1 << 20)),
+                kv("time_jumps", guard.jumps()),
+                kv("last_refusal", reg.lastRefusal()),
+                kv("newest_scan_stamp", guard.newest() > 0 ? guard.newest() : 0.0),
+                kv("voxels", reg.map().size()),
+                kv("memory_MiB", double(reg.map().memoryBytes()) / (1 << 20)),
+                kv("recent_memory_MiB", double(reg.recent().memoryBytes()) / (1 << 20)),
                 kv("last_scan_cpu_ms", last_ms_),
-                kv("mean_scan_cpu_ms", scans_ ? ms_sum_ / double(scans_) : 0.0),
-                kv("lidar_driver", lidar_driver_),
-                kv("point_time_field", time_unit_),
-                kv("point_times_out_of_scan", time_out_of_scan_),
-                kv("scans_not_deskewed", scans_not_deskewed_)};
+                kv("mean_scan_cpu_ms", reg.scans() ? ms_sum_ / double(reg.scans()) : 0.0),
+                kv("lidar_driver", cfg_.lidar_driver),
+                kv("point_time_field", reg.pointTimeField()),
+                kv("point_times_out_of_scan", reg.timesOutOfScan()),
+                kv("scans_not_deskewed", reg.scansNotDeskewed())};
     for (std::size_t i = 1; i < std::size_t(ScanVerdict::kCount); ++i)
       s.values.push_back(
-          kv(std::string("refused_") + key(ScanVerdict(i)), guard_.count(ScanVerdict(i))));
-    arr.status.push_back(s);
-    diag_pub_.publish(arr);
+          kv(std::string("refused_") + key(ScanVerdict(i)), guard.count(ScanVerdict(i))));
+    publishStatus(s, "map", ros::Time::now());
   }
 
-  std::string world_frame_, body_frame_, last_tf_error_, last_refusal_detail_;
-  std::string lidar_driver_, time_unit_ = "none";
-  ConvertOptions convert_;
-  bool deskew_ = true;
-  std::set<std::string> profile_notes_;  // each inconsistency is logged once
-  std::size_t time_out_of_scan_ = 0, time_out_of_scan_reported_ = 0, scans_not_deskewed_ = 0;
-  double scan_duration_s_ = 0, publish_period_s_ = 0, tf_timeout_s_ = 0, diagnostics_period_s_ = 1,
-         recent_window_s_ = 3, recent_leaf_m_ = 0.5;
-  RecentPoints recent_;
-  ScanFilterConfig filter_;
-  VoxelMapConfig map_cfg_;
-  ScanGuardConfig guard_cfg_;
-  ScanGuard guard_;
-  std::unique_ptr<VoxelMap> map_;
+  RegistrationConfig cfg_;
+  double diagnostics_period_s_ = 1;
+  std::unique_ptr<ScanRegistrar> registrar_;
+  DeskewedScan deskewed_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber sub_;
-  ros::Publisher map_pub_, scans_pub_, recent_pub_, diag_pub_;
+  ros::Publisher map_pub_, scans_pub_, recent_pub_;
   ros::Publisher deskewed_pub_;  // rotor stage input
-  DeskewedScan deskewed_;
   ros::WallTimer diag_timer_;
   std::mutex mutex_;
-  CloudXYZ points_;
-  std::vector<float> times_;
-  double last_publish_ = -1e300, ms_sum_ = 0, last_ms_ = 0;
-  std::size_t scans_ = 0, refused_reported_ = 0;
+  std::size_t time_out_of_scan_reported_ = 0, refused_reported_ = 0;
+  double ms_sum_ = 0, last_ms_ = 0;
 };
 
 // ============================================================== stage 3: ground removal
-class GroundFilterNodelet : public nodelet::Nodelet {
+class GroundFilterNodelet : public StageNodelet {
  private:
-  void onInit() override {
-    ros::NodeHandle& pnh = getPrivateNodeHandle();
-    ParamLoader p(pnh, getName());
+  void loadParameters(ParamLoader& p) override {
     loadGround(p, &cfg_);
     p.check(validate(cfg_));
-    if (!p.finish()) return;
+  }
+  void start() override {
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
     free_pub_ = pnh.advertise<CloudXYZ>("ground_free_out", 1);
     ground_pub_ = pnh.advertise<CloudXYZ>("ground_out", 1);
     sub_ = pnh.subscribe("cloud_in", 1, &GroundFilterNodelet::callback, this);
@@ -360,14 +241,14 @@ class GroundFilterNodelet : public nodelet::Nodelet {
 };
 
 // ============================================================== stage 4: clustering
-class ClusterNodelet : public nodelet::Nodelet {
+class ClusterNodelet : public StageNodelet {
  private:
-  void onInit() override {
-    ros::NodeHandle& pnh = getPrivateNodeHandle();
-    ParamLoader p(pnh, getName());
+  void loadParameters(ParamLoader& p) override {
     loadClustering(p, &cfg_);
     p.check(validate(cfg_));
-    if (!p.finish()) return;
+  }
+  void start() override {
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
     pub_ = pnh.advertise<CloudXYZL>("clusters_out", 1);
     viz_pub_ = pnh.advertise<pcl::PointCloud<pcl::PointXYZRGB>>("clusters_viz_out", 1);
     sub_ = pnh.subscribe("cloud_in", 1, &ClusterNodelet::callback, this);
@@ -426,7 +307,7 @@ class ClusterNodelet : public nodelet::Nodelet {
 // timer only try_locks matcher_mutex_: while an evaluation runs it skips that tick (the evaluation
 // publishes the state itself; the next tick repeats the clock check). Lock order: matcher_mutex_
 // before input_mutex_, never the other way.
-class MatcherNodelet : public nodelet::Nodelet {
+class MatcherNodelet : public StageNodelet {
  public:
   ~MatcherNodelet() override {
     {
@@ -438,38 +319,41 @@ class MatcherNodelet : public nodelet::Nodelet {
   }
 
  private:
-  void onInit() override {
-    ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& pnh = getPrivateNodeHandle();
-    ParamLoader p(pnh, getName());
+  void loadParameters(ParamLoader& p) override {
+    double time_jump_back_s = 0;
     p.get("world_frame", &world_frame_);
     p.get("turbine_frame", &turbine_frame_);
     p.get("state_check_rate_hz", &state_check_rate_hz_);
     p.get("model_pcd", &model_pcd_);
-    p.get("time_jump_back_s", &jump_.threshold_s);
+    p.get("time_jump_back_s", &time_jump_back_s);
     loadMatcher(p, &cfg_);
     p.check(validate(cfg_));
     p.check(!world_frame_.empty() && !turbine_frame_.empty() && world_frame_ != turbine_frame_,
             "world_frame and turbine_frame must be set and differ");
     p.check(state_check_rate_hz_ > 0 && state_check_rate_hz_ <= 200,
             "state_check_rate_hz must be in (0, 200] Hz");
-    p.check(jump_.threshold_s > 0, "time_jump_back_s must be > 0 s");
-    CloudXYZL::Ptr model;
-    if (!model_pcd_.empty()) {
-      model.reset(new CloudXYZL);
-      if (pcl::io::loadPCDFile(model_pcd_, *model) < 0 || model->empty())
+    p.check(time_jump_back_s > 0, "time_jump_back_s must be > 0 s");
+    clock_jump_ = TimeJump(time_jump_back_s);
+    map_jump_ = TimeJump(time_jump_back_s);
+    if (!model_pcd_.empty()) {  // read here: an unreadable file is a refusal to start
+      model_.reset(new CloudXYZL);
+      if (pcl::io::loadPCDFile(model_pcd_, *model_) < 0 || model_->empty())
         p.check("model_pcd '" + model_pcd_ + "' could not be read or is empty");
     }
-    if (!p.finish()) return;
+  }
+  bool hasDiagnostics() const override { return true; }
+
+  void start() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
     const double t0 = threadCpuMs();
-    matcher_ = std::make_unique<TurbineMatcher>(cfg_, model);
+    matcher_ = std::make_unique<TurbineMatcher>(cfg_, model_);
     NODELET_INFO("model %s: %zu points in %.0f ms CPU",
                  model_pcd_.empty() ? "built from parameters" : model_pcd_.c_str(),
                  matcher_->model()->size(), cpuMs(t0));
     match_pub_ = pnh.advertise<turbine_matching::TurbineMatch>("match_out", 5, true);
     best_pub_ = pnh.advertise<CloudXYZ>("best_cluster_out", 1, true);
     model_pub_ = pnh.advertise<CloudXYZ>("model_out", 1, true);
-    diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("diagnostics", 1);
     sub_ = pnh.subscribe("clusters_in", 1, &MatcherNodelet::callback, this);
     ground_sub_ = pnh.subscribe("ground_in", 1, &MatcherNodelet::groundCallback, this);
     scans_sub_ = pnh.subscribe("scans_in", 20, &MatcherNodelet::scanCallback, this);
@@ -571,7 +455,7 @@ class MatcherNodelet : public nodelet::Nodelet {
     ros::Time stamp;
     pcl_conversions::fromPCL(in->header.stamp, stamp);
     syncScans();
-    if (jump_.jumpedBack(stamp.toSec())) {  // the map builder reset on a confirmed time jump
+    if (map_jump_.wentBack(stamp.toSec())) {  // the map builder reset on a confirmed time jump
       NODELET_WARN("map stamps went back (time jump): match reset, TF %s -> %s withdrawn",
                    world_frame_.c_str(), turbine_frame_.c_str());
       resetMatch();
@@ -688,20 +572,19 @@ class MatcherNodelet : public nodelet::Nodelet {
 
   void stateTimer(const ros::WallTimerEvent&) {
     // Never wait for an evaluation on a manager thread: it publishes the state itself, and the
-    // next tick repeats this check (last_clock_ is only advanced here, under the lock).
+    // next tick repeats this check (clock_jump_ is only advanced here, under the lock).
     std::unique_lock<std::mutex> lock(matcher_mutex_, std::try_to_lock);
     if (!lock.owns_lock()) return;
     const ros::Time now = ros::Time::now();
     if (now.isZero()) return;
     bool changed = false;
-    if (now.toSec() < last_clock_ - jump_.threshold_s) {  // the clock went back: reset
+    if (clock_jump_.wentBack(now.toSec())) {  // the clock went back: reset
       NODELET_WARN("ROS time jumped backwards: match reset, TF %s -> %s withdrawn",
                    world_frame_.c_str(), turbine_frame_.c_str());
       resetMatch();
-      jump_.last = -1e300;
+      map_jump_.reset();
       changed = true;
     }
-    last_clock_ = now.toSec();
     syncScans();
     const MatchState before = matcher_->state();
     if (matcher_->checkClock(now.toSec())) {
@@ -730,11 +613,7 @@ class MatcherNodelet : public nodelet::Nodelet {
   void publishDiagnostics() {
     const ros::Time now = ros::Time::now();
     last_diag_ = now;
-    diagnostic_msgs::DiagnosticArray arr;
-    arr.header.stamp = now;
     diagnostic_msgs::DiagnosticStatus s;
-    s.name = getName() + ": match";
-    s.hardware_id = "turbine_matching";
     const MatchState st = matcher_->state();
     s.level = st == MatchState::kTracking ? diagnostic_msgs::DiagnosticStatus::OK
               : st == MatchState::kLost   ? diagnostic_msgs::DiagnosticStatus::ERROR
@@ -754,13 +633,11 @@ class MatcherNodelet : public nodelet::Nodelet {
                 kv("maps_skipped", maps_skipped()),
                 kv("evaluation_cpu_ms", last_eval_ms_),
                 kv("scans_used", last_msg_.scans_used)};
-    arr.status.push_back(s);
-    diag_pub_.publish(arr);
+    publishStatus(s, "match", now);
   }
 
   std::string world_frame_, turbine_frame_, model_pcd_;
-  double state_check_rate_hz_ = 10.0, last_clock_ = -1e300, last_tf_stamp_ = -1e300,
-         last_eval_ms_ = 0;
+  double state_check_rate_hz_ = 10.0, last_tf_stamp_ = -1e300, last_eval_ms_ = 0;
   ros::Time last_diag_;
   MatcherConfig cfg_;
   std::size_t maps_skipped() {
@@ -771,7 +648,8 @@ class MatcherNodelet : public nodelet::Nodelet {
   // guarded by matcher_mutex_ (the evaluation thread, or the state timer when it gets the lock)
   std::mutex matcher_mutex_;
   std::unique_ptr<TurbineMatcher> matcher_;
-  StampJump jump_;
+  TimeJump clock_jump_, map_jump_;  // the ROS clock; the map stamps (the map builder's reset)
+  CloudXYZL::Ptr model_;            // model_pcd, or null: built from the parameters
   std::size_t evaluations_ = 0;
   turbine_matching::TurbineMatch last_msg_;
   // guarded by input_mutex_ (subscriber callbacks; held for microseconds)
@@ -785,7 +663,7 @@ class MatcherNodelet : public nodelet::Nodelet {
   std::deque<boost::shared_ptr<const CloudXYZ>> recent_;
   std::thread worker_;  // the evaluation thread (last member: joined in the destructor)
   ros::Subscriber sub_, ground_sub_, scans_sub_, recent_sub_;
-  ros::Publisher match_pub_, best_pub_, model_pub_, diag_pub_;
+  ros::Publisher match_pub_, best_pub_, model_pub_;
   ros::WallTimer state_timer_;
   tf2_ros::TransformBroadcaster broadcaster_;
 };

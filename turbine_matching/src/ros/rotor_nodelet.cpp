@@ -3,7 +3,6 @@
 // the match is accepted, publishes turbine_matching/RotorState on ~rotor_state_out at most every
 // publish_period_s of scan time (valid = false until the estimate meets the validity rule). A
 // match that is no longer accepted resets the estimator.
-#include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_eigen/tf2_eigen.h>
@@ -16,16 +15,15 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include "deskewed_cloud.h"
-#include "params.h"
+#include "stage_nodelet.h"
+#include "turbine_matching/pipeline.h"
 #include "turbine_matching/rotor_estimator.h"
 
 namespace turbine_matching {
 
-class RotorNodelet : public nodelet::Nodelet {
+class RotorNodelet : public StageNodelet {
  private:
-  void onInit() override {
-    ros::NodeHandle& pnh = getPrivateNodeHandle();
-    ParamLoader p(pnh, getName());
+  void loadParameters(ParamLoader& p) override {
     p.get("turbine_frame", &turbine_frame_);
     p.get("publish_period_s", &publish_period_s_);
     loadRotorDimensions(p, &dims_);
@@ -36,7 +34,11 @@ class RotorNodelet : public nodelet::Nodelet {
       p.check("publish_period_s must be in (0, 0.5] s (RotorState at >= 2 Hz); ");
     if (!(dims_.rotor_radius > 0 && dims_.rotor_width > 0 && dims_.hub_height > dims_.rotor_radius))
       p.check("turbine/* must have rotor_radius, rotor_width > 0 and hub_height > rotor_radius; ");
-    if (!p.finish()) return;
+    schedule_ = EvaluationSchedule(publish_period_s_);
+  }
+
+  void start() override {
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
     estimator_ = std::make_unique<RotorEstimator>(cfg_, dims_);
     pub_ = pnh.advertise<turbine_matching::RotorState>("rotor_state_out", 10);
     blades_pub_ = pnh.advertise<visualization_msgs::Marker>("blades_out", 2);
@@ -73,9 +75,8 @@ class RotorNodelet : public nodelet::Nodelet {
     }
     estimator_->addScan(points_, times_);
     const double stamp = msg->header.stamp.toSec();
-    if (stamp < last_publish_) last_publish_ = -1e300;  // time went back (bag loop)
-    if (stamp - last_publish_ < publish_period_s_) return;
-    last_publish_ = stamp;
+    if (stamp < schedule_.last_s()) schedule_.reset();  // time went back (bag loop)
+    if (!schedule_.take(stamp)) return;
     const RotorEstimate e = estimator_->estimate();
     turbine_matching::RotorState s;
     s.header.stamp = e.have ? ros::Time(e.stamp_s) : msg->header.stamp;
@@ -131,7 +132,8 @@ class RotorNodelet : public nodelet::Nodelet {
   }
 
   std::string turbine_frame_ = "turbine";
-  double publish_period_s_ = 0.25, last_publish_ = -1e300;
+  double publish_period_s_ = 0.25;
+  EvaluationSchedule schedule_;  // RotorState at most every publish_period_s (scan time)
   TurbineDimensions dims_;
   RotorEstimatorConfig cfg_;
   std::unique_ptr<RotorEstimator> estimator_;
