@@ -1,4 +1,6 @@
 #include "turbine_matching/matching.h"
+#include "turbine_matching/union_find.h"
+#include "turbine_matching/voxel_map.h"
 
 #include <turbine_description/geometry.h>
 #include <Eigen/Eigenvalues>
@@ -10,6 +12,36 @@
 #include <unordered_set>
 
 namespace turbine_matching {
+
+namespace {
+// The matcher's fixed geometry rules (not parameters: they follow from what a LiDAR sees of a
+// turbine, not from the site).
+/// The rotor disc's sightings are counted in this many equal sectors around the hub
+/// (acceptance/min_disc_sectors of them must hold kMinSightingsPerSector inliers).
+constexpr int kDiscSectors = 12;
+constexpr int kMinSightingsPerSector = 3;
+/// The tower band (points that can only be tower) ends this far below the lowest blade tip...
+constexpr double kTipClearanceM = 1.0;
+/// ...and is at least this tall (a rotor reaching lower leaves too little tower to see).
+constexpr double kMinTowerBandM = 3.0;
+/// The tower band starts this far above the ground (ground residue, grass, the foundation).
+constexpr double kTowerBandBottomM = 0.5;
+/// Without a ground estimate, the tower foot is taken this far below a cluster's lowest point.
+constexpr float kFootBelowLowestPointM = 0.5f;
+/// The rotor's principal direction is taken from the rotor-height points this far off the tower
+/// axis (the nacelle and hub around the axis have no direction).
+constexpr double kAxisClearanceM = 3.0;
+/// A cluster of fewer points has no shape to fit (rejected before any ICP).
+constexpr std::size_t kMinClusterPoints = 10;
+/// A cluster whose top is lower than this fraction of the hub height is not a turbine.
+constexpr double kMinHeightFractionOfHub = 0.4;
+
+/// Height above the tower foot where the rotor band begins: the lowest blade tip minus
+/// kTipClearanceM, but at least kMinTowerBandM (initialGuesses, withRecentRotor).
+double rotorBandBottom_m(const TurbineDimensions& d) {
+  return std::max(kMinTowerBandM, d.hub_height - d.rotor_radius - kTipClearanceM);
+}
+}  // namespace
 
 // ---------------------------------------------------------------- Pose4D
 Eigen::Isometry3d Pose4D::isometry() const {
@@ -170,7 +202,7 @@ double Icp4Dof::fitnessApprox(const pcl::PointCloud<pcl::PointXYZ>& source, cons
 
 Pose4D Icp4Dof::align(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D& init,
                       int* iterations, int max_iterations) const {
-  Pose4D T = init;
+  Pose4D T_target_source = init;  // maps source points into the target (model) frame
   std::vector<Eigen::Vector3d> src, dst;
   src.reserve(source.size());
   dst.reserve(source.size());
@@ -183,12 +215,13 @@ Pose4D Icp4Dof::align(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D
         cfg_.max_correspondence_start_m *
         std::pow(cfg_.max_correspondence_end_m / cfg_.max_correspondence_start_m, a);
     const double gate2 = gate * gate;
-    const double c = std::cos(T.yaw), s = std::sin(T.yaw);
+    const double c = std::cos(T_target_source.yaw), s = std::sin(T_target_source.yaw);
     src.clear();
     dst.clear();
     for (const auto& p : source) {
-      const Eigen::Vector3f q(float(c * p.x - s * p.y + T.x), float(s * p.x + c * p.y + T.y),
-                              float(p.z + T.z));
+      const Eigen::Vector3f q(float(c * p.x - s * p.y + T_target_source.x),
+                              float(s * p.x + c * p.y + T_target_source.y),
+                              float(p.z + T_target_source.z));
       const int i = grid_->nearest(q);
       if (i < 0) continue;
       const auto& t = (*target_)[i];
@@ -198,17 +231,18 @@ Pose4D Icp4Dof::align(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D
     }
     Pose4D next;
     if (src.size() < 3 || !estimateRigid4Dof(src, dst, &next)) break;
-    const double dt = std::sqrt((next.x - T.x) * (next.x - T.x) + (next.y - T.y) * (next.y - T.y) +
-                                (next.z - T.z) * (next.z - T.z));
-    const double dyaw = angleDiff(next.yaw, T.yaw);
-    T = next;
+    const double dt = std::sqrt((next.x - T_target_source.x) * (next.x - T_target_source.x) +
+                                (next.y - T_target_source.y) * (next.y - T_target_source.y) +
+                                (next.z - T_target_source.z) * (next.z - T_target_source.z));
+    const double dyaw = angleDiff(next.yaw, T_target_source.yaw);
+    T_target_source = next;
     if (a >= 1.0 && dt < cfg_.translation_epsilon_m && dyaw < cfg_.yaw_epsilon_rad) {
       ++it;
       break;
     }
   }
   if (iterations) *iterations = it;
-  return T;
+  return T_target_source;
 }
 
 double Icp4Dof::fitness(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D& T,
@@ -294,8 +328,8 @@ std::string validate(const MatcherConfig& c) {
     e << "min_inlier_fraction must be in [0, 1]; ";
   if (!(c.min_disc_radius_fraction >= 0 && c.min_disc_radius_fraction <= 1))
     e << "min_disc_radius_fraction must be in [0, 1]; ";
-  if (c.min_disc_sectors < 0 || c.min_disc_sectors > 12)
-    e << "min_disc_sectors must be in [0, 12]; ";
+  if (c.min_disc_sectors < 0 || c.min_disc_sectors > kDiscSectors)
+    e << "min_disc_sectors must be in [0, " << kDiscSectors << "]; ";
   if (c.min_tower_points < 0) e << "min_tower_points must be >= 0; ";
   if (!(c.ground_ring_max_m > c.ground_ring_min_m && c.ground_ring_min_m >= 0))
     e << "need 0 <= ground_ring_min_m < ground_ring_max_m; ";
@@ -467,7 +501,7 @@ void TurbineMatcher::countStructure(const pcl::PointCloud<pcl::PointXYZ>& pts,
   const Eigen::Vector3d side_in_disc = up_in_disc.cross(axis);
   const float inl2 = float(cfg_.inlier_distance_m * cfg_.inlier_distance_m);
   int towers = 0;
-  int sector_count[12] = {0};
+  int sector_count[kDiscSectors] = {0};
   const Eigen::Isometry3d T = T_turbine_world.isometry();
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (nearest[i] < 0 || sq[i] > inl2) continue;
@@ -479,12 +513,12 @@ void TurbineMatcher::countStructure(const pcl::PointCloud<pcl::PointXYZ>& pts,
       const double u = v.dot(up_in_disc), s = v.dot(side_in_disc);
       if (std::hypot(u, s) >= cfg_.min_disc_radius_fraction * d.rotor_radius) {
         const double ang = std::atan2(u, s) + M_PI;  // [0, 2pi]
-        ++sector_count[std::min(11, int(ang / (2 * M_PI) * 12))];
+        ++sector_count[std::min(kDiscSectors - 1, int(ang / (2 * M_PI) * kDiscSectors))];
       }
     }
   }
   int n = 0;
-  for (int c : sector_count) n += c >= 3;
+  for (int c : sector_count) n += c >= kMinSightingsPerSector;
   *tower_points = towers;
   *sectors = n;
 }
@@ -494,11 +528,13 @@ bool TurbineMatcher::structureCheck(const pcl::PointCloud<pcl::PointXYZ>& pts,
                                     const std::vector<int>* nearest_at_pose,
                                     const std::vector<float>* sq_at_pose) const {
   const TurbineDimensions& d = cfg_.turbine;
-  const double lowest_tip = d.hub_height - d.rotor_radius - 1.0;
-  const double tower_band_top =
-      lowest_tip > 3.0 ? lowest_tip : d.hub_height - d.nacelle_height / 2 - 1.0;
+  // The tower below the rotor; a rotor reaching that low: the tower below the nacelle.
+  const double lowest_tip = d.hub_height - d.rotor_radius - kTipClearanceM;
+  const double tower_band_top = lowest_tip > kMinTowerBandM
+                                    ? lowest_tip
+                                    : d.hub_height - d.nacelle_height / 2 - kTipClearanceM;
   int tower_points = 0, sectors = 0;
-  countStructure(pts, T_world_turbine, 0.5, tower_band_top, &tower_points, &sectors,
+  countStructure(pts, T_world_turbine, kTowerBandBottomM, tower_band_top, &tower_points, &sectors,
                  nearest_at_pose, sq_at_pose);
   std::ostringstream r;
   bool ok = true;
@@ -529,76 +565,115 @@ double groundHeightNear(const pcl::PointCloud<pcl::PointXYZ>& ground, double x, 
   return zs[zs.size() / 2];
 }
 
+namespace {
+/// The surfaces the final refinements fit to (refineOnSurfaces, alignToSurfaces), in the turbine
+/// frame: the rotor disc's mid-plane, the tower's cone, and elsewhere (nacelle, the tower above its
+/// top) the nearest model point. Which one a point is matched to is the part of its nearest model
+/// point within the final correspondence gate.
+class SurfaceTargets {
+ public:
+  enum class Kind { kDiscPlane, kTowerCone, kModelPoint };
+  struct Target {
+    Kind kind = Kind::kModelPoint;
+    Eigen::Vector3d point;   ///< the surface point q is pulled to
+    Eigen::Vector3d normal;  ///< plane and cone: the unit normal there (model point: unused)
+    double residual = 0;     ///< plane and cone: normal . (q - point)
+  };
+  SurfaceTargets(const TurbineDimensions& d, const pcl::PointCloud<pcl::PointXYZL>& model,
+                 const NearestGrid& grid, double gate_m)
+      : model_(model),
+        grid_(grid),
+        axis_(turbine_description::rotorAxis(d)),
+        hub_(turbine_description::hubCentre(d)),
+        z_top_(turbine_description::towerTop_m(d)),
+        r_foot_(d.tower_diameter_foot / 2),
+        r_top_(d.tower_diameter_top / 2),
+        gate2_(gate_m * gate_m) {}
+
+  /// The target of the turbine-frame point q_turbine; false when no model point is within the
+  /// gate or q lies on the tower's axis.
+  bool at(const Eigen::Vector3d& q_turbine, Target* t) const {
+    const Eigen::Vector3d& q = q_turbine;
+    const int ni = grid_.nearest(q.cast<float>());
+    if (ni < 0 || (model_[ni].getVector3fMap() - q.cast<float>()).squaredNorm() > gate2_)
+      return false;
+    const auto part = ModelPart(model_[ni].label);
+    if (part == ModelPart::kDisc) {
+      t->kind = Kind::kDiscPlane;
+      t->normal = axis_;
+      t->residual = (q - hub_).dot(axis_);
+      t->point = q - t->residual * axis_;
+    } else if (part == ModelPart::kTower && q.z() > 0 && q.z() < z_top_) {
+      const double r = r_foot_ + (r_top_ - r_foot_) * q.z() / z_top_;
+      const double h = std::hypot(q.x(), q.y());
+      if (h < 1e-6) return false;
+      t->kind = Kind::kTowerCone;
+      t->normal = Eigen::Vector3d(q.x() / h, q.y() / h, 0);
+      t->residual = h - r;
+      t->point = Eigen::Vector3d(q.x() * r / h, q.y() * r / h, q.z());
+    } else {
+      t->kind = Kind::kModelPoint;
+      t->point = model_[ni].getVector3fMap().cast<double>();
+    }
+    return true;
+  }
+
+ private:
+  const pcl::PointCloud<pcl::PointXYZL>& model_;
+  const NearestGrid& grid_;
+  const Eigen::Vector3d axis_, hub_;
+  const double z_top_, r_foot_, r_top_, gate2_;
+};
+}  // namespace
+
 Pose4D TurbineMatcher::refineOnSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
-                                        const Pose4D& T0, int iterations, bool hold_z) const {
-  const TurbineDimensions& d = cfg_.turbine;
-  const Eigen::Vector3d axis = turbine_description::rotorAxis(d);
-  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
-  const double z_top = turbine_description::towerTop_m(d);
-  const double r_foot = d.tower_diameter_foot / 2, r_top = d.tower_diameter_top / 2;
-  const double gate2 = cfg_.icp.max_correspondence_end_m * cfg_.icp.max_correspondence_end_m;
-  Pose4D T = T0;
+                                        const Pose4D& T_model_source0, int iterations,
+                                        bool hold_z) const {
+  const SurfaceTargets surfaces(cfg_.turbine, *model_, icp_->grid(),
+                                cfg_.icp.max_correspondence_end_m);
+  Pose4D T_model_source = T_model_source0;
   std::vector<Eigen::Vector3d> src, dst;
-  const NearestGrid& grid = icp_->grid();
+  SurfaceTargets::Target target;
   for (int it = 0; it < iterations; ++it) {
     src.clear();
     dst.clear();
-    const Eigen::Isometry3d M = T.isometry();
+    const Eigen::Isometry3d T = T_model_source.isometry();
     for (const auto& p : source) {
       const Eigen::Vector3d ps(p.x, p.y, p.z);
-      const Eigen::Vector3d q = M * ps;
-      const int ni = grid.nearest(q.cast<float>());
-      if (ni < 0 || ((*model_)[ni].getVector3fMap() - q.cast<float>()).squaredNorm() > gate2)
-        continue;
-      const auto part = ModelPart((*model_)[ni].label);
-      Eigen::Vector3d target;
-      if (part == ModelPart::kDisc) {
-        target = q - (q - hub).dot(axis) * axis;
-      } else if (part == ModelPart::kTower && q.z() > 0 && q.z() < z_top) {
-        const double r = r_foot + (r_top - r_foot) * q.z() / z_top;
-        const double h = std::hypot(q.x(), q.y());
-        if (h < 1e-6) continue;
-        target = Eigen::Vector3d(q.x() * r / h, q.y() * r / h, q.z());
-      } else {
-        const auto& t = (*model_)[ni];
-        target = Eigen::Vector3d(t.x, t.y, t.z);
-      }
+      if (!surfaces.at(T * ps, &target)) continue;
       src.push_back(ps);
-      dst.push_back(target);
+      dst.push_back(target.point);
     }
     Pose4D next;
     if (src.size() < 3 || !estimateRigid4Dof(src, dst, &next)) break;
     // The rotation is about z only, so z separates: holding it leaves the optimal x, y, yaw.
-    if (hold_z) next.z = T0.z;
-    const bool converged = std::hypot(next.x - T.x, next.y - T.y) < 1e-4 &&
-                           std::abs(next.z - T.z) < 1e-4 && angleDiff(next.yaw, T.yaw) < 1e-6;
-    T = next;
+    if (hold_z) next.z = T_model_source0.z;
+    const Pose4D& cur = T_model_source;
+    const bool converged = std::hypot(next.x - cur.x, next.y - cur.y) < 1e-4 &&
+                           std::abs(next.z - cur.z) < 1e-4 && angleDiff(next.yaw, cur.yaw) < 1e-6;
+    T_model_source = next;
     if (converged) break;
   }
-  return T;
+  return T_model_source;
 }
 
 Pose4D TurbineMatcher::alignToSurfaces(const pcl::PointCloud<pcl::PointXYZ>& source,
-                                       const Pose4D& T0, int iterations, bool hold_z) const {
-  const TurbineDimensions& d = cfg_.turbine;
-  const Eigen::Vector3d axis = turbine_description::rotorAxis(d);
-  const Eigen::Vector3d hub = turbine_description::hubCentre(d);
-  const double z_top = turbine_description::towerTop_m(d);
-  const double r_foot = d.tower_diameter_foot / 2, r_top = d.tower_diameter_top / 2;
-  const double gate2 = cfg_.icp.max_correspondence_end_m * cfg_.icp.max_correspondence_end_m;
-  constexpr double kHuber = 0.5;  // m
-  const NearestGrid& grid = icp_->grid();
-  Pose4D T = T0;
+                                       const Pose4D& T_model_source0, int iterations,
+                                       bool hold_z) const {
+  const SurfaceTargets surfaces(cfg_.turbine, *model_, icp_->grid(),
+                                cfg_.icp.max_correspondence_end_m);
+  constexpr double kHuber = 0.5;           // m
+  constexpr int kMinCorrespondences = 10;  // fewer: the 4-DoF normal equations are not trusted
+  Pose4D T_model_source = T_model_source0;
+  SurfaceTargets::Target target;
   for (int it = 0; it < iterations; ++it) {
     Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
     Eigen::Vector4d b = Eigen::Vector4d::Zero();
     int used = 0;
-    const Eigen::Isometry3d M = T.isometry();
+    const Eigen::Isometry3d T = T_model_source.isometry();
     for (const auto& p : source) {
-      const Eigen::Vector3d q = M * Eigen::Vector3d(p.x, p.y, p.z);
-      const int ni = grid.nearest(q.cast<float>());
-      if (ni < 0 || ((*model_)[ni].getVector3fMap() - q.cast<float>()).squaredNorm() > gate2)
-        continue;
+      const Eigen::Vector3d q = T * Eigen::Vector3d(p.x, p.y, p.z);
+      if (!surfaces.at(q, &target)) continue;
       // One row per residual r = n . (q - target): d r / d(x, y, z, yaw) for q' = Rz(dyaw) q + dt.
       const auto row = [&](const Eigen::Vector3d& n, double r) {
         const Eigen::Vector4d j(n.x(), n.y(), n.z(), -q.y() * n.x() + q.x() * n.y());
@@ -606,23 +681,17 @@ Pose4D TurbineMatcher::alignToSurfaces(const pcl::PointCloud<pcl::PointXYZ>& sou
         A += w * j * j.transpose();
         b += w * r * j;
       };
-      const auto part = ModelPart((*model_)[ni].label);
-      if (part == ModelPart::kDisc) {
-        row(axis, (q - hub).dot(axis));
-      } else if (part == ModelPart::kTower && q.z() > 0 && q.z() < z_top) {
-        const double h = std::hypot(q.x(), q.y());
-        if (h < 1e-6) continue;
-        row(Eigen::Vector3d(q.x() / h, q.y() / h, 0),
-            h - (r_foot + (r_top - r_foot) * q.z() / z_top));
-      } else {
-        const Eigen::Vector3d r = q - (*model_)[ni].getVector3fMap().cast<double>();
+      if (target.kind == SurfaceTargets::Kind::kModelPoint) {
+        const Eigen::Vector3d r = q - target.point;
         row(Eigen::Vector3d::UnitX(), r.x());
         row(Eigen::Vector3d::UnitY(), r.y());
         row(Eigen::Vector3d::UnitZ(), r.z());
+      } else {
+        row(target.normal, target.residual);
       }
       ++used;
     }
-    if (used < 10) break;
+    if (used < kMinCorrespondences) break;
     if (hold_z) {
       A.row(2).setZero();
       A.col(2).setZero();
@@ -636,10 +705,10 @@ Pose4D TurbineMatcher::alignToSurfaces(const pcl::PointCloud<pcl::PointXYZ>& sou
     inc.y = delta(1);
     inc.z = hold_z ? 0.0 : delta(2);
     inc.yaw = delta(3);
-    T = inc.compose(T);
+    T_model_source = inc.compose(T_model_source);
     if (delta.head<3>().norm() < 1e-4 && std::abs(delta(3)) < 1e-6) break;
   }
-  return T;
+  return T_model_source;
 }
 
 TurbineMatcher::CurrentRefinement TurbineMatcher::refineOnCurrent(
@@ -707,17 +776,17 @@ std::vector<Pose4D> TurbineMatcher::initialGuesses(const pcl::PointCloud<pcl::Po
   if (!std::isfinite(ground_z)) {
     ground_z = cluster[0].z;
     for (const auto& p : cluster) ground_z = std::min(ground_z, p.z);
-    ground_z -= 0.5f;
+    ground_z -= kFootBelowLowestPointM;
   }
   // Initial guesses: the tower axis from the points below the rotor, the rotor axis from the
   // principal horizontal direction of the points at rotor height (the disc is a vertical plane).
   std::vector<Pose4D> guesses;  // T_world_turbine hypotheses
   {
-    const double band_top = std::max(3.0, d.hub_height - d.rotor_radius - 1.0);
+    const double band_top = rotorBandBottom_m(d);
     std::vector<float> xs, ys;
     for (const auto& p : cluster) {
       const double h = p.z - ground_z;
-      if (h > 0.5 && h < band_top) {
+      if (h > kTowerBandBottomM && h < band_top) {
         xs.push_back(p.x);
         ys.push_back(p.y);
       }
@@ -750,7 +819,8 @@ std::vector<Pose4D> TurbineMatcher::initialGuesses(const pcl::PointCloud<pcl::Po
     int nd = 0;
     for (const auto& p : cluster) {
       const double h = p.z - ground_z;
-      if (h < d.hub_height - d.rotor_radius || std::hypot(p.x - cx, p.y - cy) < 3.0) continue;
+      if (h < d.hub_height - d.rotor_radius || std::hypot(p.x - cx, p.y - cy) < kAxisClearanceM)
+        continue;
       mean += Eigen::Vector2d(p.x, p.y);
       ++nd;
     }
@@ -759,7 +829,8 @@ std::vector<Pose4D> TurbineMatcher::initialGuesses(const pcl::PointCloud<pcl::Po
       mean /= nd;
       for (const auto& p : cluster) {
         const double h = p.z - ground_z;
-        if (h < d.hub_height - d.rotor_radius || std::hypot(p.x - cx, p.y - cy) < 3.0) continue;
+        if (h < d.hub_height - d.rotor_radius || std::hypot(p.x - cx, p.y - cy) < kAxisClearanceM)
+          continue;
         const Eigen::Vector2d q = Eigen::Vector2d(p.x, p.y) - mean;
         cov += q * q.transpose();
       }
@@ -789,46 +860,60 @@ std::vector<Pose4D> TurbineMatcher::initialGuesses(const pcl::PointCloud<pcl::Po
   return guesses;
 }
 
-ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& cluster,
-                                          const Pose4D* hint,
-                                          const pcl::PointCloud<pcl::PointXYZ>* ground) const {
-  float ground_z = std::numeric_limits<float>::quiet_NaN();
-  const TurbineDimensions& d = cfg_.turbine;
-  ClusterMatch m;
-  m.cluster_size = cluster.size();
-  if (cluster.size() < 10) {
-    m.rejection = Rejection::kTooFewPoints;
-    m.reason = "cluster too small";
-    return m;
-  }
-  // Cheap extent checks first (no ICP for bushes, trees, buildings, ground remnants).
+namespace {
+/// The lowest z of a (non-empty) cloud.
+float lowestPoint(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+  float z = 1e9f;
+  for (const auto& p : cloud) z = std::min(z, p.z);
+  return z;
+}
+
+/// The extent checks of a cluster standing on ground_z: taller, lower or wider than the turbine
+/// is a rejection (the first of taller / too low, then wider), with the numbers in m->reason.
+bool passesExtentChecks(const MatcherConfig& cfg, const pcl::PointCloud<pcl::PointXYZ>& cluster,
+                        float ground_z, ClusterMatch* m) {
+  const TurbineDimensions& d = cfg.turbine;
   Eigen::Vector3f mn(1e9f, 1e9f, 1e9f), mx(-1e9f, -1e9f, -1e9f);
   for (const auto& p : cluster) {
     mn = mn.cwiseMin(p.getVector3fMap());
     mx = mx.cwiseMax(p.getVector3fMap());
   }
-  if (!std::isfinite(ground_z)) ground_z = mn.z() - 0.5f;  // the tower foot is the lowest part
   const double top = mx.z() - ground_z;
   const double model_top = d.hub_height + d.rotor_radius;
   const double horiz = std::hypot(mx.x() - mn.x(), mx.y() - mn.y());
   const double model_horiz =
       std::hypot(2 * d.rotor_radius, d.nacelle_length + d.rotor_width + d.rotor_overhang);
   std::ostringstream why;
-  if (top > model_top + cfg_.extent_margin_m) {
+  if (top > model_top + cfg.extent_margin_m) {
     why << "taller than the turbine (" << top << " m); ";
-    m.rejection = Rejection::kTallerThanTurbine;
-  } else if (top < 0.4 * d.hub_height) {
+    m->rejection = Rejection::kTallerThanTurbine;
+  } else if (top < kMinHeightFractionOfHub * d.hub_height) {
     why << "too low (" << top << " m above ground); ";
-    m.rejection = Rejection::kTooLow;
+    m->rejection = Rejection::kTooLow;
   }
-  if (horiz > model_horiz + cfg_.extent_margin_m) {
+  if (horiz > model_horiz + cfg.extent_margin_m) {
     why << "wider than the turbine (" << horiz << " m); ";
-    if (m.rejection == Rejection::kNone) m.rejection = Rejection::kWiderThanTurbine;
+    if (m->rejection == Rejection::kNone) m->rejection = Rejection::kWiderThanTurbine;
   }
-  if (!why.str().empty()) {
-    m.reason = why.str();
+  m->reason = why.str();
+  return m->reason.empty();
+}
+}  // namespace
+
+ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& cluster,
+                                          const Pose4D* hint,
+                                          const pcl::PointCloud<pcl::PointXYZ>* ground) const {
+  const TurbineDimensions& d = cfg_.turbine;
+  ClusterMatch m;
+  m.cluster_size = cluster.size();
+  if (cluster.size() < kMinClusterPoints) {
+    m.rejection = Rejection::kTooFewPoints;
+    m.reason = "cluster too small";
     return m;
   }
+  // Cheap extent checks first (no ICP for bushes, trees, buildings, ground remnants).
+  const float ground_z = lowestPoint(cluster) - kFootBelowLowestPointM;  // the tower foot
+  if (!passesExtentChecks(cfg_, cluster, ground_z, &m)) return m;
   pcl::PointCloud<pcl::PointXYZ> coarse, fine;
   thinCloud(cluster, cfg_.icp_voxel_m, cfg_.coarse_max_points, &coarse);
   thinCloud(cluster, cfg_.icp_voxel_m, cfg_.fine_max_points, &fine);
@@ -839,30 +924,35 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
   Pose4D best_T_model_cluster;
   double best_coarse = 1e18;
   for (const Pose4D& g : guesses) {
-    const Pose4D T = align_ ? align_(coarse, g.inverse(), cfg_.coarse_iterations)
-                            : icp_->align(coarse, g.inverse(), nullptr, cfg_.coarse_iterations);
-    const double f = rank_ ? rank_(coarse, T) : icp_->fitnessApprox(coarse, T);
+    const Pose4D T_model_cluster =
+        align_ ? align_(coarse, g.inverse(), cfg_.coarse_iterations)
+               : icp_->align(coarse, g.inverse(), nullptr, cfg_.coarse_iterations);
+    const double f =
+        rank_ ? rank_(coarse, T_model_cluster) : icp_->fitnessApprox(coarse, T_model_cluster);
     if (f < best_coarse) {
       best_coarse = f;
-      best_T_model_cluster = T;
+      best_T_model_cluster = T_model_cluster;
     }
   }
   // Fine stage from the best, and from its flip (yaw + pi about the tower axis).
   const int fine_iterations = cfg_.icp.max_iterations;
-  const Pose4D fine_T = align_ ? align_(fine, best_T_model_cluster, fine_iterations)
-                               : icp_->align(fine, best_T_model_cluster);
+  const Pose4D T_model_cluster_fine = align_ ? align_(fine, best_T_model_cluster, fine_iterations)
+                                             : icp_->align(fine, best_T_model_cluster);
   double inl = 0;
-  const double score = icp_->fitness(fine, fine_T, cfg_.inlier_distance_m, &inl);
-  Pose4D flip_init = fine_T.inverse();
-  flip_init.yaw = std::remainder(flip_init.yaw + M_PI, 2 * M_PI);
-  const Pose4D flip_T = align_ ? align_(fine, flip_init.inverse(), fine_iterations)
-                               : icp_->align(fine, flip_init.inverse());
+  const double score = icp_->fitness(fine, T_model_cluster_fine, cfg_.inlier_distance_m, &inl);
+  Pose4D T_cluster_model_flipped = T_model_cluster_fine.inverse();
+  T_cluster_model_flipped.yaw = std::remainder(T_cluster_model_flipped.yaw + M_PI, 2 * M_PI);
+  const Pose4D T_model_cluster_flipped =
+      align_ ? align_(fine, T_cluster_model_flipped.inverse(), fine_iterations)
+             : icp_->align(fine, T_cluster_model_flipped.inverse());
   double flip_inl = 0;
-  const double flip_score = icp_->fitness(fine, flip_T, cfg_.inlier_distance_m, &flip_inl);
+  const double flip_score =
+      icp_->fitness(fine, T_model_cluster_flipped, cfg_.inlier_distance_m, &flip_inl);
   const bool flipped = flip_score < score;
   m.flipped_score_m2 = flipped ? score : flip_score;
   // Centre the swept slab on the disc plane and the points on the tower cone.
-  Pose4D T_model_cluster = refineOnSurfaces(fine, flipped ? flip_T : fine_T);
+  Pose4D T_model_cluster =
+      refineOnSurfaces(fine, flipped ? T_model_cluster_flipped : T_model_cluster_fine);
   m.T_world_turbine = T_model_cluster.inverse();
   // Height: the frame's origin is the tower foot, on the ground; the disc constrains z only
   // through its rim, the ground around the tower fixes it.
@@ -889,15 +979,11 @@ ClusterMatch TurbineMatcher::matchCluster(const pcl::PointCloud<pcl::PointXYZ>& 
   return m;
 }
 
-void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                            const std::vector<std::vector<int>>& clusters,
-                            const pcl::PointCloud<pcl::PointXYZ>* ground,
-                            const pcl::PointCloud<pcl::PointXYZ>* recent, const Pose4D* hint,
-                            Evaluation* ev, bool* have_plausible) const {
-  *have_plausible = false;
-  // Candidates: every cluster, and every group of clusters whose horizontal footprints come within
-  // merge_gap_m of each other (a sparse scan can split the tower from the rotor).
-  std::vector<Eigen::Vector4f> box(clusters.size());  // xmin, ymin, xmax, ymax
+namespace {
+/// Each cluster's horizontal footprint: xmin, ymin, xmax, ymax.
+std::vector<Eigen::Vector4f> footprints(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                        const std::vector<std::vector<int>>& clusters) {
+  std::vector<Eigen::Vector4f> box(clusters.size());
   for (std::size_t ci = 0; ci < clusters.size(); ++ci) {
     box[ci] = Eigen::Vector4f(1e9f, 1e9f, -1e9f, -1e9f);
     for (int i : clusters[ci]) {
@@ -906,37 +992,73 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                 std::max(box[ci][2], p.x), std::max(box[ci][3], p.y));
     }
   }
-  std::vector<int> group(clusters.size());
-  for (std::size_t i = 0; i < group.size(); ++i) group[i] = int(i);
-  std::function<int(int)> root = [&](int a) {
-    return group[a] == a ? a : group[a] = root(group[a]);
-  };
-  const float gap = float(cfg_.merge_gap_m);
-  for (std::size_t a = 0; a < clusters.size(); ++a)
-    for (std::size_t b = a + 1; b < clusters.size(); ++b)
+  return box;
+}
+
+/// The candidates (lists of cluster indices): every cluster, then every group of clusters whose
+/// footprints come within gap_m of each other (a sparse scan can split the tower from the rotor).
+std::vector<std::vector<int>> candidateGroups(const std::vector<Eigen::Vector4f>& box,
+                                              double gap_m) {
+  UnionFind group(box.size());
+  const float gap = float(gap_m);
+  for (std::size_t a = 0; a < box.size(); ++a)
+    for (std::size_t b = a + 1; b < box.size(); ++b)
       if (box[a][0] - gap <= box[b][2] && box[b][0] - gap <= box[a][2] &&
           box[a][1] - gap <= box[b][3] && box[b][1] - gap <= box[a][3])
-        group[root(int(b))] = root(int(a));
-  std::vector<std::vector<int>> candidates;  // lists of cluster indices
-  for (std::size_t ci = 0; ci < clusters.size(); ++ci) candidates.push_back({int(ci)});
-  {
-    std::map<int, std::vector<int>> groups;
-    for (std::size_t ci = 0; ci < clusters.size(); ++ci) groups[root(int(ci))].push_back(int(ci));
-    for (auto& g : groups)
-      if (g.second.size() > 1) candidates.push_back(g.second);
+        group.unite(int(a), int(b));
+  std::vector<std::vector<int>> candidates;
+  for (std::size_t ci = 0; ci < box.size(); ++ci) candidates.push_back({int(ci)});
+  std::map<int, std::vector<int>> groups;  // by root: the group's smallest cluster index
+  for (std::size_t ci = 0; ci < box.size(); ++ci) groups[group.find(int(ci))].push_back(int(ci));
+  for (auto& g : groups)
+    if (g.second.size() > 1) candidates.push_back(g.second);
+  return candidates;
+}
+
+/// Horizontal distance from (x, y) to a candidate's footprint (0 inside it).
+double footprintDistance(const std::vector<int>& cand, const std::vector<Eigen::Vector4f>& box,
+                         double x, double y) {
+  float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+  for (int ci : cand) {
+    x0 = std::min(x0, box[std::size_t(ci)][0]);
+    y0 = std::min(y0, box[std::size_t(ci)][1]);
+    x1 = std::max(x1, box[std::size_t(ci)][2]);
+    y1 = std::max(y1, box[std::size_t(ci)][3]);
   }
-  // Horizontal distance from the farm position to a candidate's footprint (0 inside it).
+  const double dx = std::max({double(x0) - x, 0.0, x - double(x1)});
+  const double dy = std::max({double(y0) - y, 0.0, y - double(y1)});
+  return std::hypot(dx, dy);
+}
+
+/// The acceptance gates on a plausible match (score, inliers, front/back margin): the first one
+/// failed becomes its rejection, with the numbers in its reason.
+void applyAcceptanceGates(const MatcherConfig& cfg, ClusterMatch* m) {
+  std::ostringstream r;
+  if (m->score_m2 > cfg.max_score_m2) {
+    r << "score " << m->score_m2 << " > " << cfg.max_score_m2 << "; ";
+    m->rejection = Rejection::kScore;
+  } else if (m->inlier_fraction < cfg.min_inlier_fraction) {
+    r << "inliers " << m->inlier_fraction << " < " << cfg.min_inlier_fraction << "; ";
+    m->rejection = Rejection::kInliers;
+  } else if (m->flipped_score_m2 - m->score_m2 < cfg.min_front_back_margin_m2) {
+    r << "front/back ambiguous (margin " << m->flipped_score_m2 - m->score_m2 << " m^2); ";
+    m->rejection = Rejection::kFrontBackAmbiguous;
+  }
+  m->reason = r.str();
+  m->plausible = m->rejection == Rejection::kNone;
+}
+}  // namespace
+
+void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                            const std::vector<std::vector<int>>& clusters,
+                            const pcl::PointCloud<pcl::PointXYZ>* ground,
+                            const pcl::PointCloud<pcl::PointXYZ>* recent, const Pose4D* hint,
+                            Evaluation* ev, bool* have_plausible) const {
+  *have_plausible = false;
+  const std::vector<Eigen::Vector4f> box = footprints(cloud, clusters);
+  std::vector<std::vector<int>> candidates = candidateGroups(box, cfg_.merge_gap_m);
   const auto prior_distance = [&](const std::vector<int>& cand) {
-    float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
-    for (int ci : cand) {
-      x0 = std::min(x0, box[std::size_t(ci)][0]);
-      y0 = std::min(y0, box[std::size_t(ci)][1]);
-      x1 = std::max(x1, box[std::size_t(ci)][2]);
-      y1 = std::max(y1, box[std::size_t(ci)][3]);
-    }
-    const double dx = std::max({double(x0) - cfg_.prior_x_m, 0.0, cfg_.prior_x_m - double(x1)});
-    const double dy = std::max({double(y0) - cfg_.prior_y_m, 0.0, cfg_.prior_y_m - double(y1)});
-    return std::hypot(dx, dy);
+    return footprintDistance(cand, box, cfg_.prior_x_m, cfg_.prior_y_m);
   };
   if (cfg_.prior_enabled)  // near the farm position first
     std::stable_sort(candidates.begin(), candidates.end(),
@@ -992,21 +1114,7 @@ void TurbineMatcher::search(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       }
     }
     if (!rejectedBeforeIcp(m.rejection)) ++ev->candidates_evaluated;
-    if (m.plausible) {
-      std::ostringstream r;
-      if (m.score_m2 > cfg_.max_score_m2) {
-        r << "score " << m.score_m2 << " > " << cfg_.max_score_m2 << "; ";
-        m.rejection = Rejection::kScore;
-      } else if (m.inlier_fraction < cfg_.min_inlier_fraction) {
-        r << "inliers " << m.inlier_fraction << " < " << cfg_.min_inlier_fraction << "; ";
-        m.rejection = Rejection::kInliers;
-      } else if (m.flipped_score_m2 - m.score_m2 < cfg_.min_front_back_margin_m2) {
-        r << "front/back ambiguous (margin " << m.flipped_score_m2 - m.score_m2 << " m^2); ";
-        m.rejection = Rejection::kFrontBackAmbiguous;
-      }
-      m.reason = r.str();
-      m.plausible = m.rejection == Rejection::kNone;
-    }
+    if (m.plausible) applyAcceptanceGates(cfg_, &m);
     const bool better = !ev->have_match || (m.plausible && !*have_plausible) ||
                         (m.plausible == *have_plausible && m.score_m2 < ev->best.score_m2);
     if (better) {
@@ -1030,20 +1138,17 @@ void TurbineMatcher::withRecentRotor(const pcl::PointCloud<pcl::PointXYZ>& cand,
     mn = mn.cwiseMin(p.getVector3fMap());
     mx = mx.cwiseMax(p.getVector3fMap());
   }
-  const float split = zmin + float(std::max(3.0, d.hub_height - d.rotor_radius - 1.0));
-  const float cell = float(cfg_.recent_neighbourhood_m);
-  auto key = [cell](float x, float y, float z) {
-    const auto k = [cell](float v) { return std::int64_t(std::floor(v / cell)) & 0x1FFFFF; };
-    return std::uint64_t(k(x)) | (std::uint64_t(k(y)) << 21) | (std::uint64_t(k(z)) << 42);
-  };
-  std::unordered_set<std::uint64_t> occupied;
+  const float split = zmin + float(rotorBandBottom_m(d));
+  const float cell = float(cfg_.recent_neighbourhood_m), inv_cell = 1.0f / cell;
+  std::unordered_set<std::uint64_t> occupied;  // voxelKey cells of the candidate's rotor part
   std::size_t below = 0;
+  std::uint64_t k;
   for (const auto& p : cand) {
     if (p.z < split) {
       out->push_back(p);
       ++below;
-    } else {
-      occupied.insert(key(p.x, p.y, p.z));
+    } else if (voxelKey(p.getVector3fMap(), inv_cell, &k)) {
+      occupied.insert(k);
     }
   }
   if (below == 0) {  // no tower below the rotor: nothing to anchor the recent points to
@@ -1059,12 +1164,22 @@ void TurbineMatcher::withRecentRotor(const pcl::PointCloud<pcl::PointXYZ>& cand,
     for (int dx = -1; dx <= 1 && !near; ++dx)
       for (int dy = -1; dy <= 1 && !near; ++dy)
         for (int dz = -1; dz <= 1 && !near; ++dz)
-          near = occupied.count(key(q.x + dx * cell, q.y + dy * cell, q.z + dz * cell)) > 0;
+          near = voxelKey(Eigen::Vector3f(q.x + dx * cell, q.y + dy * cell, q.z + dz * cell),
+                          inv_cell, &k) &&
+                 occupied.count(k) > 0;
     if (near) out->push_back(q);
   }
   out->width = std::uint32_t(out->size());
   out->height = 1;
 }
+
+/// The map's candidates, the inputs of every search (TurbineMatcher::search).
+struct TurbineMatcher::MapView {
+  const pcl::PointCloud<pcl::PointXYZ>& cloud;
+  const std::vector<std::vector<int>>& clusters;
+  const pcl::PointCloud<pcl::PointXYZ>* ground;
+  const pcl::PointCloud<pcl::PointXYZ>* recent;  ///< for the rotor (rotor_from_recent), or null
+};
 
 Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                     const std::vector<std::vector<int>>& clusters,
@@ -1073,92 +1188,15 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                     const pcl::PointCloud<pcl::PointXYZ>* recent_points) {
   // The rotor from the recent points (rotor_from_recent); the accepted pose refined on them
   // (track_current_frame, setAcceptedPose).
-  const pcl::PointCloud<pcl::PointXYZ>* recent = cfg_.rotor_from_recent ? recent_points : nullptr;
+  const MapView map{cloud, clusters, ground, cfg_.rotor_from_recent ? recent_points : nullptr};
   Evaluation ev;
   ev.clusters_total = int(clusters.size());
   noteScan(map_stamp_s);
   std::ostringstream st;
-  if (accepted_) {
-    // Re-verification at the track (ICP seeded with the accepted pose), and every
-    // recheck_every_evaluations a search of the whole map for a clearly better match elsewhere.
-    const Pose4D track = accepted_pose_;
-    bool track_ok = false;
-    search(cloud, clusters, ground, recent, &track, &ev, &track_ok);
-    const Pose4D& p = ev.best.T_world_turbine;
-    const bool jumped =
-        track_ok && (std::hypot(p.x - track.x, p.y - track.y) > cfg_.track_gate_m ||
-                     angleDiff(p.yaw, track.yaw) > cfg_.track_gate_yaw_deg * M_PI / 180.0);
-    if (jumped) {
-      drop(LostReason::kJump);
-      st << "LOST: pose jumped " << std::hypot(p.x - track.x, p.y - track.y) << " m, "
-         << angleDiff(p.yaw, track.yaw) * 180 / M_PI << " deg past the tracking gate";
-    } else if (track_ok) {
-      failed_verifications_ = 0;
-      setAcceptedPose(p, recent_points, &ev);
-      accepted_score_ = ev.best.score_m2;
-      evidence_s_ = std::max(evidence_s_, map_stamp_s);
-      ev.new_evidence = true;
-      if (cfg_.recheck_every_evaluations > 0 &&
-          ++evaluations_since_recheck_ >= cfg_.recheck_every_evaluations) {
-        evaluations_since_recheck_ = 0;
-        Evaluation global;
-        bool global_ok = false;
-        search(cloud, clusters, ground, recent, nullptr, &global, &global_ok);
-        ev.searched_globally = true;
-        const Pose4D& g = global.best.T_world_turbine;
-        const bool elsewhere = std::hypot(g.x - p.x, g.y - p.y) > cfg_.stable_translation_m ||
-                               angleDiff(g.yaw, p.yaw) > cfg_.stable_yaw_deg * M_PI / 180.0;
-        if (global_ok && elsewhere &&
-            global.best.score_m2 + cfg_.better_elsewhere_margin_m2 < ev.best.score_m2)
-          ++better_elsewhere_;
-        else
-          better_elsewhere_ = 0;
-        if (better_elsewhere_ >= cfg_.lost_after_evaluations) {
-          drop(LostReason::kBetterElsewhere);
-          ev.new_evidence = false;
-          st << "LOST: a better match (score " << global.best.score_m2 << " < " << ev.best.score_m2
-             << " m^2) at x=" << g.x << " y=" << g.y;
-          ev.best = global.best;
-        }
-      }
-    } else if (++failed_verifications_ >= cfg_.lost_after_evaluations) {
-      drop(LostReason::kVerification);
-      st << "LOST: re-verification failed " << cfg_.lost_after_evaluations
-         << " times, last: " << (ev.have_match ? ev.best.reason : std::string("no cluster"));
-    }
-  } else {
-    bool have_plausible = false;
-    search(cloud, clusters, ground, recent, nullptr, &ev, &have_plausible);
-    ev.searched_globally = true;
-    if (have_plausible) {
-      const Pose4D& p = ev.best.T_world_turbine;
-      const bool consistent =
-          have_candidate_ &&
-          std::hypot(p.x - candidate_pose_.x, p.y - candidate_pose_.y) <
-              cfg_.stable_translation_m &&
-          std::abs(p.z - candidate_pose_.z) < cfg_.stable_translation_m &&
-          angleDiff(p.yaw, candidate_pose_.yaw) < cfg_.stable_yaw_deg * M_PI / 180.0;
-      stable_count_ = consistent ? stable_count_ + 1 : 1;
-      candidate_pose_ = p;
-      have_candidate_ = true;
-      state_ = MatchState::kCandidate;
-      lost_reason_ = LostReason::kNone;
-      if (stable_count_ >= cfg_.stable_evaluations) {
-        accepted_ = true;
-        setAcceptedPose(p, recent_points, &ev);  // the newest evaluation uses the most data
-        accepted_score_ = ev.best.score_m2;
-        evidence_s_ = map_stamp_s;
-        ev.new_evidence = true;
-        failed_verifications_ = 0;
-        better_elsewhere_ = 0;
-        evaluations_since_recheck_ = 0;
-      }
-    } else {
-      stable_count_ = 0;
-      have_candidate_ = false;
-      if (state_ != MatchState::kLost) state_ = MatchState::kSearching;  // LOST until a candidate
-    }
-  }
+  if (accepted_)
+    verifyTrack(map, recent_points, map_stamp_s, &ev, &st);
+  else
+    acquire(map, recent_points, map_stamp_s, &ev);
   if (accepted_)
     state_ = evidenceAge() > cfg_.stale_after_s ? MatchState::kStale : MatchState::kTracking;
   ev.accepted = accepted_;
@@ -1168,27 +1206,123 @@ Evaluation TurbineMatcher::evaluate(const pcl::PointCloud<pcl::PointXYZ>& cloud,
   ev.state = state_;
   ev.lost_reason = lost_reason_;
   ev.evidence_stamp_s = evidence_s_;
-  if (st.str().empty()) {
-    if (accepted_ && ev.new_evidence) {
-      st << "accepted";
-      if (ev.current_used)
-        st << " (current frame: corrected " << ev.current_shift_m << " m, " << ev.current_shift_deg
-           << " deg)";
-      else if (ev.current_tried)
-        st << " (map frame: " << ev.current_reason << ")";
-    } else if (accepted_)
-      st << "accepted, re-verification failed " << failed_verifications_ << "/"
-         << cfg_.lost_after_evaluations << ": "
-         << (ev.have_match ? ev.best.reason : std::string("no cluster at the track"));
-    else if (!ev.have_match)
-      st << "no candidate cluster";
-    else if (ev.best.plausible)
-      st << "candidate stable " << stable_count_ << "/" << cfg_.stable_evaluations;
-    else
-      st << "best cluster rejected (" << toString(ev.best.rejection) << "): " << ev.best.reason;
-  }
-  ev.status = st.str();
+  ev.status = st.str().empty() ? statusOf(ev) : st.str();
   return ev;
+}
+
+void TurbineMatcher::verifyTrack(const MapView& map,
+                                 const pcl::PointCloud<pcl::PointXYZ>* recent_points,
+                                 double map_stamp_s, Evaluation* ev, std::ostringstream* st) {
+  // Re-verification at the track (ICP seeded with the accepted pose), and every
+  // recheck_every_evaluations a search of the whole map for a clearly better match elsewhere.
+  const Pose4D track = accepted_pose_;
+  bool track_ok = false;
+  search(map.cloud, map.clusters, map.ground, map.recent, &track, ev, &track_ok);
+  const Pose4D& p = ev->best.T_world_turbine;
+  const bool jumped =
+      track_ok && (std::hypot(p.x - track.x, p.y - track.y) > cfg_.track_gate_m ||
+                   angleDiff(p.yaw, track.yaw) > cfg_.track_gate_yaw_deg * M_PI / 180.0);
+  if (jumped) {
+    drop(LostReason::kJump);
+    *st << "LOST: pose jumped " << std::hypot(p.x - track.x, p.y - track.y) << " m, "
+        << angleDiff(p.yaw, track.yaw) * 180 / M_PI << " deg past the tracking gate";
+  } else if (track_ok) {
+    failed_verifications_ = 0;
+    setAcceptedPose(p, recent_points, ev);
+    accepted_score_ = ev->best.score_m2;
+    evidence_s_ = std::max(evidence_s_, map_stamp_s);
+    ev->new_evidence = true;
+    if (cfg_.recheck_every_evaluations > 0 &&
+        ++evaluations_since_recheck_ >= cfg_.recheck_every_evaluations) {
+      evaluations_since_recheck_ = 0;
+      recheckElsewhere(map, ev, st);
+    }
+  } else if (++failed_verifications_ >= cfg_.lost_after_evaluations) {
+    drop(LostReason::kVerification);
+    *st << "LOST: re-verification failed " << cfg_.lost_after_evaluations
+        << " times, last: " << (ev->have_match ? ev->best.reason : std::string("no cluster"));
+  }
+}
+
+void TurbineMatcher::recheckElsewhere(const MapView& map, Evaluation* ev, std::ostringstream* st) {
+  Evaluation global;
+  bool global_ok = false;
+  search(map.cloud, map.clusters, map.ground, map.recent, nullptr, &global, &global_ok);
+  ev->searched_globally = true;
+  const Pose4D& p = ev->best.T_world_turbine;
+  const Pose4D& g = global.best.T_world_turbine;
+  const bool elsewhere = std::hypot(g.x - p.x, g.y - p.y) > cfg_.stable_translation_m ||
+                         angleDiff(g.yaw, p.yaw) > cfg_.stable_yaw_deg * M_PI / 180.0;
+  if (global_ok && elsewhere &&
+      global.best.score_m2 + cfg_.better_elsewhere_margin_m2 < ev->best.score_m2)
+    ++better_elsewhere_;
+  else
+    better_elsewhere_ = 0;
+  if (better_elsewhere_ >= cfg_.lost_after_evaluations) {
+    drop(LostReason::kBetterElsewhere);
+    ev->new_evidence = false;
+    *st << "LOST: a better match (score " << global.best.score_m2 << " < " << ev->best.score_m2
+        << " m^2) at x=" << g.x << " y=" << g.y;
+    ev->best = global.best;
+  }
+}
+
+void TurbineMatcher::acquire(const MapView& map,
+                             const pcl::PointCloud<pcl::PointXYZ>* recent_points,
+                             double map_stamp_s, Evaluation* ev) {
+  bool have_plausible = false;
+  search(map.cloud, map.clusters, map.ground, map.recent, nullptr, ev, &have_plausible);
+  ev->searched_globally = true;
+  if (!have_plausible) {
+    stable_count_ = 0;
+    have_candidate_ = false;
+    if (state_ != MatchState::kLost) state_ = MatchState::kSearching;  // LOST until a candidate
+    return;
+  }
+  const Pose4D& p = ev->best.T_world_turbine;
+  const bool consistent =
+      have_candidate_ &&
+      std::hypot(p.x - candidate_pose_.x, p.y - candidate_pose_.y) < cfg_.stable_translation_m &&
+      std::abs(p.z - candidate_pose_.z) < cfg_.stable_translation_m &&
+      angleDiff(p.yaw, candidate_pose_.yaw) < cfg_.stable_yaw_deg * M_PI / 180.0;
+  stable_count_ = consistent ? stable_count_ + 1 : 1;
+  candidate_pose_ = p;
+  have_candidate_ = true;
+  state_ = MatchState::kCandidate;
+  lost_reason_ = LostReason::kNone;
+  if (stable_count_ >= cfg_.stable_evaluations) {
+    accepted_ = true;
+    setAcceptedPose(p, recent_points, ev);  // the newest evaluation uses the most data
+    accepted_score_ = ev->best.score_m2;
+    evidence_s_ = map_stamp_s;
+    ev->new_evidence = true;
+    failed_verifications_ = 0;
+    better_elsewhere_ = 0;
+    evaluations_since_recheck_ = 0;
+  }
+}
+
+std::string TurbineMatcher::statusOf(const Evaluation& ev) const {
+  std::ostringstream st;
+  if (accepted_ && ev.new_evidence) {
+    st << "accepted";
+    if (ev.current_used)
+      st << " (current frame: corrected " << ev.current_shift_m << " m, " << ev.current_shift_deg
+         << " deg)";
+    else if (ev.current_tried)
+      st << " (map frame: " << ev.current_reason << ")";
+  } else if (accepted_) {
+    st << "accepted, re-verification failed " << failed_verifications_ << "/"
+       << cfg_.lost_after_evaluations << ": "
+       << (ev.have_match ? ev.best.reason : std::string("no cluster at the track"));
+  } else if (!ev.have_match) {
+    st << "no candidate cluster";
+  } else if (ev.best.plausible) {
+    st << "candidate stable " << stable_count_ << "/" << cfg_.stable_evaluations;
+  } else {
+    st << "best cluster rejected (" << toString(ev.best.rejection) << "): " << ev.best.reason;
+  }
+  return st.str();
 }
 
 }  // namespace turbine_matching

@@ -112,14 +112,6 @@ std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points) {
   return n;
 }
 
-namespace {
-/// Cell of a point at leaf 1 / inv (21 bits per axis; never all ones, the empty slot).
-std::uint64_t recentCell(const pcl::PointXYZ& p, float inv) {
-  const auto k = [inv](float v) { return std::int64_t(std::floor(v * inv)) & 0x1FFFFF; };
-  return std::uint64_t(k(p.x)) | (std::uint64_t(k(p.y)) << 21) | (std::uint64_t(k(p.z)) << 42);
-}
-}  // namespace
-
 bool RecentPoints::CellSet::insert(std::uint64_t k) {
   // splitmix64's finalizer (every key bit reaches the slot bits: a tower's cells differ only in
   // z, the top bits of the key), then linear probing
@@ -153,8 +145,9 @@ void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& all) {
   cells_.reset(all.size());
   pcl::PointCloud<pcl::PointXYZ> pts;
   pts.reserve(all.size() / 4);
+  std::uint64_t k;  // voxelKey (voxel_map.h): never all ones, the empty slot
   for (const auto& p : all)
-    if (cells_.insert(recentCell(p, inv))) pts.push_back(p);
+    if (voxelKey(p.getVector3fMap(), inv, &k) && cells_.insert(k)) pts.push_back(p);
   pts.width = std::uint32_t(pts.size());
   pts.height = 1;
   scans_.emplace_back(stamp_s, std::move(pts));
@@ -178,9 +171,10 @@ void RecentPoints::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
   for (const auto& s : scans_) n += s.second.size();
   cells_.reset(n);
   out->reserve(n);
+  std::uint64_t k;
   for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)  // newest first: they win
     for (const auto& p : it->second)
-      if (cells_.insert(recentCell(p, inv))) out->push_back(p);
+      if (voxelKey(p.getVector3fMap(), inv, &k) && cells_.insert(k)) out->push_back(p);
   out->width = std::uint32_t(out->size());
   out->height = 1;
   out->is_dense = true;

@@ -1,4 +1,6 @@
 #include "turbine_matching/segmentation.h"
+#include "turbine_matching/union_find.h"
+#include "turbine_matching/voxel_map.h"
 
 #include <pcl/filters/random_sample.h>
 #include <pcl/segmentation/sac_segmentation.h>
@@ -128,30 +130,7 @@ GroundPlane removeGround(const pcl::PointCloud<pcl::PointXYZ>& in, const GroundR
   return best;
 }
 
-namespace {
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-inline std::uint64_t cellKey(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t h = std::int64_t{1} << 20;
-  return (std::uint64_t(x + h) & 0x1FFFFF) | ((std::uint64_t(y + h) & 0x1FFFFF) << 21) |
-         ((std::uint64_t(z + h) & 0x1FFFFF) << 42);
-}
-}  // namespace
+namespace {}  // namespace
 
 std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::PointXYZ>& in,
                                                 const ClusteringConfig& cfg) {
@@ -173,7 +152,12 @@ std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::Point
     }
     cell[i] = {std::int64_t(std::floor(p.x * inv)), std::int64_t(std::floor(p.y * inv)),
                std::int64_t(std::floor(p.z * inv))};
-    grid[cellKey(cell[i][0], cell[i][1], cell[i][2])].push_back(int(i));
+    std::uint64_t k;
+    if (!voxelKey(cell[i][0], cell[i][1], cell[i][2], &k)) {  // beyond +-2^20 cells: no key
+      cell[i] = {INT64_MIN, 0, 0};
+      continue;
+    }
+    grid[k].push_back(int(i));
   }
   UnionFind uf(n);
   for (const auto& kv : grid) {
@@ -182,7 +166,8 @@ std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::Point
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const std::uint64_t nk = cellKey(c[0] + dx, c[1] + dy, c[2] + dz);
+          std::uint64_t nk;
+          if (!voxelKey(c[0] + dx, c[1] + dy, c[2] + dz, &nk)) continue;
           if (nk < kv.first) continue;  // each unordered pair of cells once
           auto it = grid.find(nk);
           if (it == grid.end()) continue;

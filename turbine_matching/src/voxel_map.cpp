@@ -6,10 +6,6 @@
 
 namespace turbine_matching {
 namespace {
-constexpr std::int64_t kKeyBits = 21;
-constexpr std::int64_t kKeyHalf = std::int64_t{1} << (kKeyBits - 1);  // 2^20
-constexpr std::uint64_t kKeyMask = (std::uint64_t{1} << kKeyBits) - 1;
-
 bool isValid(const pcl::PointXYZ& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
          !(p.x == 0.f && p.y == 0.f && p.z == 0.f);
@@ -87,18 +83,6 @@ std::size_t VoxelMap::removeIf(Pred remove) {
     }
   if (removed > 0) rehash(slots_.size());
   return removed;
-}
-
-bool VoxelMap::key(const Eigen::Vector3f& p, std::uint64_t* k) const {
-  std::uint64_t out = 0;
-  for (int i = 0; i < 3; ++i) {
-    const float f = std::floor(p[i] * inv_leaf_);
-    if (!(f >= float(-kKeyHalf) && f < float(kKeyHalf))) return false;
-    const std::uint64_t v = std::uint64_t(std::int64_t(f) + kKeyHalf) & kKeyMask;
-    out |= v << (kKeyBits * i);
-  }
-  *k = out;
-  return true;
 }
 
 void VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <limits>
 #include <memory>
 #include <string>
@@ -379,6 +380,15 @@ class TurbineMatcher {
               const pcl::PointCloud<pcl::PointXYZ>* recent, const Pose4D* hint, Evaluation* ev,
               bool* have_plausible) const;
   void drop(LostReason why);
+  // The jobs of evaluate(): re-verify an accepted track (and now and then search the whole map
+  // for a clearly better match elsewhere), or acquire a candidate; then the status text.
+  struct MapView;
+  void verifyTrack(const MapView& map, const pcl::PointCloud<pcl::PointXYZ>* recent_points,
+                   double map_stamp_s, Evaluation* ev, std::ostringstream* status);
+  void recheckElsewhere(const MapView& map, Evaluation* ev, std::ostringstream* status);
+  void acquire(const MapView& map, const pcl::PointCloud<pcl::PointXYZ>* recent_points,
+               double map_stamp_s, Evaluation* ev);
+  std::string statusOf(const Evaluation& ev) const;
 
   MatcherConfig cfg_;
   pcl::PointCloud<pcl::PointXYZL>::ConstPtr model_;

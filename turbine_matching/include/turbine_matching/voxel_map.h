@@ -6,6 +6,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -78,6 +79,37 @@ struct DeskewedScan {
   }
 };
 
+// ---- the voxel key: the one of the package (the map, the recent points, the matcher's rotor
+// cells, the clustering grid). 21 bits per axis, each cell index offset by 2^20, 63 bits in all (so
+// never all ones: an empty slot). An index outside [-2^20, 2^20) has no key (it would wrap).
+constexpr int kVoxelKeyBits = 21;
+constexpr std::int64_t kVoxelKeyHalf = std::int64_t{1} << (kVoxelKeyBits - 1);
+
+/// Key of the integer cell (ix, iy, iz); false when an index is out of range.
+inline bool voxelKey(std::int64_t ix, std::int64_t iy, std::int64_t iz, std::uint64_t* k) {
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << kVoxelKeyBits) - 1;
+  const std::int64_t idx[3] = {ix, iy, iz};
+  std::uint64_t out = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (!(idx[i] >= -kVoxelKeyHalf && idx[i] < kVoxelKeyHalf)) return false;
+    out |= (std::uint64_t(idx[i] + kVoxelKeyHalf) & kMask) << (kVoxelKeyBits * i);
+  }
+  *k = out;
+  return true;
+}
+
+/// Key of the cell of edge 1 / inv_cell holding p (index floor(p * inv_cell)); false when out of
+/// range (NaN included).
+inline bool voxelKey(const Eigen::Vector3f& p, float inv_cell, std::uint64_t* k) {
+  std::int64_t idx[3];
+  for (int i = 0; i < 3; ++i) {
+    const float f = std::floor(p[i] * inv_cell);
+    if (!(f >= float(-kVoxelKeyHalf) && f < float(kVoxelKeyHalf))) return false;
+    idx[i] = std::int64_t(f);
+  }
+  return voxelKey(idx[0], idx[1], idx[2], k);
+}
+
 /// Bounded, incrementally updated voxel map in the world frame.
 ///
 /// Keys pack 21 bits per axis into a uint64 (range +-2^20 voxels per axis, e.g. +-524 km at 0.5 m),
@@ -114,8 +146,8 @@ class VoxelMap {
   std::size_t memoryBytes() const;
   const VoxelMapConfig& config() const { return cfg_; }
 
-  /// Key of a world point; false when outside the representable range.
-  bool key(const Eigen::Vector3f& p, std::uint64_t* k) const;
+  /// Key of a world point (voxelKey); false when outside the representable range.
+  bool key(const Eigen::Vector3f& p, std::uint64_t* k) const { return voxelKey(p, inv_leaf_, k); }
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  ///< never a key (63 bits used)
