@@ -12,7 +12,9 @@
 #include <tf2_msgs/TFMessage.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -120,6 +122,23 @@ inline std::string pointsTopic(const rosbag::Bag& bag, const std::string& from_t
   for (const auto* c : all.getConnections())
     if (c->datatype == "sensor_msgs/PointCloud2") topic = c->topic;
   return topic;
+}
+
+/// p50 / p95 / max of a sample (nearest rank), 0 for an empty one.
+struct Dist {
+  double p50 = 0, p95 = 0, max = 0;
+};
+inline Dist distOf(std::vector<double> v) {
+  Dist d;
+  if (v.empty()) return d;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {
+    return v[std::min(v.size() - 1, std::size_t(std::ceil(q * double(v.size()))) - 1)];
+  };
+  d.p50 = rank(0.5);
+  d.p95 = rank(0.95);
+  d.max = v.back();
+  return d;
 }
 
 /// A `key: value` report (one per line) as one JSON object: numbers and booleans bare, the rest

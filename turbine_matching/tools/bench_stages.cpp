@@ -43,21 +43,8 @@ namespace {
 
 using tools::YamlSource;
 
-struct Dist {
-  double p50 = 0, p95 = 0, max = 0;
-};
-Dist distOf(std::vector<double> v) {
-  Dist d;
-  if (v.empty()) return d;
-  std::sort(v.begin(), v.end());
-  auto rank = [&](double q) {
-    return v[std::min(v.size() - 1, std::size_t(std::ceil(q * double(v.size()))) - 1)];
-  };
-  d.p50 = rank(0.5);
-  d.p95 = rank(0.95);
-  d.max = v.back();
-  return d;
-}
+using tools::Dist;
+using tools::distOf;
 
 int g_reps = 15;
 /// Evicts the caches (64 MiB touched) so no stage runs on data a previous repetition left hot: in

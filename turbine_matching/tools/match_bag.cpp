@@ -30,6 +30,8 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 namespace {
 
 using bench::threadCpuMs;
+using tools::Dist;
+using tools::distOf;
 using tools::YamlSource;
 
 struct Truth {
@@ -188,23 +190,6 @@ Errors errorsOf(const Pose4D& e, const Pose4D& t) {
   r.yaw_deg = angleDiff(e.yaw, t.yaw) * 180 / M_PI;
   r.yaw_mod180_deg = std::min(r.yaw_deg, 180 - r.yaw_deg);
   return r;
-}
-
-/// p50 / p95 / max of a sample (nearest rank), 0 for an empty one.
-struct Dist {
-  double p50 = 0, p95 = 0, max = 0;
-};
-Dist distOf(std::vector<double> v) {
-  Dist d;
-  if (v.empty()) return d;
-  std::sort(v.begin(), v.end());
-  auto rank = [&](double q) {
-    return v[std::min(v.size() - 1, std::size_t(std::ceil(q * v.size())) - 1)];
-  };
-  d.p50 = rank(0.5);
-  d.p95 = rank(0.95);
-  d.max = v.back();
-  return d;
 }
 
 /// One evaluation as the report sees it.
