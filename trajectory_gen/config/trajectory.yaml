@@ -28,12 +28,17 @@ turbine:
 
 inspection:
   safe_distance: 15.0         # m, required clearance from rotor slab, hub, tower, nacelle
-  # m, planning buffer on top of safe_distance. Budget (measured in the full demo, 5 m/s gusts):
-  # tracking error of the TOPP emulator + multirotor <= 0.6 m, the plan lagging a drifting match by
-  # up to the executive's replan_translation_m (0.5 m) before it re-plans, and the match's own error
-  # against the physical turbine (acceptance bar 0.5 m; 0.06-0.5 m seen): with 1.0 m the demo flew
-  # 14.85-14.86 m against the required 15 m in two runs, so 2.0 m.
-  margin: 2.0
+  # m, planning buffer on top of safe_distance. Budget (5 m/s gusts): tracking error of the TOPP
+  # emulator + multirotor <= 0.6 m; the match's own error against the physical turbine (acceptance
+  # bar 0.5 m; 0.06-0.5 m seen); and the larger of (a) the plan lagging a drifting match by up to
+  # the executive's replan_translation_m (0.5 m) before it re-plans and (b) the disc's swing
+  # towards the UAV while the executive reacts to a yawing nacelle (turbine_inspection
+  # executive.yaml yaw_*): max_yaw_rate_deg_s 1 deg/s x ~3.5 s (the yaw seen in the 1 Hz match
+  # 1.4-2.4 s after it starts, then ~1 s until the retreating UAV outruns the disc, rest to rest
+  # at a_max) x 30.4 m (tip from the tower axis) = 1.8 m: 0.6 + 0.5 + 1.8 = 2.9 m, so 3.0 m.
+  # Measured: 1.0 m flew 14.85-14.86 m (still demo, two runs); the synthetic 1 deg/s yaw ramps
+  # (turbine_inspection test_yaw_reaction.py) keep 16.3-17.5 m with 3.0 m and 15.1 m with 2.0 m.
+  margin: 3.0
   camera_hfov_deg: 40.0       # deg, along the inspected line
   camera_vfov_deg: 30.0       # deg, across the blade
   overlap: 0.3                # fraction [0, 1) of the footprint shared by neighbouring stations

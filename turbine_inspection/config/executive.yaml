@@ -25,6 +25,11 @@ superseded_pose_s: 10.0       # s, a re-planned pose the matcher has held this l
 settled_yaw_deg: 0.5           # deg, a match held within this (and settled_translation_m) of itself for superseded_pose_s but this far off the plan's pose: re-plan once (the residual a moving turbine leaves below replan_yaw_deg); 0 = off
 settled_translation_m: 0.2     # m
 motion_retreat: true           # a match moving beyond replan_* while inspecting (a yawing nacelle): retreat to standoff_m against its newest pose and wait there until it has held still for superseded_pose_s; false = re-plan and join at once, following the motion
+yaw_rate_threshold_deg_s: 0.2 # deg/s, a match yawing faster than this (least-squares slope of the accepted yaws by evidence stamp over yaw_rate_window_s) is a MOVING turbine: with motion_retreat the executive retreats at once (docs/CONTRACTS.md 8.6; 5x the slope noise of the 1 Hz match, 2x a 0.3 deg refinement step)
+yaw_rate_window_s: 2.5        # s, the window of that fit (3 evaluations of the 1 Hz matcher; at least half of it must be spanned)
+max_yaw_rate_deg_s: 1.0       # deg/s, the fastest the nacelle is assumed to turn (the yaw drive; the demo's scenario): while it moves every check covers the planes it reaches at this rate
+yaw_reaction_s: 4.0           # s, reaction time the checks cover in either direction: the match's evidence age (~0.2 s) + its lag (~0.75 s) + the detection (<= 2 evaluations) + the tracker's restart (~1 s)
+yaw_horizon_s: 10.0           # s, the retreat's end keeps standoff_m from every plane reached within this in the measured direction (not replaced while it stays safe)
 max_stations: 0               # 0 = every station; N = only the first N, then return (short runs)
 topp:
   sampling_frequency: 100.0   # Hz, the tracker's sampling_frequency (points per second it pops)

@@ -25,6 +25,7 @@ from typing import List, Optional
 import numpy as np
 
 from .flight_plan import FlightPlan, PlanError
+from .yaw_track import YawTrack
 
 
 class State(enum.IntEnum):
@@ -76,13 +77,26 @@ class ExecutiveConfig:
     # until it has held still (replan thresholds) for superseded_pose_s, then continue. False:
     # re-plan and join at once, following the motion
     motion_retreat: bool = False
+    # the yaw RATE (yaw_track.YawTrack: least-squares slope of the accepted match yaws by
+    # evidence time over yaw_rate_window_s): a turbine yawing faster than
+    # yaw_rate_threshold_deg_s is MOVING (with motion_retreat: retreat at once, before the
+    # match has moved by replan_yaw_deg). Every check while it moves is made against every rotor
+    # plane the disc can reach: max_yaw_rate_deg_s (the yaw drive's fastest) in either
+    # direction within yaw_reaction_s, and in the measured direction within yaw_horizon_s for
+    # the retreat's target (see docs/CONTRACTS.md 8.6)
+    yaw_rate_threshold_deg_s: float = 0.2
+    yaw_rate_window_s: float = 2.5
+    max_yaw_rate_deg_s: float = 1.0
+    yaw_reaction_s: float = 4.0
+    yaw_horizon_s: float = 10.0
 
     def problems(self):
         out = []
         for k in ("max_turbine_age_s", "max_odometry_age_s", "arrival_tolerance_m",
                   "arrival_speed_mps", "dwell_timeout_factor", "transfer_timeout_factor",
                   "hold_timeout_s", "standoff_m", "replan_translation_m", "replan_yaw_deg",
-                  "superseded_pose_s"):
+                  "superseded_pose_s", "yaw_rate_threshold_deg_s", "yaw_rate_window_s",
+                  "max_yaw_rate_deg_s", "yaw_reaction_s"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 out.append("%s must be > 0, got %r" % (k, v))
@@ -90,6 +104,11 @@ class ExecutiveConfig:
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 out.append("%s must be >= 0, got %r" % (k, v))
+        if not (isinstance(self.yaw_horizon_s, (int, float)) and self.yaw_horizon_s >= 0):
+            out.append("yaw_horizon_s must be >= 0, got %r" % self.yaw_horizon_s)
+        if self.max_yaw_rate_deg_s < self.yaw_rate_threshold_deg_s:
+            out.append("max_yaw_rate_deg_s (%r) must be >= yaw_rate_threshold_deg_s (%r)" % (
+                self.max_yaw_rate_deg_s, self.yaw_rate_threshold_deg_s))
         if not self.settle_s >= 0:
             out.append("settle_s must be >= 0, got %r" % self.settle_s)
         if not self.max_stations >= 0:
@@ -172,6 +191,9 @@ class Executive:
         self.transitions = []
         self.loaded = False
         self.replans = []  # one dict per re-plan (replan_record): when, why, from where, join
+        # the accepted match's yaw by evidence time: rate and extrapolation (yaw_track)
+        self.yaw = YawTrack(cfg.yaw_rate_window_s, math.radians(cfg.yaw_rate_threshold_deg_s))
+        self.t_retreat_failed = None  # the last motion retreat that found no leg (retry 1/s)
 
     def load_progress(self):
         """The stations done and the start point of an interrupted run (read when the first
@@ -223,6 +245,21 @@ class Executive:
         if not inp.tracker_ready:
             return "tracker not ready (status %s)" % inp.tracker_status
         return ""
+
+    def yawing(self):
+        """The turbine is yawing faster than yaw_rate_threshold_deg_s (and the reaction is on)."""
+        return self.cfg.motion_retreat and self.yaw.moving
+
+    def sweep(self, now, plan, reaction_s, horizon_s=0.0):
+        """Yaw offsets (rad) relative to plan.pose4 of every rotor plane the disc can reach
+        (yaw_track.YawTrack.sweep at max_yaw_rate_deg_s)."""
+        return self.yaw.sweep(now, plan.pose4[3], math.radians(self.cfg.max_yaw_rate_deg_s),
+                              reaction_s, horizon_s, radius_m=plan.sweep_radius_m())
+
+    def _yaw_text(self, now):
+        r = self.yaw.rate
+        return "yaw rate %s deg/s, yaw now %.1f deg (extrapolated)" % (
+            "?" if r is None else "%+.2f" % math.degrees(r), math.degrees(self.yaw.yaw_at(now)))
 
     def next_undone(self):
         n = self.cfg.max_stations or len(self.plan.stations)
@@ -381,6 +418,10 @@ class Executive:
         if self.t_state is None:
             self.t_state = now
         cmds = [c.strip().lower() for c in inp.commands]
+        if self.match_ok(inp):
+            self.yaw.add(now - inp.match_age_s, inp.match_pose4[3])
+        elif not inp.match_accepted:
+            self.yaw.reset()  # a new acceptance may be anywhere: no rate across it
         if "abort" in cmds and self.state not in TERMINAL + (State.ABORT,):
             self._start_return("abort", now, out, inp)
             return out
@@ -414,6 +455,12 @@ class Executive:
                 if why.split(":")[0].split("(")[0] != self.reason.split(":")[0].split("(")[0]:
                     self._to(State.WAIT_MATCH, why, now, out)
                 return out
+            if self.yawing():
+                why = "the turbine is yawing (%s): waiting until it holds still" % (
+                    self._yaw_text(now))
+                if why.split("(")[0] != self.reason.split("(")[0]:
+                    self._to(State.WAIT_MATCH, why, now, out)
+                return out
             if not self.loaded and self.load_progress():
                 out.append(Action("log", text="progress file: stations %s done already, "
                                   "not flown again; start point %s" % (self.done,
@@ -433,6 +480,9 @@ class Executive:
             if not self.match_ok(inp):
                 self.resume_to = self.current
                 self._disarm_hold(now, out, self.why_not(inp), inp)
+                return out
+            if self.yawing() and self._motion_retreat(
+                    now, out, inp, "turbine yawing (%s)" % self._yaw_text(now)):
                 return out
             if self.moved(inp.match_pose4):
                 why = "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]" % (
@@ -488,6 +538,9 @@ class Executive:
 
         if s == State.HOLD:
             why = self.why_not(inp)
+            if not why and self.yawing() and self._motion_retreat(
+                    now, out, inp, "turbine yawing while holding (%s)" % self._yaw_text(now)):
+                return out
             confirmed = (self.join_failures > 0 and not self.retried_confirmed
                          and self.prev_pose4 is not None and self.t_replan is not None
                          and now - self.t_replan >= self.cfg.superseded_pose_s)
@@ -511,11 +564,19 @@ class Executive:
             return out
 
         if s == State.RETREAT:
-            if self.motion_wait and self.match_ok(inp) and self.moved(inp.match_pose4):
-                # still moving: retreat again against the newest pose from where the UAV is
-                if self._motion_retreat(now, out, inp, "turbine still moving: [%.2f, %.2f, "
-                                        "%.2f, %.1f deg]" % (*inp.match_pose4[:3], math.degrees(
-                                            inp.match_pose4[3]))):
+            if self.motion_wait and self.match_ok(inp):
+                # the running retreat is NOT replaced while its end stays safe (a new trajectory
+                # restarts the tracker from rest, from the UAV's lagging position: replaced every
+                # 2 s, the retreat of the full demo made 4 m in 17 s): its end against every
+                # plane reachable until the UAV is there plus the reaction time
+                left = max(0.0, float(self.leg.times[-1]) - (now - self.t_leg))
+                offs = self.sweep(now, self.plan, self.cfg.yaw_reaction_s,
+                                  left + self.cfg.yaw_reaction_s)
+                c_end = self.plan.clearance_swept(self.leg.end, offs)
+                if c_end < self._motion_bar() and self._motion_retreat(
+                        now, out, inp, "retreat end %.1f m from the planes the disc reaches in "
+                        "%.0f s (%s)" % (c_end, left + self.cfg.yaw_reaction_s,
+                                         self._yaw_text(now))):
                     return out
             arrived, _ = self._arrived(now, inp, self.leg.end)
             if arrived:
@@ -528,7 +589,15 @@ class Executive:
             if self.motion_wait:
                 if not self.match_ok(inp):
                     return out
-                if self.still_pose4 is None or self._differs(
+                if inp.odom_position is not None:
+                    offs = self.sweep(now, self.plan, self.cfg.yaw_reaction_s)
+                    c_here = self.plan.clearance_swept(inp.odom_position, offs)
+                    if c_here < self._motion_bar() and self._motion_retreat(
+                            now, out, inp, "at the standoff, %.1f m from the planes the disc "
+                            "reaches in %.0f s (%s)" % (c_here, self.cfg.yaw_reaction_s,
+                                                        self._yaw_text(now))):
+                        return out
+                if self.still_pose4 is None or self.yaw.moving or self._differs(
                         self.still_pose4, inp.match_pose4, self.cfg.replan_translation_m,
                         self.cfg.replan_yaw_deg):
                     self.still_pose4, self.t_still = list(inp.match_pose4), now
@@ -555,17 +624,26 @@ class Executive:
         return out
 
     def _motion_retreat(self, now, out, inp, why):
-        """The turbine moved while the UAV inspects: re-plan to its newest pose (recorded as a
-        re-plan) and retreat to standoff_m against it; False if no retreat leg exists (the
-        caller re-plans and joins as without motion_retreat)."""
+        """The turbine moves (yaws faster than yaw_rate_threshold_deg_s, or its match moved
+        beyond replan_*) while the UAV inspects: re-plan to its newest pose (recorded as a
+        re-plan) and retreat to standoff_m against every plane the disc can reach (`sweep`: the
+        reaction band both ways, the measured direction over yaw_horizon_s); False if no retreat
+        leg exists (the caller re-plans and joins as without motion_retreat; retried after 1 s)."""
         if inp.odom_position is None:
             return False
+        if self.t_retreat_failed is not None and now - self.t_retreat_failed < 1.0:
+            return False
         cand = self.make_plan(inp.match_pose4)
+        # against every plane the disc can reach: the reaction band both ways, the measured
+        # direction over yaw_horizon_s (without a measured rate: the reaction band)
+        offs = self.sweep(now, cand, self.cfg.yaw_reaction_s, self.cfg.yaw_horizon_s)
         try:
-            leg = cand.retreat_leg(inp.odom_position, self.cfg.standoff_m)
+            leg = cand.retreat_leg(inp.odom_position, self.cfg.standoff_m, yaw_offsets=offs)
         except PlanError as e:
+            self.t_retreat_failed = now
             out.append(Action("log", text="%s: no retreat (%s): joining instead" % (why, e)))
             return False
+        self.t_retreat_failed = None
         was, cur = self.state, self.current
         cur_id = self.plan.stations[cur].station_id if cur >= 0 else None
         if self.state == State.DWELL:
@@ -579,10 +657,17 @@ class Executive:
             now, why + ": the turbine is moving, retreat to the standoff", was, cur_id,
             self.prev_pose4, self.plan.pose4, inp.odom_position, list(self.done),
             None if k is None else self.plan.stations[k].station_id))
+        r = self.yaw.rate
         self.replans[-1]["retreat"] = {"length_m": round(leg.length_m(), 2),
                                        "standoff_m": self.cfg.standoff_m,
                                        "from_clearance_m": round(self.plan.clearance(
-                                           inp.odom_position), 2)}
+                                           inp.odom_position), 2),
+                                       "yaw_rate_deg_s": None if r is None
+                                       else round(math.degrees(r), 3),
+                                       "swept_yaw_deg": [round(math.degrees(offs[0]), 2),
+                                                         round(math.degrees(offs[-1]), 2)],
+                                       "leg_min_clearance_swept_m": round(leg.min_clearance_m,
+                                                                          2)}
         out.append(Action("replan", value=self.replans[-1]))
         self.motion_wait, self.still_pose4 = True, None
         self.resume_to = self.current
@@ -593,6 +678,12 @@ class Executive:
                     self.plan.clearance(inp.odom_position), self.cfg.superseded_pose_s),
                  now, out)
         return True
+
+    def _motion_bar(self):
+        """The clearance (m) a position must keep against the planes the disc can reach: the
+        plan's safe_distance + margin."""
+        i = self.plan.inspection
+        return i.safe_distance + i.margin
 
     def _continue(self, now, out, inp, join, after_move=False):
         k = self.next_undone()
@@ -615,6 +706,9 @@ class Executive:
             return
         if self.plan is None:
             self._to(State.WAIT_MATCH, why, now, out)
+            return
+        if self.yawing() and self._motion_retreat(
+                now, out, inp, "%s, but the turbine is yawing (%s)" % (why, self._yaw_text(now))):
             return
         moved = self.moved(inp.match_pose4)
         if moved:

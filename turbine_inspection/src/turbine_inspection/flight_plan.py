@@ -158,6 +158,30 @@ class FlightPlan:
         c = self.geometry.clearances(self.to_turbine(np.atleast_2d(pts)))
         return float(min(float(v.min()) for v in c.values()))
 
+    def sweep_radius_m(self):
+        """Distance (m) from the tower axis of the turbine's farthest point (a blade tip): what
+        a yaw step moves most (spacing of the swept planes, yaw_track.YawTrack.sweep)."""
+        t = self.turbine
+        return math.hypot(t.rotor_overhang + t.rotor_width, t.rotor_radius)
+
+    def clearances_swept(self, pts, yaw_offsets):
+        """Per world point, the minimum clearance (m) over rotor/hub/tower/nacelle against this
+        plan's turbine turned about its tower axis by each of `yaw_offsets` (rad; the planes a
+        yawing nacelle can reach): (N,) array."""
+        q = self.to_turbine(np.atleast_2d(pts))
+        d = -np.asarray(yaw_offsets, float)  # the turbine turned by +a = the point by -a
+        c, s = np.cos(d)[:, None], np.sin(d)[:, None]
+        rot = np.stack([c * q[None, :, 0] - s * q[None, :, 1],
+                        s * q[None, :, 0] + c * q[None, :, 1],
+                        np.broadcast_to(q[None, :, 2], c.shape[:1] + q.shape[:1])], axis=2)
+        cl = self.geometry.clearances(rot.reshape(-1, 3))
+        m = np.min(np.stack([v for v in cl.values()]), axis=0)
+        return m.reshape(len(d), len(q)).min(axis=0)
+
+    def clearance_swept(self, pts, yaw_offsets):
+        """Minimum of `clearances_swept` over the points (m)."""
+        return float(self.clearances_swept(pts, yaw_offsets).min())
+
     def check(self, positions, also=(), relax_first=False):
         """Raise PlanError unless the straight segments through `positions` keep safe_distance +
         margin (and min_altitude) against this plan's turbine pose, and safe_distance against
@@ -401,20 +425,29 @@ class FlightPlan:
             out = min(out, float(min(float(v.min()) for v in c.values())))
         return out
 
-    def retreat_leg(self, uav_pos, standoff_m, step_m=0.5, max_m=60.0):
+    def retreat_leg(self, uav_pos, standoff_m, step_m=0.5, max_m=60.0, yaw_offsets=None):
         """Away from the nearest part of the turbine along the clearance gradient (numerical,
         in world) until the clearance reaches standoff_m; checked like every other path (the
         UAV may start inside the safe distance: then only the part beyond it is required to
-        increase, which the gradient walk guarantees)."""
+        increase, which the gradient walk guarantees). yaw_offsets (rad): the clearance is the
+        minimum against the turbine turned by each of them (every plane a yawing nacelle can
+        reach, yaw_track.YawTrack.sweep), else against this pose alone."""
+        if yaw_offsets is None:
+            def clear_pts(q):
+                c = self.geometry.clearances(self.to_turbine(q))
+                return np.min(np.stack([v for v in c.values()]), axis=0)
+        else:
+            def clear_pts(q):
+                return self.clearances_swept(q, yaw_offsets)
         p = np.asarray(uav_pos, float).copy()
         pts = [p.copy()]
         travelled = 0.0
-        while self.clearance(p) < standoff_m and travelled < max_m:
-            g = np.zeros(3)
-            for c in range(3):
-                e = np.zeros(3)
-                e[c] = 0.05
-                g[c] = (self.clearance(p + e) - self.clearance(p - e)) / 0.1
+        E = np.vstack([np.zeros(3), 0.05 * np.eye(3), -0.05 * np.eye(3)])
+        while True:
+            v = clear_pts(p + E)
+            if v[0] >= standoff_m or travelled >= max_m:
+                break
+            g = (v[1:4] - v[4:7]) / 0.1
             n = np.linalg.norm(g)
             if n < 1e-6:
                 raise PlanError("retreat: no clearance gradient at (%.1f, %.1f, %.1f)" % tuple(p))
@@ -425,12 +458,13 @@ class FlightPlan:
             p = p + g * step_m
             travelled += step_m
             pts.append(p.copy())
-        if self.clearance(p) < standoff_m:
-            raise PlanError("retreat: standoff %.1f m not reached within %.0f m" % (standoff_m,
-                                                                                   max_m))
+        if float(clear_pts(p[None, :])[0]) < standoff_m:
+            raise PlanError("retreat: standoff %.1f m not reached within %.0f m%s" % (
+                standoff_m, max_m, "" if yaw_offsets is None else
+                " against the planes the yawing disc can reach (%.1f to %.1f deg)" % (
+                    math.degrees(min(yaw_offsets)), math.degrees(max(yaw_offsets)))))
         yaw_hold = yaw_towards(pts[-1], self.T[:3, 3])
         leg = self._timed("retreat", pts, final_yaw=yaw_hold)
         leg.yaws[:] = yaw_hold
-        c = [self.clearance(q) for q in leg.positions]
-        leg.min_clearance_m = float(min(c))
+        leg.min_clearance_m = float(clear_pts(leg.positions).min())
         return leg

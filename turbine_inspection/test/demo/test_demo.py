@@ -61,7 +61,7 @@ def test_short_demo_report(tmp_path):
     assert not t["clearance_violation"] and t["min_clearance_m"] >= t["safe_distance_m"] == 15.0
     assert t["stations_flown"] == 2 and t["stations_planned"] == 13
     assert t["executive_final_state"] == "DONE", t
-    assert t["planned_clearance_m"] == 17.0 and t["tracking_margin_m"] == 2.0
+    assert t["planned_clearance_m"] == 18.0 and t["tracking_margin_m"] == 3.0
     assert len(r["stations"]) == 2 and all(s["shots"] >= 1 for s in r["stations"]), r["stations"]
     for s in r["stations"]:
         assert 0.0 <= s["arrival_error_m"] <= 1.0, s

@@ -1,0 +1,274 @@
+"""The executive's reaction to a yawing nacelle (issue 12), ROS-free: synthetic yaw ramps with a
+known truth. The executive flies the TOPP tracker emulator + the multirotor model in 5 m/s gusts
+(turbine_inspection.uav_sim, seeded); the turbine's TRUE yaw ramps at a known rate; the executive
+sees it as the demo's matcher delivers it (one accepted pose per second, stamped with its
+evidence, the pose lagging the truth at that stamp by 0.75 s, delivered 0.2 s after the stamp);
+every 50 ms the UAV's position is scored against the TRUE turbine at that instant.
+
+Seen to fail without the reaction: with the executive of the commit before it (the retreat
+triggered by a 2 deg step of the match and replaced at every further step, 4-8 retreats) the
+ramp tests fail: 13.74 m from the moving rotor in back_tip_dwell, and the retreat count / the
+reaction time (< 3.5 s, before a 2 deg match step) in every case (turbine_inspection/README.md).
+`test_the_ramps_are_dangerous_without_a_reaction`: an executive that never learns of the yaw
+goes far inside the safe distance on the same ramps (the bar is not vacuous)."""
+import math
+
+import numpy as np
+import pytest
+
+from trajectory_gen.params import InspectionParams, TurbineParams
+from trajectory_gen.geometry import TurbineGeometry
+from trajectory_gen.trajectory import generate, pose4_to_matrix
+from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
+from turbine_inspection.flight_plan import FlightPlan, resample_by_time
+from turbine_inspection.uav_sim import SimulatedUav, ToppParams, UavParams
+from turbine_inspection.yaw_track import YawTrack
+
+POSE = [10.0, -5.0, 0.0, 0.5]
+TP = TurbineParams()
+IP = InspectionParams(margin=3.0)  # the demo's planning margin (trajectory.yaml)
+BASE = generate(TP, IP)
+SAFE = IP.safe_distance
+GEOM = TurbineGeometry(TP)
+
+
+def config(**kw):
+    # the demo's executive.yaml values where they matter
+    d = dict(max_turbine_age_s=5.0, max_odometry_age_s=0.5, arrival_tolerance_m=1.0,
+             arrival_speed_mps=0.3, settle_s=1.0, min_shots=1, dwell_timeout_factor=1.5,
+             transfer_timeout_factor=2.0, hold_timeout_s=20.0, standoff_m=25.0,
+             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True,
+             superseded_pose_s=10.0, settled_yaw_deg=0.5, settled_translation_m=0.2,
+             motion_retreat=True, yaw_rate_threshold_deg_s=0.2, yaw_rate_window_s=2.5,
+             max_yaw_rate_deg_s=1.0, yaw_reaction_s=4.0, yaw_horizon_s=10.0)
+    d.update(kw)
+    return ExecutiveConfig(**d)
+
+
+class YawRamp:
+    """True yaw: POSE yaw + sign x rate x (t - t0) for total_deg, from t0 (set by the flight)."""
+
+    def __init__(self, rate_deg_s, total_deg):
+        self.rate, self.total, self.t0 = math.radians(rate_deg_s), math.radians(total_deg), None
+
+    def yaw(self, t):
+        if self.t0 is None or t <= self.t0:
+            return POSE[3]
+        d = min(abs(self.rate) * (t - self.t0), abs(self.total))
+        return POSE[3] + math.copysign(d, self.rate * self.total)
+
+
+class YawFlight:
+    """The executive in a 20 Hz loop with the emulator; the match as the demo's matcher gives
+    it (see the module docstring); the ramp starts when `start_when(executive)` first holds."""
+
+    def __init__(self, cfg, ramp, start_when, seed=1, max_stations=0, period_s=1.0,
+                 lag_s=0.75, delivery_s=0.2, noise_deg=0.03, blind=False):
+        self.cfg = cfg
+        self.ramp, self.start_when = ramp, start_when
+        self.ex = Executive(cfg, lambda p4: FlightPlan(TP, IP, p4, BASE))
+        self.ex.cfg.max_stations = max_stations
+        plan = FlightPlan(TP, IP, POSE, BASE)
+        self.start = plan.traj.pos[0] + [0, 0, 3.0]
+        self.uav = SimulatedUav(ToppParams(), UavParams(seed=seed, gust_amplitude_mps=5.0),
+                                self.start, 0.0)
+        self.rng = np.random.default_rng(seed)
+        self.period, self.lag, self.delivery, self.noise = period_s, lag_s, delivery_s, \
+            math.radians(noise_deg)
+        self.now, self.armed_t, self.seed, self.blind = 0.0, None, seed, blind
+        self.t_ev, self.match_yaw = None, POSE[3]
+        self.t_flown, self.flown, self.st_flown = [], [], []
+        self.legs, self.states = [], []
+
+    def _start(self, pos):
+        try:
+            return self.start_when(self.ex, self.now, pos)
+        except TypeError:
+            return self.start_when(self.ex, self.now)
+
+    def true_clearances(self, t, pos):
+        """Min clearance (m) of each position from rotor/hub/tower/nacelle of the TRUE turbine
+        at its time (vectorised)."""
+        t, p = np.asarray(t, float), np.asarray(pos, float)
+        yaw = np.array([self.ramp.yaw(v) for v in t])
+        q = p - np.asarray(POSE[:3])
+        c, s = np.cos(yaw), np.sin(yaw)
+        qt = np.stack([c * q[:, 0] + s * q[:, 1], -s * q[:, 0] + c * q[:, 1], q[:, 2]], axis=1)
+        return np.min(np.stack(list(GEOM.clearances(qt).values())), axis=0)
+
+    @property
+    def worst(self):
+        """(clearance m vs the TRUE turbine, (t, executive state, true yaw change deg))."""
+        c = self.true_clearances(self.t_flown, self.flown)
+        k = int(np.argmin(c))
+        return float(c[k]), (round(self.t_flown[k], 2), self.st_flown[k], round(math.degrees(
+            self.ramp.yaw(self.t_flown[k]) - POSE[3]), 2))
+
+    def step(self, dt=0.05):
+        self.now += dt
+        pos = self.uav.step(self.now)
+        if self.ramp.t0 is None and self._start(pos):
+            self.ramp.t0 = self.now
+        # the matcher: an evaluation per period, its pose the truth lag_s before its evidence
+        te = math.floor((self.now - self.delivery) / self.period) * self.period
+        if self.t_ev is None or te > self.t_ev:
+            self.t_ev = te
+            self.match_yaw = (POSE[3] if self.blind else self.ramp.yaw(te - self.lag)) + \
+                self.rng.normal(0.0, self.noise)
+        self.t_flown.append(self.now)
+        self.flown.append(pos.copy())
+        self.st_flown.append(self.ex.state.name)
+        shots = 0 if self.armed_t is None else int((self.now - self.armed_t) / 0.3)
+        inp = Inputs(True, self.now - self.t_ev, POSE[:3] + [self.match_yaw], "TRACKING",
+                     pos.copy(), float(np.linalg.norm(self.uav.model.vel)), 0.02,
+                     self.uav.tracker.status(), True, shots, [])
+        for a in self.ex.tick(self.now, inp):
+            if a.kind == "send_leg":
+                self.legs.append((self.now, a.leg))
+                self.uav.tracker.input_trajectory(*resample_by_time(a.leg, 0.01))
+            elif a.kind == "hold":
+                self.uav.tracker.reset()
+            elif a.kind == "arm":
+                self.armed_t = self.now
+            elif a.kind == "disarm":
+                self.armed_t = None
+
+    def run(self, max_s=1500.0):
+        while self.ex.state not in (State.DONE, State.FAILED, State.ABORTED):
+            assert self.now < max_s, "timed out in %s (%s), seed %d" % (
+                self.ex.state.name, self.ex.reason, self.seed)
+            self.step()
+        return self
+
+
+def dwelling_at(station_id):
+    def pred(ex, _now):
+        return ex.state == State.DWELL and ex.plan.stations[ex.current].station_id == station_id
+    return pred
+
+
+def transferring_to(station_id, before_m):
+    """While the UAV flies the leg into station_id, before_m before its end (the yaw starts
+    with the UAV moving towards the swinging disc)."""
+    def pred(ex, _now, pos=None):
+        if ex.state != State.TRANSFER or ex.plan.stations[ex.current].station_id != station_id:
+            return False
+        return pos is not None and np.linalg.norm(pos - ex.leg.end) <= before_m
+    return pred
+
+
+# the stations where a +yaw swings the disc towards the UAV (back, +y) and a -yaw (front, +y)
+CASES = [
+    # (name, rate deg/s, total deg, start predicate, stations flown)
+    ("back_tip_dwell_+1dps", 1.0, 20.0, dwelling_at(3), 6),
+    ("back_above_dwell_+1dps", 1.0, 20.0, dwelling_at(6), 8),
+    ("front_tip_dwell_-1dps", -1.0, -20.0, dwelling_at(2), 4),
+    ("back_tip_transfer_+1dps", 1.0, 20.0, transferring_to(3, 8.0), 6),
+]
+
+
+@pytest.mark.parametrize("name,rate,total,when,n", CASES, ids=[c[0] for c in CASES])
+def test_yaw_ramp_keeps_the_safe_distance_from_the_moving_rotor(name, rate, total, when, n):
+    f = YawFlight(config(), YawRamp(rate, total), when, seed=1, max_stations=n).run()
+    ex = f.ex
+    assert f.ramp.t0 is not None, "%s: the ramp never started (seed %d)" % (name, f.seed)
+    retreats = [r for r in ex.replans if r.get("retreat")]
+    assert f.worst[0] >= SAFE, (
+        "%s: flown %.2f m from the moving rotor (< %.1f m) at %s; retreats %s (seed %d)" % (
+            name, f.worst[0], SAFE, f.worst[1], [(r["t"], r["why"], r["retreat"])
+                                               for r in retreats], f.seed))
+    # the reaction came from the RATE, before the match had moved by replan_yaw_deg
+    assert retreats and "yawing" in retreats[0]["why"], [r["why"] for r in ex.replans]
+    assert retreats[0]["t"] - f.ramp.t0 < 3.5, (retreats[0]["t"] - f.ramp.t0, retreats[0])
+    assert abs(retreats[0]["yaw_change_deg"]) < ex.cfg.replan_yaw_deg, retreats[0]
+    # the running retreat is not replaced every match step (a new trajectory restarts the
+    # tracker from rest at the UAV's lagging position)
+    assert len(retreats) <= 2, [(r["t"], r["why"]) for r in retreats]
+    # every station flown after all (re-planned around the new pose): coverage kept
+    assert ex.state == State.DONE, (ex.state.name, ex.reason)
+    assert sorted(ex.done) == list(range(n)), ex.done
+
+
+def test_the_ramps_are_dangerous_without_a_reaction():
+    """The bar above is not vacuous: the same ramps flown by an executive that never learns of
+    the yaw (the match frozen at the start pose) go far inside the safe distance."""
+    for name, rate, total, when, n in CASES:
+        if "tip" not in name:
+            continue
+        f = YawFlight(config(), YawRamp(rate, total), when, seed=1, max_stations=n,
+                      blind=True).run()
+        assert f.worst[0] < SAFE - 3.0, (name, f.worst)
+
+
+def test_yaw_track_rate_and_detection_on_a_known_ramp():
+    rng = np.random.default_rng(7)
+    tr = YawTrack(2.5, math.radians(0.2))
+    t0, rate = 20.0, math.radians(1.0)
+    detected = None
+    for k in range(60):
+        t = float(k)
+        truth = 0.3 + rate * max(0.0, t - 0.75 - t0)
+        tr.add(t, truth + rng.normal(0.0, math.radians(0.03)))
+        if tr.moving and detected is None:
+            detected = t
+        if t < t0 + 1:
+            assert not tr.moving, ("still turbine taken as moving at %.0f s: rate %.3f deg/s "
+                                   "(seed 7)" % (t, math.degrees(tr.rate)))
+    assert detected is not None and detected - t0 <= 2.5, detected
+    # the fitted rate converges to the truth within the window
+    tr2 = YawTrack(2.5, math.radians(0.2))
+    for k in range(10):
+        tr2.add(float(k), rate * k)
+    assert abs(math.degrees(tr2.rate) - 1.0) < 1e-9
+    assert abs(tr2.yaw_at(12.0) - rate * 12.0) < 1e-9
+    # a repeated evidence stamp is the same evaluation; an older one restarts the track
+    assert not tr2.add(9.0, rate * 9.0)
+    assert tr2.add(3.0, 0.0) and tr2.rate is None
+
+
+def test_yaw_track_ignores_a_refinement_step():
+    """A still match that refines by 0.3 deg in one evaluation (seen in the demo: 0.15-0.28 deg)
+    is not a moving turbine."""
+    tr = YawTrack(2.5, math.radians(0.2))
+    for k in range(10):
+        tr.add(float(k), math.radians(30.0 + (0.3 if k >= 5 else 0.0)))
+        assert not tr.moving, (k, math.degrees(tr.rate))
+
+
+def test_sweep_covers_every_plane_reached_within_the_reaction_time():
+    """Every point's clearance against the turbine at ANY yaw the disc reaches within the
+    reaction time at max rate (either direction) is >= the swept clearance - 0.05 m (the
+    spacing's bound), and the swept one is never above the one at the current yaw."""
+    tr = YawTrack(2.5, math.radians(0.2))
+    for k in range(4):
+        tr.add(float(k), POSE[3])
+    plan = FlightPlan(TP, IP, POSE, BASE)
+    offs = tr.sweep(3.0, POSE[3], math.radians(1.0), 4.0, radius_m=plan.sweep_radius_m())
+    assert math.isclose(math.degrees(offs[0]), -4.0, abs_tol=1e-6) and \
+        math.isclose(math.degrees(offs[-1]), 4.0, abs_tol=1e-6), np.degrees(offs[[0, -1]])
+    rng = np.random.default_rng(3)
+    pts = np.array([st.position for st in plan.stations]) + rng.normal(0, 1.0, (len(plan.stations), 3))
+    swept = plan.clearances_swept(pts, offs)
+    for a in rng.uniform(-4.0, 4.0, 200):
+        c = FlightPlan(TP, IP, POSE[:3] + [POSE[3] + math.radians(a)], BASE)
+        each = np.array([c.clearance(p) for p in pts])
+        assert np.all(each >= swept - 0.05), (a, (each - swept).min())
+    assert np.all(swept <= np.array([plan.clearance(p) for p in pts]) + 1e-9)
+    # moving at +1 deg/s: the retreat's sweep extends over the horizon in that direction only
+    tr.reset()
+    for k in range(4):
+        tr.add(float(k), POSE[3] + math.radians(1.0) * k)
+    o = tr.sweep(3.0, POSE[3] + math.radians(3.0), math.radians(1.0), 4.0, 10.0,
+                 radius_m=plan.sweep_radius_m())
+    assert math.isclose(math.degrees(o[0]), -4.0, abs_tol=1e-6) and \
+        math.isclose(math.degrees(o[-1]), 10.0, abs_tol=1e-6), np.degrees(o[[0, -1]])
+
+
+def test_retreat_against_the_sweep_keeps_the_standoff_from_every_plane():
+    plan = FlightPlan(TP, IP, POSE, BASE)
+    st = plan.stations[3]  # back, +y, 23.8 m out: a +yaw swings the disc towards it
+    offs = np.radians(np.linspace(-4.0, 14.0, 200))
+    leg = plan.retreat_leg(st.position, 25.0, yaw_offsets=offs)
+    c = plan.clearances_swept(leg.positions, offs)
+    assert c[-1] >= 25.0 and np.all(np.diff(c) > -1e-6), (c[0], c[-1], np.diff(c).min())
+    assert plan.clearance(leg.end) >= 25.0
