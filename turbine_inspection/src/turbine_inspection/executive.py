@@ -604,11 +604,21 @@ class Executive:
                     return out
                 if now - self.t_still < self.cfg.superseded_pose_s:
                     return out
-                # held still: the poses before are refuted; continue around the newest one
+                # held still: the poses before (the one the retreat was planned around
+                # included) are refuted; re-plan around the newest one and continue from there
                 self.motion_wait = False
-                self.prev_pose4 = None
-                self._resume(now, out, inp, "the turbine held still for %.0f s at the standoff"
-                             % (now - self.t_still))
+                was_pose = self.plan.pose4
+                self.prev_pose4, self.plan = None, self.make_plan(inp.match_pose4)
+                self.t_replan, self.retried_confirmed = now, False
+                self._persist()
+                k = self.next_undone()
+                why = "the turbine held still for %.0f s at the standoff" % (now - self.t_still)
+                self.replans.append(replan_record(
+                    now, why + ": re-planned around its newest pose (the poses before refuted)",
+                    self.state, None, was_pose, self.plan.pose4, inp.odom_position,
+                    list(self.done), None if k is None else self.plan.stations[k].station_id))
+                out.append(Action("replan", value=self.replans[-1]))
+                self._resume(now, out, inp, why)
                 return out
             if not self.why_not(inp):
                 self._resume(now, out, inp, "conditions back after the retreat")

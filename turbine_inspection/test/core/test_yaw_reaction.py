@@ -46,7 +46,8 @@ def config(**kw):
 
 
 class YawRamp:
-    """True yaw: POSE yaw + sign x rate x (t - t0) for total_deg, from t0 (set by the flight)."""
+    """True yaw: POSE yaw + rate x (t - t0) until it has turned total_deg (a magnitude; the
+    direction is the rate's), from t0 (set by the flight)."""
 
     def __init__(self, rate_deg_s, total_deg):
         self.rate, self.total, self.t0 = math.radians(rate_deg_s), math.radians(total_deg), None
@@ -55,7 +56,7 @@ class YawRamp:
         if self.t0 is None or t <= self.t0:
             return POSE[3]
         d = min(abs(self.rate) * (t - self.t0), abs(self.total))
-        return POSE[3] + math.copysign(d, self.rate * self.total)
+        return POSE[3] + math.copysign(d, self.rate)
 
 
 class YawFlight:
@@ -162,7 +163,7 @@ CASES = [
     # (name, rate deg/s, total deg, start predicate, stations flown)
     ("back_tip_dwell_+1dps", 1.0, 20.0, dwelling_at(3), 6),
     ("back_above_dwell_+1dps", 1.0, 20.0, dwelling_at(6), 8),
-    ("front_tip_dwell_-1dps", -1.0, -20.0, dwelling_at(2), 4),
+    ("front_tip_dwell_-1dps", -1.0, 20.0, dwelling_at(2), 4),
     ("back_tip_transfer_+1dps", 1.0, 20.0, transferring_to(3, 8.0), 6),
 ]
 
@@ -184,6 +185,14 @@ def test_yaw_ramp_keeps_the_safe_distance_from_the_moving_rotor(name, rate, tota
     # the running retreat is not replaced every match step (a new trajectory restarts the
     # tracker from rest at the UAV's lagging position)
     assert len(retreats) <= 2, [(r["t"], r["why"]) for r in retreats]
+    # once still, one re-plan around the final pose and a join that is found at once (the
+    # poses before are refuted, not checked against)
+    still = [r for r in ex.replans if "held still" in r["why"]]
+    assert still and still[-1]["join"] is not None, still
+    assert not any(r.get("join_failures") for r in ex.replans), [
+        (r["why"], r["join_failures"]) for r in ex.replans if r.get("join_failures")]
+    assert abs(math.degrees(still[-1]["pose_to"][3] - POSE[3]) - math.copysign(total, rate)) \
+        < 1.0, still[-1]
     # every station flown after all (re-planned around the new pose): coverage kept
     assert ex.state == State.DONE, (ex.state.name, ex.reason)
     assert sorted(ex.done) == list(range(n)), ex.done
