@@ -12,6 +12,10 @@
     operator abort (any state) --> ABORT (clearance-checked path to the start) --> ABORTED
     a moved match (beyond replan thresholds) --> the leg is replaced by a join from the UAV's
              position to the first undone station, checked against old and new pose.
+    a YAWING turbine (the match's yaw rate > yaw_rate_threshold_deg_s, yaw_track) with
+             motion_retreat --> disarm, RETREAT against every plane the disc can reach (not
+             replaced while its end stays safe) --> HOLD_SAFE until it held still
+             superseded_pose_s --> re-plan around the final pose, join (docs/CONTRACTS.md 8.6)
 
 The node feeds `tick(now, inputs)` and executes the returned actions; it never decides. Times are
 seconds of the node's clock. Progress (stations done, start point) is written through `store`
