@@ -272,20 +272,25 @@ ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::
   const CloudField& fx = l.fields[std::size_t(findField(l, "x"))];
   const CloudField& fy = l.fields[std::size_t(findField(l, "y"))];
   const CloudField& fz = l.fields[std::size_t(findField(l, "z"))];
-  auto at = [&](std::size_t i) {
-    return data + std::size_t(i / l.width) * l.row_step + std::size_t(i % l.width) * l.point_step;
+  // Row by row (no division per point): point i = row i / width, column i % width.
+  const auto forEachPoint = [&](auto&& f) {
+    std::size_t i = 0;
+    for (std::uint32_t r = 0; r < l.height; ++r) {
+      const std::uint8_t* p = data + std::size_t(r) * l.row_step;
+      for (std::uint32_t c = 0; c < l.width; ++c, ++i, p += l.point_step) f(i, p);
+    }
   };
   points->resize(n);
   points->width = l.width;
   points->height = l.height;
   points->is_dense = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = at(i);
-    pcl::PointXYZ& q = (*points)[i];
-    std::memcpy(&q.x, p + fx.offset, 4);
-    std::memcpy(&q.y, p + fy.offset, 4);
-    std::memcpy(&q.z, p + fz.offset, 4);
-  }
+  pcl::PointXYZ* const out = points->points.data();
+  const std::size_t ox = fx.offset, oy = fy.offset, oz = fz.offset;
+  forEachPoint([&](std::size_t i, const std::uint8_t* p) {
+    std::memcpy(&out[i].x, p + ox, 4);
+    std::memcpy(&out[i].y, p + oy, 4);
+    std::memcpy(&out[i].z, p + oz, 4);
+  });
 
   // ---- which field holds the time, and in which unit
   int tf = -1;
@@ -316,15 +321,48 @@ ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::
   }
   const CloudField& ft = l.fields[std::size_t(tf)];
   r.time_field = ft.name;
-  std::vector<double> raw(n);
+  // The raw values (reused buffer of the calling thread: no allocation per scan).
+  static thread_local std::vector<double> raw;
+  raw.resize(n);
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin, vfirst = 0;
   bool have_first = false;
+  const std::size_t ot = ft.offset;
+  const auto readAll = [&](auto read) {
+    forEachPoint([&](std::size_t i, const std::uint8_t* p) { raw[i] = read(p + ot); });
+  };
+  switch (ft.datatype) {  // one loop per type, not a switch per point
+    case kUint32:
+      readAll([](const std::uint8_t* p) {
+        std::uint32_t v;
+        std::memcpy(&v, p, 4);
+        return double(v);
+      });
+      break;
+    case kFloat32:
+      readAll([](const std::uint8_t* p) {
+        float v;
+        std::memcpy(&v, p, 4);
+        return double(v);
+      });
+      break;
+    case kFloat64:
+      readAll([](const std::uint8_t* p) {
+        double v;
+        std::memcpy(&v, p, 8);
+        return v;
+      });
+      break;
+    default: {
+      const std::uint8_t type = ft.datatype;
+      readAll([type](const std::uint8_t* p) { return readScalar(p, type); });
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    raw[i] = readScalar(at(i) + ft.offset, ft.datatype);
-    if (std::isfinite(raw[i])) {
-      vmin = std::min(vmin, raw[i]);
-      vmax = std::max(vmax, raw[i]);
-      if (!have_first) vfirst = raw[i], have_first = true;
+    const double v = raw[i];
+    if (std::isfinite(v)) {
+      vmin = std::min(vmin, v);
+      vmax = std::max(vmax, v);
+      if (!have_first) vfirst = v, have_first = true;
     }
   }
   const bool is_float = ft.datatype == kFloat32 || ft.datatype == kFloat64;

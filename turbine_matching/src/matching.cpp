@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -147,11 +148,95 @@ NearestGrid::NearestGrid(const pcl::PointCloud<pcl::PointXYZL>& cloud, double ma
   }
 }
 
+// ---------------------------------------------------------------- exact nearest
+ExactNearest::ExactNearest(const pcl::PointCloud<pcl::PointXYZL>& cloud, const NearestGrid& grid,
+                           float bucket_m, float max_radius_m)
+    : grid_(&grid), cloud_(&cloud), inv_bucket_(1.0f / bucket_m), max_radius_(max_radius_m) {
+  Eigen::Vector3f mn(1e9f, 1e9f, 1e9f), mx(-1e9f, -1e9f, -1e9f);
+  for (const auto& p : cloud) {
+    mn = mn.cwiseMin(p.getVector3fMap());
+    mx = mx.cwiseMax(p.getVector3fMap());
+  }
+  if (cloud.empty()) mn = mx = Eigen::Vector3f::Zero();
+  if (cloud.size() >= (std::size_t{1} << 24))
+    max_radius_ = -1;  // indices exact as floats only below
+  origin_ = mn;
+  const Eigen::Vector3f ext = (mx - mn) * inv_bucket_;
+  nx_ = int(ext.x()) + 1;
+  ny_ = int(ext.y()) + 1;
+  nz_ = int(ext.z()) + 1;
+  const auto bucket = [&](const Eigen::Vector3f& p) {
+    const Eigen::Vector3f f = (p - origin_) * inv_bucket_;
+    const int x = std::min(nx_ - 1, std::max(0, int(f.x())));
+    const int y = std::min(ny_ - 1, std::max(0, int(f.y())));
+    const int z = std::min(nz_ - 1, std::max(0, int(f.z())));
+    return (std::size_t(z) * std::size_t(ny_) + std::size_t(y)) * std::size_t(nx_) + std::size_t(x);
+  };
+  start_.assign(std::size_t(nx_) * std::size_t(ny_) * std::size_t(nz_) + 1, 0);
+  for (const auto& p : cloud) ++start_[bucket(p.getVector3fMap()) + 1];
+  for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
+  pts_.resize(cloud.size());
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {  // each bucket's points in index order
+    const auto& p = cloud[i];
+    pts_[std::size_t(fill[bucket(p.getVector3fMap())]++)] =
+        Eigen::Vector4f(p.x, p.y, p.z, float(i));  // exact as a float up to 2^24 points
+  }
+}
+
+bool ExactNearest::nearest(const Eigen::Vector3f& q, int* index, float* sq_dist) const {
+  const int a = grid_->nearest(q);
+  if (a < 0) return false;
+  // FLANN's L2_Simple: float, summed x, y, z in this order.
+  const auto dist2 = [&q](float x, float y, float z) {
+    const float dx = q.x() - x, dy = q.y() - y, dz = q.z() - z;
+    float r = 0;
+    r += dx * dx;
+    r += dy * dy;
+    r += dz * dz;
+    return r;
+  };
+  const auto& pa = (*cloud_)[std::size_t(a)];
+  float best = dist2(pa.x, pa.y, pa.z);
+  int best_i = a;
+  // every strictly closer point is within r (the margin covers the float rounding of the bounds)
+  const float r = std::sqrt(best) * 1.0001f + 1e-3f;
+  if (r > max_radius_) return false;
+  const Eigen::Vector3f lo =
+      (q - origin_) * inv_bucket_ - Eigen::Vector3f::Constant(r * inv_bucket_);
+  const Eigen::Vector3f hi =
+      (q - origin_) * inv_bucket_ + Eigen::Vector3f::Constant(r * inv_bucket_);
+  const int x0 = std::max(0, int(std::floor(lo.x()))),
+            x1 = std::min(nx_ - 1, int(std::floor(hi.x())));
+  const int y0 = std::max(0, int(std::floor(lo.y()))),
+            y1 = std::min(ny_ - 1, int(std::floor(hi.y())));
+  const int z0 = std::max(0, int(std::floor(lo.z()))),
+            z1 = std::min(nz_ - 1, int(std::floor(hi.z())));
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y) {
+      const std::size_t row =
+          (std::size_t(z) * std::size_t(ny_) + std::size_t(y)) * std::size_t(nx_);
+      const int b = start_[row + std::size_t(x0)], e = start_[row + std::size_t(x1) + 1];
+      for (int k = b; k < e; ++k) {  // the buckets x0..x1 of a row are contiguous
+        const Eigen::Vector4f& p = pts_[std::size_t(k)];
+        const float d = dist2(p.x(), p.y(), p.z());
+        if (d < best) {
+          best = d;
+          best_i = int(p.w());
+        }
+      }
+    }
+  *index = best_i;
+  *sq_dist = best;
+  return true;
+}
+
 // ---------------------------------------------------------------- ICP
 Icp4Dof::Icp4Dof(pcl::PointCloud<pcl::PointXYZL>::ConstPtr target, const IcpConfig& cfg)
     : target_(std::move(target)), cfg_(cfg) {
   tree_.setInputCloud(target_);
   grid_ = std::make_unique<NearestGrid>(*target_, cfg_.max_correspondence_start_m + 1.0);
+  exact_ = std::make_unique<ExactNearest>(*target_, *grid_);
 }
 
 double Icp4Dof::fitnessApprox(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose4D& T) const {
@@ -232,7 +317,10 @@ double Icp4Dof::fitness(const pcl::PointCloud<pcl::PointXYZ>& source, const Pose
     q.x = float(c * p.x - s * p.y + T.x);
     q.y = float(s * p.x + c * p.y + T.y);
     q.z = float(p.z + T.z);
-    if (tree_.nearestKSearch(q, 1, idx, d2) < 1) continue;
+    // the exact nearest: from the buckets near the target, else from the kd-tree
+    if (!exact_->nearest(q.getVector3fMap(), &idx[0], &d2[0]) &&
+        tree_.nearestKSearch(q, 1, idx, d2) < 1)
+      continue;
     sum += d2[0];
     inliers += d2[0] <= inl2;
     if (nearest) (*nearest)[i] = idx[0];

@@ -156,15 +156,21 @@ void RecentPoints::CellSet::reset(std::size_t n) {
   mask = cap - 1;
 }
 
-void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& all) {
+void RecentPoints::add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& all, bool thinned) {
   // Thinned on the way in: the first point of each leaf cell, in scan order, is the only one
   // extract() could ever return of this scan (the same output, a fraction of the work and memory).
-  const float inv = float(1.0 / leaf_m_);
-  cells_.reset(all.size());
   pcl::PointCloud<pcl::PointXYZ> pts;
-  pts.reserve(all.size() / 4);
-  for (const auto& p : all)
-    if (cells_.insert(recentCell(p, inv))) pts.push_back(p);
+  if (thinned) {
+    pts.swap(all);
+  } else {
+    const float inv = invLeaf();
+    cells_.reset(all.size());
+    pts.reserve(all.size() / 4);
+    for (const auto& p : all)
+      if (cells_.insert(recentCell(p, inv))) pts.push_back(p);
+  }
+  // held for the whole window: no slack from the vector's growth
+  if (pts.points.capacity() > pts.size() + pts.size() / 4) pts.points.shrink_to_fit();
   pts.width = std::uint32_t(pts.size());
   pts.height = 1;
   scans_.emplace_back(stamp_s, std::move(pts));
@@ -183,7 +189,7 @@ std::size_t RecentPoints::memoryBytes() const {
 
 void RecentPoints::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
   out->clear();
-  const float inv = float(1.0 / leaf_m_);
+  const float inv = invLeaf();
   std::size_t n = 0;
   for (const auto& s : scans_) n += s.second.size();
   cells_.reset(n);
@@ -219,9 +225,10 @@ bool Pipeline::addScan(const ScanInput& scan, double stamp_s, ScanStats* stats) 
   last_stamp_ = stamp_s;
   pcl::PointCloud<pcl::PointXYZ> world;
   ScanInput in = scan;
-  in.world_points_out = &world;
+  const bool thinned = recent_.sameCells(map_);  // the map thins the scan while inserting it
+  (thinned ? in.first_in_voxel_out : in.world_points_out) = &world;
   const ScanStats st = map_.insertScan(in, cfg_.filter);
-  recent_.add(stamp_s, std::move(world));
+  recent_.add(stamp_s, std::move(world), thinned);
   if (stats) *stats = st;
   return ok;
 }

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
-#include <unordered_map>
 
 namespace turbine_matching {
 
@@ -160,54 +159,97 @@ std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::Point
   if (n == 0) return clusters;
   const float tol = float(cfg.tolerance_m);
   const float tol2 = tol * tol;
-  const float inv = 1.0f / tol;
-  // Bucket points by cell (cell edge = tolerance: neighbours within tol are in the 27-cell block).
-  std::unordered_map<std::uint64_t, std::vector<int>> grid;
-  grid.reserve(n / 4 + 16);
-  std::vector<std::array<std::int64_t, 3>> cell(n);
+  // Cells of edge tol / sqrt(3) (a hair less): any two points of one cell are within tol, so a
+  // cell is connected by itself and two cells are joined by the FIRST pair within tol found
+  // between them (no all-pairs test); a neighbour within tol is at most 2 cells away per axis.
+  const float edge = tol / std::sqrt(3.0f) * 0.999f;
+  const float inv = 1.0f / edge;
+  // Flat open-addressing table key -> cell id (no node allocation per cell).
+  std::size_t cap = 64;
+  while (cap < 2 * n) cap <<= 1;
+  const std::size_t mask = cap - 1;
+  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::vector<std::uint64_t> keys(cap, kEmpty);
+  std::vector<int> ids(cap, -1);
+  const auto slotOf = [&](std::uint64_t k) {
+    std::uint64_t h = k;
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    h ^= h >> 31;
+    std::size_t i = std::size_t(h) & mask;
+    while (keys[i] != kEmpty && keys[i] != k) i = (i + 1) & mask;
+    return i;
+  };
+  std::vector<int> cell_of(n, -1);
+  std::vector<std::array<std::int64_t, 3>> coord;  // per cell
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = in[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-      cell[i] = {INT64_MIN, 0, 0};
-      continue;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    const std::array<std::int64_t, 3> c = {std::int64_t(std::floor(p.x * inv)),
+                                           std::int64_t(std::floor(p.y * inv)),
+                                           std::int64_t(std::floor(p.z * inv))};
+    const std::uint64_t k = cellKey(c[0], c[1], c[2]);
+    const std::size_t s = slotOf(k);
+    if (keys[s] == kEmpty) {
+      keys[s] = k;
+      ids[s] = int(coord.size());
+      coord.push_back(c);
     }
-    cell[i] = {std::int64_t(std::floor(p.x * inv)), std::int64_t(std::floor(p.y * inv)),
-               std::int64_t(std::floor(p.z * inv))};
-    grid[cellKey(cell[i][0], cell[i][1], cell[i][2])].push_back(int(i));
+    cell_of[i] = ids[s];
   }
-  UnionFind uf(n);
-  for (const auto& kv : grid) {
-    const std::vector<int>& here = kv.second;
-    const auto& c = cell[here[0]];
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
+  // Points grouped by cell (counting sort: each cell's points in index order).
+  const std::size_t cells = coord.size();
+  std::vector<int> start(cells + 1, 0), members(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (cell_of[i] >= 0) ++start[std::size_t(cell_of[i]) + 1];
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (cell_of[i] >= 0) members[std::size_t(fill[std::size_t(cell_of[i])]++)] = int(i);
+  }
+  UnionFind uf(cells);
+  for (std::size_t a = 0; a < cells; ++a) {
+    const auto& c = coord[a];
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dz = -2; dz <= 2; ++dz) {
+          // each unordered pair of cells once: the lexicographically positive offsets
+          if (dx < 0 || (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))) continue;
+          // the closest two points of the two cells can be: skip cells farther than tol
+          const auto gap = [edge](int d) { return float(std::max(0, std::abs(d) - 1)) * edge; };
+          const float gx = gap(dx), gy = gap(dy), gz = gap(dz);
+          if (gx * gx + gy * gy + gz * gz > tol2) continue;
           const std::uint64_t nk = cellKey(c[0] + dx, c[1] + dy, c[2] + dz);
-          if (nk < kv.first) continue;  // each unordered pair of cells once
-          auto it = grid.find(nk);
-          if (it == grid.end()) continue;
-          const std::vector<int>& there = it->second;
-          const bool same = nk == kv.first;
-          for (std::size_t a = 0; a < here.size(); ++a) {
-            const auto& pa = in[here[a]];
-            for (std::size_t b = same ? a + 1 : 0; b < there.size(); ++b) {
-              const auto& pb = in[there[b]];
-              const float dxv = pa.x - pb.x, dyv = pa.y - pb.y, dzv = pa.z - pb.z;
-              if (dxv * dxv + dyv * dyv + dzv * dzv <= tol2) uf.unite(here[a], there[b]);
+          const std::size_t s = slotOf(nk);
+          if (keys[s] == kEmpty) continue;
+          const int b = ids[s];
+          if (uf.find(int(a)) == uf.find(b)) continue;  // already one cluster
+          bool joined = false;
+          for (int ia = start[a]; ia < start[a + 1] && !joined; ++ia) {
+            const auto& pa = in[std::size_t(members[std::size_t(ia)])];
+            for (int ib = start[std::size_t(b)]; ib < start[std::size_t(b) + 1]; ++ib) {
+              const auto& pb = in[std::size_t(members[std::size_t(ib)])];
+              const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
+              if (ex * ex + ey * ey + ez * ez <= tol2) {
+                joined = true;
+                break;
+              }
             }
           }
+          if (joined) uf.unite(int(a), b);
         }
   }
-  std::unordered_map<int, int> root_to_cluster;
+  // Cluster ids in the order of their first point (as before), then sorted by size.
+  std::vector<int> cluster_of_root(cells, -1);
   for (std::size_t i = 0; i < n; ++i) {
-    if (cell[i][0] == INT64_MIN) continue;
-    const int r = uf.find(int(i));
-    auto it = root_to_cluster.find(r);
-    if (it == root_to_cluster.end()) {
-      it = root_to_cluster.emplace(r, int(clusters.size())).first;
+    if (cell_of[i] < 0) continue;
+    const int r = uf.find(cell_of[i]);
+    if (cluster_of_root[std::size_t(r)] < 0) {
+      cluster_of_root[std::size_t(r)] = int(clusters.size());
       clusters.emplace_back();
     }
-    clusters[it->second].push_back(int(i));
+    clusters[std::size_t(cluster_of_root[std::size_t(r)])].push_back(int(i));
   }
   clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
                                 [&](const std::vector<int>& c) {

@@ -101,8 +101,9 @@ bool VoxelMap::key(const Eigen::Vector3f& p, std::uint64_t* k) const {
   return true;
 }
 
-void VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {
+bool VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {
   Voxel& v = findOrInsert(k);
+  const bool first = v.count == 0 || v.last_scan != std::uint32_t(scans_);
   if (v.count < cfg_.max_points_per_voxel) {
     v.sum += p;
     ++v.count;
@@ -111,6 +112,7 @@ void VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {
     v.sum += p - v.sum / float(v.count);
   }
   v.last_scan = std::uint32_t(scans_);
+  return first;
 }
 
 ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f) {
@@ -180,7 +182,9 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       ++st.out_of_map;
       continue;
     }
-    insertPoint(pw, k);
+    const bool first = insertPoint(pw, k);
+    if (first && scan.first_in_voxel_out)
+      scan.first_in_voxel_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
     if (scan.world_points_out)
       scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
     ++st.inserted;

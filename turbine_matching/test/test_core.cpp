@@ -150,6 +150,51 @@ TEST(Pose4D, ComposeInverseRoundTrip) {
   EXPECT_NEAR(angleDiff(m.yaw, a.compose(b).yaw), 0, 1e-12);
 }
 
+// ------------------------------------------------------------------ exact nearest
+TEST(ExactNearest, GivesTheKdTreesDistanceNearTheModelAndDefersFarQueries) {
+  // The matcher's scores use ExactNearest where it answers: it must give the kd-tree's squared
+  // distance bit for bit (and its point, or an equidistant one), and refuse what it cannot bound.
+  TurbineMatcher matcher{MatcherConfig()};
+  Icp4Dof icp(matcher.model(), IcpConfig());
+  const auto& model = *matcher.model();
+  const std::uint32_t seed = 31;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, model.size() - 1);
+  std::normal_distribution<float> n(0.f, 0.4f);
+  std::uniform_real_distribution<float> u(-60.f, 90.f);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  int answered = 0, deferred = 0, other_point = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::Vector3f q;
+    if (k % 4 == 3) {
+      q = Eigen::Vector3f(u(rng), u(rng), u(rng));  // anywhere, mostly far from the model
+    } else {
+      q = model[pick(rng)].getVector3fMap() + Eigen::Vector3f(n(rng), n(rng), n(rng));
+    }
+    int i = -1;
+    float sq = -1;
+    pcl::PointXYZL p;
+    p.x = q.x();
+    p.y = q.y();
+    p.z = q.z();
+    ASSERT_EQ(icp.tree().nearestKSearch(p, 1, idx, d2), 1);
+    if (!icp.exact().nearest(q, &i, &sq)) {
+      ++deferred;
+      EXPECT_GT(d2[0], 0.f);
+      continue;
+    }
+    ++answered;
+    ASSERT_EQ(sq, d2[0]) << "query " << k << " (" << q.transpose() << "): " << sq
+                         << " vs the kd-tree's " << d2[0];
+    if (i != idx[0]) ++other_point;
+  }
+  EXPECT_GT(answered, 14000) << answered << " answered, " << deferred << " deferred";
+  EXPECT_GT(deferred, 500) << "no far query was deferred to the kd-tree";
+  EXPECT_LT(other_point, 200) << other_point << " equidistant points chosen instead";
+}
+
 // ------------------------------------------------------------------ ICP
 TEST(Icp4Dof, ConvergesFromOffsetGuessAndSurfaceRefinementCentresTheSlab) {
   // Volumetric ICP alone captures the pose but leaves the thin swept slab free to tilt inside the
@@ -1017,6 +1062,60 @@ TEST(RecentPoints, NewestScanWinsEachCellAndOldScansExpire) {
   EXPECT_EQ(differ, 0u) << differ << " of " << got.size() << " points differ from the reference";
   recent.extract(&got);  // the reused scratch gives the same again
   EXPECT_EQ(got.size(), want.size());
+}
+
+TEST(RecentPoints, TheMapsFirstPointPerVoxelIsTheSameThinning) {
+  // The map builder hands RecentPoints the map's first point of the scan in each voxel
+  // (ScanInput::first_in_voxel_out) instead of every inserted point: the recent points must be
+  // the same points in the same order as RecentPoints' own thinning of all inserted points, also
+  // when voxels already hold earlier scans, are evicted and come back, and for negative
+  // coordinates.
+  const std::uint32_t seed = 23;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-4.f, 4.f);  // ~8 points per voxel and scan
+  VoxelMapConfig cfg;
+  cfg.leaf_size_m = 0.5;
+  cfg.max_distance_m = 6;  // evictions as the sensor moves
+  cfg.prune_every_scans = 3;
+  VoxelMap map(cfg);
+  RecentPoints own(2.0, 0.5), from_map(2.0, 0.5);
+  ASSERT_TRUE(from_map.sameCells(map));
+  EXPECT_FALSE(RecentPoints(2.0, 0.4).sameCells(map));
+  std::size_t thinned_total = 0, inserted_total = 0;
+  std::set<std::uint64_t> ever;  // every voxel key that ever held a point
+  for (int k = 0; k < 60; ++k) {
+    Cloud scan;
+    for (int i = 0; i < 4000; ++i) scan.push_back(pcl::PointXYZ(u(rng), u(rng), 0.3f * u(rng)));
+    ScanInput in;
+    in.points = &scan;
+    in.T_world_sensor_start.translation() = Eigen::Vector3f(-3.f + 0.4f * float(k), 0.1f * k, 2);
+    Cloud all, first;
+    in.world_points_out = &all;
+    in.first_in_voxel_out = &first;
+    const ScanStats st = map.insertScan(in, ScanFilterConfig());
+    ASSERT_EQ(st.inserted, all.size());
+    for (const auto& p : all) {
+      std::uint64_t key;
+      if (map.key(p.getVector3fMap(), &key)) ever.insert(key);
+    }
+    inserted_total += all.size();
+    thinned_total += first.size();
+    own.add(0.1 * k, std::move(all));
+    from_map.add(0.1 * k, std::move(first), true);
+    Cloud a, b;
+    own.extract(&a);
+    from_map.extract(&b);
+    ASSERT_EQ(a.size(), b.size()) << "scan " << k;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      differ += a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z;
+    ASSERT_EQ(differ, 0u) << "scan " << k << ": " << differ << " of " << a.size()
+                          << " recent points differ";
+  }
+  EXPECT_LT(thinned_total, inserted_total / 2) << "the scans were not thinned";
+  EXPECT_GT(ever.size(), map.size() + 100)
+      << "no voxel was evicted: the test does not cover eviction";
 }
 
 int main(int argc, char** argv) {

@@ -33,7 +33,8 @@ std::size_t oursMemoryBytes(const Pipeline& p, const PipelineResult& r) {
          (r.map.size() + r.ground_free.size() + r.ground_points.size() + r.recent_points) *
              sizeof(pcl::PointXYZ) +
          cluster_idx + icp.target().size() * sizeof(pcl::PointXYZL) +
-         kdTreeBytes(icp.target().size()) + icp.grid().cells() * sizeof(int);
+         kdTreeBytes(icp.target().size()) + icp.grid().cells() * sizeof(int) +
+         icp.exact().memoryBytes();
 }
 
 namespace {

@@ -72,6 +72,32 @@ class NearestGrid {
   std::vector<int> site_;
 };
 
+/// The EXACT nearest point of a fixed cloud, faster than the kd-tree near the cloud: the points
+/// are bucketed in cubes of `bucket_m`; a query takes the nearest-site grid's approximate
+/// neighbour as an upper bound on the distance and scans only the buckets within that bound. The
+/// squared distance is computed as FLANN's L2 (float, x then y then z), so the answer is the
+/// kd-tree's (an equidistant point may be chosen instead on an exact tie). Queries outside the
+/// grid or with a bound over `max_radius_m` are not answered (the caller asks the kd-tree).
+class ExactNearest {
+ public:
+  ExactNearest(const pcl::PointCloud<pcl::PointXYZL>& cloud, const NearestGrid& grid,
+               float bucket_m = 1.0f, float max_radius_m = 1.0f);
+  /// False when not answered (see above); else the index and squared distance of the nearest.
+  bool nearest(const Eigen::Vector3f& q, int* index, float* sq_dist) const;
+  std::size_t memoryBytes() const {
+    return start_.capacity() * sizeof(int) + pts_.capacity() * sizeof(Eigen::Vector4f);
+  }
+
+ private:
+  const NearestGrid* grid_;
+  const pcl::PointCloud<pcl::PointXYZL>* cloud_;
+  Eigen::Vector3f origin_;
+  float inv_bucket_, max_radius_;
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+  std::vector<int> start_;  ///< bucket b holds pts_[start_[b] .. start_[b + 1])
+  std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> pts_;  ///< x, y, z, index
+};
+
 /// Point-to-point ICP with the 4-DoF estimator against a fixed target (nearest-point grid and
 /// kd-tree built once).
 class Icp4Dof {
@@ -88,6 +114,7 @@ class Icp4Dof {
   const pcl::PointCloud<pcl::PointXYZL>& target() const { return *target_; }
   const pcl::KdTreeFLANN<pcl::PointXYZL>& tree() const { return tree_; }
   const NearestGrid& grid() const { return *grid_; }
+  const ExactNearest& exact() const { return *exact_; }
   /// Fast approximate fitness (grid correspondences), for ranking hypotheses.
   double fitnessApprox(const pcl::PointCloud<pcl::PointXYZ>& source,
                        const Pose4D& T_target_source) const;
@@ -96,6 +123,7 @@ class Icp4Dof {
   pcl::PointCloud<pcl::PointXYZL>::ConstPtr target_;
   pcl::KdTreeFLANN<pcl::PointXYZL> tree_;
   std::unique_ptr<NearestGrid> grid_;
+  std::unique_ptr<ExactNearest> exact_;  ///< the kd-tree's answer near the target, faster
   IcpConfig cfg_;
 };
 

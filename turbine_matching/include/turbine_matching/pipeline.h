@@ -20,8 +20,14 @@ namespace turbine_matching {
 class RecentPoints {
  public:
   RecentPoints(double window_s = 3.0, double leaf_m = 0.5) : window_s_(window_s), leaf_m_(leaf_m) {}
-  /// Adds a scan's world points; scans older than stamp - window_s are dropped.
-  void add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& world_points);
+  /// Adds a scan's world points; scans older than stamp - window_s are dropped. `thinned`: the
+  /// points are already the first of the scan in each leaf cell, in scan order (the map's
+  /// ScanInput::first_in_voxel_out when sameCells(map)): stored as they are.
+  void add(double stamp_s, pcl::PointCloud<pcl::PointXYZ>&& world_points, bool thinned = false);
+  /// True when this object's leaf cells are exactly `map`'s voxels (the same leaf, the same float
+  /// arithmetic): the map's first-in-voxel output is then this object's thinning of the scan.
+  bool sameCells(const VoxelMap& map) const { return map.invLeaf() == invLeaf(); }
+  float invLeaf() const { return float(1.0 / leaf_m_); }
   void extract(pcl::PointCloud<pcl::PointXYZ>* out) const;
   void clear() { scans_.clear(); }
   std::size_t scans() const { return scans_.size(); }

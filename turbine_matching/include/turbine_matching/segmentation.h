@@ -51,9 +51,11 @@ struct ClusteringConfig {
 std::string validate(const ClusteringConfig& cfg);
 
 /// Exact Euclidean clustering (the pcl::EuclideanClusterExtraction criterion: connected components
-/// of the "distance <= tolerance" graph) on a hash grid of cell = tolerance: each point only tests
-/// the 27 neighbouring cells. O(n) on voxelized input, no kd-tree. Clusters sorted by size,
-/// largest first; each holds indices into `in`.
+/// of the "distance <= tolerance" graph) on a flat hash grid of cell = tolerance / sqrt(3): the
+/// points of one cell are within the tolerance of each other, so cells are joined by the first
+/// close pair found between them (not every pair tested). O(n) on voxelized input, no kd-tree.
+/// Clusters sorted by size, largest first (ties: by their first point); each holds indices into
+/// `in`, ascending.
 std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::PointXYZ>& in,
                                                 const ClusteringConfig& cfg);
 

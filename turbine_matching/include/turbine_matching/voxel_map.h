@@ -64,6 +64,11 @@ struct ScanInput {
   float time_start_s = 0.0f, time_end_s = 0.0f;
   /// Optional: receives the inserted points in world (filtered, de-skewed), e.g. for RecentPoints.
   pcl::PointCloud<pcl::PointXYZ>* world_points_out = nullptr;
+  /// Optional: receives, in scan order, only the first inserted point of this scan in each voxel
+  /// (world): the scan thinned to one point per map voxel, found for free while inserting (the
+  /// voxel's last_scan stamp). Equals RecentPoints' own thinning when its cells are the map's
+  /// voxels (RecentPoints::sameCells), without its per-point hash lookups.
+  pcl::PointCloud<pcl::PointXYZ>* first_in_voxel_out = nullptr;
 };
 
 /// The de-skewed world points of one scan that passed the filters (exactly what the map received),
@@ -116,6 +121,8 @@ class VoxelMap {
 
   /// Key of a world point; false when outside the representable range.
   bool key(const Eigen::Vector3f& p, std::uint64_t* k) const;
+  /// 1 / leaf_size_m as the keys use it (cell = floor(coordinate * invLeaf())).
+  float invLeaf() const { return inv_leaf_; }
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  ///< never a key (63 bits used)
@@ -125,7 +132,8 @@ class VoxelMap {
     std::int32_t count = 0;
     std::uint32_t last_scan = 0;
   };
-  void insertPoint(const Eigen::Vector3f& p, std::uint64_t k);
+  /// True when this is the scan's first point in the voxel.
+  bool insertPoint(const Eigen::Vector3f& p, std::uint64_t k);
   Voxel& findOrInsert(std::uint64_t k);
   void rehash(std::size_t capacity);
   /// Removes every voxel for which remove(v) is true (one pass, then the table is rebuilt).

@@ -220,9 +220,10 @@ class MapBuilderNodelet : public nodelet::Nodelet {
     in.points = &points_;
     in.point_time_s = conv.hasTime() ? &times_ : nullptr;  // NaN (out-of-scan) times dropped
     CloudXYZ world;
-    in.world_points_out = &world;
+    const bool thinned = recent_.sameCells(*map_);  // the map thins the scan while inserting it
+    (thinned ? in.first_in_voxel_out : in.world_points_out) = &world;
     const ScanStats st = map_->insertScan(in, filter_);
-    recent_.add(stamp, std::move(world));
+    recent_.add(stamp, std::move(world), thinned);
     guard_.accepted(stamp);
     ++scans_;
     std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
