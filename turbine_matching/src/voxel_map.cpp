@@ -60,7 +60,7 @@ void VoxelMap::rehash(std::size_t capacity) {
 
 VoxelMap::Voxel& VoxelMap::findOrInsert(std::uint64_t k) {
   const std::size_t mask = slots_.size() - 1;
-  std::size_t i = std::size_t((k * 0x9E3779B97F4A7C15ull) >> shift_);
+  std::size_t i = home(k);
   while (true) {
     Voxel& v = slots_[i];
     if (v.key == k) return v;
@@ -144,6 +144,30 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
                                a * scan.T_world_sensor_end.translation();
     }
   }
+  struct Pending {
+    Eigen::Vector3f pw;
+    std::uint64_t key;
+    float time_s;
+  };
+  constexpr std::size_t kBatch = 16;
+  Pending batch[kBatch];
+  std::size_t queued = 0;
+  const auto flush = [&] {
+    for (std::size_t j = 0; j < queued; ++j) {
+      const Eigen::Vector3f& pw = batch[j].pw;
+      const bool first = insertPoint(pw, batch[j].key);
+      if (first && scan.first_in_voxel_out)
+        scan.first_in_voxel_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+      if (scan.world_points_out)
+        scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+      if (deskewed) {
+        deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+        deskewed->time_s.push_back(batch[j].time_s);
+      }
+    }
+    st.inserted += queued;
+    queued = 0;
+  };
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const pcl::PointXYZ& p = pts[i];
     if (!isValid(p)) {
@@ -182,18 +206,13 @@ ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f)
       ++st.out_of_map;
       continue;
     }
-    const bool first = insertPoint(pw, k);
-    if (first && scan.first_in_voxel_out)
-      scan.first_in_voxel_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
-    if (scan.world_points_out)
-      scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
-    ++st.inserted;
-    if (deskewed) {
-      deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
-      const bool timed = scan.point_time_s && scan.point_time_s->size() == pts.size();
-      deskewed->time_s.push_back(timed ? (*scan.point_time_s)[i] : 0.f);
-    }
+    // Queued: the slots of a batch are prefetched before the batch is inserted (one DRAM miss
+    // per new voxel otherwise stalls every insertion in turn); the order is kept.
+    __builtin_prefetch(&slots_[home(k)], 1);
+    batch[queued++] = Pending{pw, k, have_time ? (*scan.point_time_s)[i] : 0.f};
+    if (queued == kBatch) flush();
   }
+  flush();
   if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || size_ > cfg_.max_voxels)
     prune(scan.T_world_sensor_start.translation());
   return st;

@@ -135,6 +135,10 @@ class VoxelMap {
   /// True when this is the scan's first point in the voxel.
   bool insertPoint(const Eigen::Vector3f& p, std::uint64_t k);
   Voxel& findOrInsert(std::uint64_t k);
+  /// The key's first probe slot.
+  std::size_t home(std::uint64_t k) const {
+    return std::size_t((k * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
   void rehash(std::size_t capacity);
   /// Removes every voxel for which remove(v) is true (one pass, then the table is rebuilt).
   template <typename Pred>
