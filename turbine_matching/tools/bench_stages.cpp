@@ -438,6 +438,7 @@ int main(int argc, char** argv) {
   const auto& icp = matcher.icp();
   const auto& model = icp.target();
   std::vector<int> grid_idx(queries.size()), kd_idx(queries.size());
+  std::vector<float> kd_d2(queries.size());
   timeIt(
       "nearest model point (" + std::to_string(queries.size()) + " queries, " +
           std::to_string(model.size()) + " model points)",
@@ -463,9 +464,38 @@ int main(int argc, char** argv) {
             q.z = queries[i].z();
             tree.nearestKSearch(q, 1, idx, d2);
             kd_idx[i] = idx[0];
+            kd_d2[i] = d2[0];
           }
         },
         "");
+    // The exact search the scores use (Icp4Dof::fitness): buckets within the grid's bound, the
+    // kd-tree for queries farther than 1 m from the model.
+    std::vector<float> ex_d2(queries.size());
+    std::size_t deferred = 0;
+    timeIt(
+        "nearest model point",
+        "ours exact (1 m buckets within the grid's bound; kd-tree beyond 1 m)", nullptr,
+        [&] {
+          deferred = 0;
+          for (std::size_t i = 0; i < queries.size(); ++i) {
+            int j;
+            if (icp.exact().nearest(queries[i], &j, &ex_d2[i])) continue;
+            ++deferred;
+            pcl::PointXYZL q;
+            q.x = queries[i].x();
+            q.y = queries[i].y();
+            q.z = queries[i].z();
+            icp.tree().nearestKSearch(q, 1, idx, d2);
+            ex_d2[i] = d2[0];
+          }
+        },
+        "");
+    std::size_t same_d2 = 0;
+    for (std::size_t i = 0; i < queries.size(); ++i) same_d2 += ex_d2[i] == kd_d2[i];
+    std::printf(
+        "|  |  |  |  |  | exact: the kd-tree's squared distance for %zu of %zu queries (%zu "
+        "deferred to the kd-tree) |\n",
+        same_d2, queries.size(), deferred);
     std::size_t same = 0;
     double worst = 0, sum_extra = 0;
     for (std::size_t i = 0; i < queries.size(); ++i) {
