@@ -490,6 +490,37 @@ int main(int argc, char** argv) {
           }
         },
         "");
+    // The scores' case: the fine cluster at the matched pose (the first fine.size() queries).
+    const std::size_t at_pose = std::min(fine.size(), queries.size());
+    const std::string score_case = "nearest model point, the score's case (" +
+                                   std::to_string(at_pose) + " queries at the pose)";
+    timeIt(
+        score_case, "pcl::KdTreeFLANN (exact)", nullptr,
+        [&] {
+          for (std::size_t i = 0; i < at_pose; ++i) {
+            pcl::PointXYZL q;
+            q.x = queries[i].x();
+            q.y = queries[i].y();
+            q.z = queries[i].z();
+            icp.tree().nearestKSearch(q, 1, idx, d2);
+          }
+        },
+        "");
+    timeIt(
+        score_case, "ours exact", nullptr,
+        [&] {
+          for (std::size_t i = 0; i < at_pose; ++i) {
+            int j;
+            float sq;
+            if (icp.exact().nearest(queries[i], &j, &sq)) continue;
+            pcl::PointXYZL q;
+            q.x = queries[i].x();
+            q.y = queries[i].y();
+            q.z = queries[i].z();
+            icp.tree().nearestKSearch(q, 1, idx, d2);
+          }
+        },
+        "");
     std::size_t same_d2 = 0;
     for (std::size_t i = 0; i < queries.size(); ++i) same_d2 += ex_d2[i] == kd_d2[i];
     std::printf(
