@@ -134,9 +134,10 @@ void ScanRegistrar::commit(const ScanInput& scan, double stamp_s, ScanResult* r,
   if (into_map) {
     pcl::PointCloud<pcl::PointXYZ> world;
     ScanInput in = scan;
-    in.world_points_out = &world;
+    const bool thinned = recent_.sameCells(map_);  // the map thins the scan while inserting it
+    (thinned ? in.first_in_voxel_out : in.world_points_out) = &world;
     r->stats = map_.insertScan(in, cfg_.filter);
-    recent_.add(stamp_s, std::move(world));
+    recent_.add(stamp_s, std::move(world), thinned);
   }
   guard_.accepted(stamp_s);
   ++scans_;
