@@ -12,11 +12,15 @@ reaction time (< 3.5 s, before a 2 deg match step) in every case (turbine_inspec
 `test_the_ramps_are_dangerous_without_a_reaction`: an executive that never learns of the yaw
 goes far inside the safe distance on the same ramps (the bar is not vacuous)."""
 import math
+import os
+from dataclasses import fields
 
 import numpy as np
 import pytest
+import yaml
 
-from trajectory_gen.params import InspectionParams, TurbineParams
+from trajectory_gen import cli as tg_cli
+from trajectory_gen.params import InspectionParams, TurbineParams, inspection_from_dict
 from trajectory_gen.geometry import TurbineGeometry
 from trajectory_gen.trajectory import generate, pose4_to_matrix
 from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
@@ -26,21 +30,22 @@ from turbine_inspection.yaw_track import YawTrack
 
 POSE = [10.0, -5.0, 0.0, 0.5]
 TP = TurbineParams()
-IP = InspectionParams(margin=3.0)  # the demo's planning margin (trajectory.yaml)
+# the demo's inspection parameters and executive configuration, read from the files the nodes load
+# (trajectory_gen's config/trajectory.yaml: the 3 m margin; config/executive.yaml), not copied here
+_TG = tg_cli.defaults(tg_cli.default_turbine_file())
+IP = inspection_from_dict({f.name: _TG[f.name] for f in fields(InspectionParams)})
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
+                       "executive.yaml")) as _f:
+    _EXEC = yaml.safe_load(_f)
 BASE = generate(TP, IP)
 SAFE = IP.safe_distance
 GEOM = TurbineGeometry(TP)
 
 
 def config(**kw):
-    # the demo's executive.yaml values where they matter
-    d = dict(max_turbine_age_s=5.0, max_odometry_age_s=0.5, arrival_tolerance_m=1.0,
-             arrival_speed_mps=0.3, settle_s=1.0, min_shots=1, dwell_timeout_factor=1.5,
-             transfer_timeout_factor=2.0, hold_timeout_s=20.0, standoff_m=25.0,
-             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True,
-             superseded_pose_s=10.0, settled_yaw_deg=0.5, settled_translation_m=0.2,
-             motion_retreat=True, yaw_rate_threshold_deg_s=0.2, yaw_rate_window_s=2.5,
-             max_yaw_rate_deg_s=1.0, yaw_reaction_s=4.0, yaw_horizon_s=10.0)
+    """executive.yaml's values (the TOPP tracker: it needs idle before a new leg), then `kw`."""
+    d = {f.name: _EXEC[f.name] for f in fields(ExecutiveConfig) if f.name in _EXEC}
+    d["tracker_needs_idle"] = True
     d.update(kw)
     return ExecutiveConfig(**d)
 
