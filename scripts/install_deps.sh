@@ -12,6 +12,7 @@ PKGS=(
   catkin-lint                   # static checks of package.xml / CMakeLists.txt (run by the tests)
   cmake g++ make                # the C++ toolchain catkin drives
   clang-format                  # .clang-format check of the C++ sources
+  pmccabe                       # C/C++ function lengths (scripts/function_lengths.py, a static check)
   libgtest-dev googletest       # gtest for the ROS-free core libraries (catkin_add_gtest)
   python3-catkin-pkg python3-rospkg python3-empy  # catkin's Python side (Debian's, not pyenv's)
   # --- ROS 1 core ---
