@@ -418,224 +418,276 @@ class Executive:
 
     # ---- the machine ----------------------------------------------------------------------
     def tick(self, now, inp: Inputs):
+        """One decision: the commands and the guards every state shares (abort, odometry lost,
+        pause), the match checks of the inspecting states, then the current state's own step.
+        Returns the actions for the node to execute, in order."""
         out: List[Action] = []
         if self.t_state is None:
             self.t_state = now
         cmds = [c.strip().lower() for c in inp.commands]
-        if self.match_ok(inp):
-            self.yaw.add(now - inp.match_age_s, inp.match_pose4[3])
-        elif not inp.match_accepted:
-            self.yaw.reset()  # a new acceptance may be anywhere: no rate across it
+        self._track_yaw(now, inp)
         if "abort" in cmds and self.state not in TERMINAL + (State.ABORT,):
             self._start_return("abort", now, out, inp)
             return out
         s = self.state
         if s in TERMINAL:
             return out
-
-        # odometry lost: nothing can be flown (abort / return included), hold
-        if s not in (State.WAIT_MATCH, State.HOLD, State.HOLD_SAFE, State.PAUSED) \
-                and not self.odom_ok(inp):
-            self.resume_to = self.current
-            self._disarm_hold(now, out, "odometry stale or missing (%s s, max %.1f)" % (
-                "?" if inp.odom_age_s is None else "%.2f" % inp.odom_age_s,
-                self.cfg.max_odometry_age_s), inp)
+        if self._hold_if_odometry_lost(now, out, inp):
             return out
-
         if "pause" in cmds and s in INSPECTING + (State.HOLD, State.HOLD_SAFE, State.WAIT_MATCH):
             self.resume_to = self.current
             self._disarm_hold(now, out, "paused by the operator", inp, State.PAUSED)
             return out
-
         if s == State.PAUSED:
             if "resume" in cmds:
                 self._resume(now, out, inp, "resumed by the operator")
-            return out
-
-        if s == State.WAIT_MATCH:
-            why = self.why_not(inp)
-            if why:
-                # a new kind of reason is a transition; its changing figures (ages) are not
-                if why.split(":")[0].split("(")[0] != self.reason.split(":")[0].split("(")[0]:
-                    self._to(State.WAIT_MATCH, why, now, out)
-                return out
-            if self.yawing():
-                why = "the turbine is yawing (%s): waiting until it holds still" % (
-                    self._yaw_text(now))
-                if why.split("(")[0] != self.reason.split("(")[0]:
-                    self._to(State.WAIT_MATCH, why, now, out)
-                return out
-            if not self.loaded and self.load_progress():
-                out.append(Action("log", text="progress file: stations %s done already, "
-                                  "not flown again; start point %s" % (self.done,
-                                                                       self.start_point)))
-            self.plan = self.make_plan(inp.match_pose4)
-            if self.start_point is None:
-                self.start_point = np.asarray(inp.odom_position, float).copy()
-            self._persist()
-            out.append(Action("log", text="plan: %d stations (%d done already), turbine at "
-                              "[%.2f, %.2f, %.2f, %.1f deg], start point (%.1f, %.1f, %.1f)" % (
-                                  len(self.plan.stations), len(self.done), *self.plan.pose4[:3],
-                                  math.degrees(self.plan.pose4[3]), *self.start_point)))
-            self._continue(now, out, inp, join=True)
-            return out
-
-        if s in INSPECTING:
-            if not self.match_ok(inp):
-                self.resume_to = self.current
-                self._disarm_hold(now, out, self.why_not(inp), inp)
-                return out
-            if self.yawing() and self._motion_retreat(
-                    now, out, inp, "turbine yawing (%s)" % self._yaw_text(now)):
-                return out
-            if self.moved(inp.match_pose4):
-                why = "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]" % (
-                    *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]))
-                if self.cfg.motion_retreat and self._motion_retreat(now, out, inp, why):
-                    return out
-                self._replan(now, out, inp, why)
-                return out
-            if self.settled_off_plan(now, inp.match_pose4):
-                self._replan(now, out, inp, "turbine match settled at [%.2f, %.2f, %.2f, %.1f deg]"
-                             " for %.0f s, off the plan's pose" % (
-                                 *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]),
-                                 now - self.t_anchor))
-                return out
-
-        if s == State.TRANSFER:
-            st = self.plan.stations[self.current]
-            arrived, err = self._arrived(now, inp, st.position)
-            if arrived:
-                self.rec = StationRecord(self.current, st.station_id, round(err, 3),
-                                         st.dwell_s, t_armed=now,
-                                         arrived=np.asarray(inp.odom_position, float).copy())
-                out.append(Action("gimbal", value=st.gimbal_pitch))
-                out.append(Action("arm"))
-                self._to(State.DWELL, "at station %d (error %.2f m): gimbal %.1f deg, armed, "
-                         "dwell %.1f s" % (st.station_id, err, math.degrees(st.gimbal_pitch),
-                                           st.dwell_s), now, out)
-            elif now - self.t_leg > self.cfg.transfer_timeout_factor * self.leg.times[-1] + 30:
-                self.resume_to = self.current
-                self._disarm_hold(now, out, "station %d not reached in time (error %.1f m)"
-                                  % (st.station_id, err), inp)
-            return out
-
-        if s == State.DWELL:
-            st = self.plan.stations[self.current]
-            held = now - self.rec.t_armed
-            enough = held >= st.dwell_s and inp.shots >= self.cfg.min_shots
-            timeout = held >= self.cfg.dwell_timeout_factor * st.dwell_s
-            if enough or timeout:
-                out.append(Action("disarm"))
-                self.rec.dwell_held_s, self.rec.shots = round(held, 3), inp.shots
-                self.rec.timed_out = not enough
-                self.records.append(self.rec)
-                self.done.append(st.station_id)
-                self._persist()
-                out.append(Action("station_done", value=self.rec))
-                out.append(Action("log", text="station %d done: %d shots in %.2f s (planned "
-                                  "%.2f s)%s" % (st.station_id, inp.shots, held, st.dwell_s,
-                                                 ", TIMED OUT" if timeout and not enough else "")))
-                self.rec = None
-                self._continue(now, out, inp, join=False)
-            return out
-
-        if s == State.HOLD:
-            why = self.why_not(inp)
-            if not why and self.yawing() and self._motion_retreat(
-                    now, out, inp, "turbine yawing while holding (%s)" % self._yaw_text(now)):
-                return out
-            confirmed = (self.join_failures > 0 and not self.retried_confirmed
-                         and self.prev_pose4 is not None and self.t_replan is not None
-                         and now - self.t_replan >= self.cfg.superseded_pose_s)
-            if not why and (self.join_failures == 0 or confirmed):
-                if confirmed:
-                    self.retried_confirmed = True
-                self._resume(now, out, inp, "conditions back" if not confirmed else
-                             "the re-planned pose confirmed for %.0f s (the pose before is "
-                             "refuted)" % (now - self.t_replan))
-            elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
-                    and inp.odom_position is not None:
-                try:
-                    leg = self.plan.retreat_leg(inp.odom_position, self.cfg.standoff_m)
-                except PlanError as e:
-                    self._to(State.HOLD_SAFE, "retreat impossible (%s): holding" % e, now, out)
-                    return out
-                self._send(leg, now, out, inp)
-                self._to(State.RETREAT, "held %.0f s (%s): retreating %.1f m to the standoff "
-                         "%.1f m" % (now - self.t_state, why, leg.length_m(), self.cfg.standoff_m),
-                         now, out)
-            return out
-
-        if s == State.RETREAT:
-            if self.motion_wait and self.match_ok(inp):
-                # the running retreat is NOT replaced while its end stays safe (a new trajectory
-                # restarts the tracker from rest, from the UAV's lagging position: replaced every
-                # 2 s, the retreat of the full demo made 4 m in 17 s): its end against every
-                # plane reachable until the UAV is there plus the reaction time
-                left = max(0.0, float(self.leg.times[-1]) - (now - self.t_leg))
-                offs = self.sweep(now, self.plan, self.cfg.yaw_reaction_s,
-                                  left + self.cfg.yaw_reaction_s)
-                c_end = self.plan.clearance_swept(self.leg.end, offs)
-                if c_end < self._motion_bar() and self._motion_retreat(
-                        now, out, inp, "retreat end %.1f m from the planes the disc reaches in "
-                        "%.0f s (%s)" % (c_end, left + self.cfg.yaw_reaction_s,
-                                         self._yaw_text(now))):
-                    return out
-            arrived, _ = self._arrived(now, inp, self.leg.end)
-            if arrived:
-                self.leg = None
-                self._to(State.HOLD_SAFE, "at the standoff distance: holding until the match "
-                         "is back (%s)" % (self.why_not(inp) or "ok"), now, out)
-            return out
-
-        if s == State.HOLD_SAFE:
-            if self.motion_wait:
-                if not self.match_ok(inp):
-                    return out
-                if inp.odom_position is not None:
-                    offs = self.sweep(now, self.plan, self.cfg.yaw_reaction_s)
-                    c_here = self.plan.clearance_swept(inp.odom_position, offs)
-                    if c_here < self._motion_bar() and self._motion_retreat(
-                            now, out, inp, "at the standoff, %.1f m from the planes the disc "
-                            "reaches in %.0f s (%s)" % (c_here, self.cfg.yaw_reaction_s,
-                                                        self._yaw_text(now))):
-                        return out
-                if self.still_pose4 is None or self.yaw.moving or self._differs(
-                        self.still_pose4, inp.match_pose4, self.cfg.replan_translation_m,
-                        self.cfg.replan_yaw_deg):
-                    self.still_pose4, self.t_still = list(inp.match_pose4), now
-                    return out
-                if now - self.t_still < self.cfg.superseded_pose_s:
-                    return out
-                # held still: the poses before (the one the retreat was planned around
-                # included) are refuted; re-plan around the newest one and continue from there
-                self.motion_wait = False
-                was_pose = self.plan.pose4
-                self.prev_pose4, self.plan = None, self.make_plan(inp.match_pose4)
-                self.t_replan, self.retried_confirmed = now, False
-                self._persist()
-                k = self.next_undone()
-                why = "the turbine held still for %.0f s at the standoff" % (now - self.t_still)
-                self.replans.append(replan_record(
-                    now, why + ": re-planned around its newest pose (the poses before refuted)",
-                    self.state, None, was_pose, self.plan.pose4, inp.odom_position,
-                    list(self.done), None if k is None else self.plan.stations[k].station_id))
-                out.append(Action("replan", value=self.replans[-1]))
-                self._resume(now, out, inp, why)
-                return out
-            if not self.why_not(inp):
-                self._resume(now, out, inp, "conditions back after the retreat")
-            return out
-
-        if s in (State.RETURN, State.ABORT):
-            arrived, err = self._arrived(now, inp, self.leg.end)
-            if arrived:
-                self.leg = None
-                self._to(State.DONE if s == State.RETURN else State.ABORTED,
-                         "at the start point (error %.2f m): landing hand-over" % err, now, out)
-            return out
+        elif s == State.WAIT_MATCH:
+            self._tick_wait_match(now, out, inp)
+        elif s in INSPECTING and self._react_to_the_match(now, out, inp):
+            pass  # the match (lost, moving, moved, settled off the plan) decided this tick
+        elif s == State.TRANSFER:
+            self._tick_transfer(now, out, inp)
+        elif s == State.DWELL:
+            self._tick_dwell(now, out, inp)
+        elif s == State.HOLD:
+            self._tick_hold(now, out, inp)
+        elif s == State.RETREAT:
+            self._tick_retreat(now, out, inp)
+        elif s == State.HOLD_SAFE:
+            self._tick_hold_safe(now, out, inp)
+        elif s in (State.RETURN, State.ABORT):
+            self._tick_return(now, out, inp)
         return out
+
+    def _track_yaw(self, now, inp):
+        """Feed the accepted match's yaw (by evidence time) to the yaw track; a match that is
+        not accepted resets it (a new acceptance may be anywhere: no rate across it)."""
+        if self.match_ok(inp):
+            self.yaw.add(now - inp.match_age_s, inp.match_pose4[3])
+        elif not inp.match_accepted:
+            self.yaw.reset()
+
+    def _hold_if_odometry_lost(self, now, out, inp):
+        """Odometry lost while flying: nothing can be flown (abort / return included), hold.
+        True when it held (the tick ends)."""
+        if self.state in (State.WAIT_MATCH, State.HOLD, State.HOLD_SAFE, State.PAUSED) \
+                or self.odom_ok(inp):
+            return False
+        self.resume_to = self.current
+        self._disarm_hold(now, out, "odometry stale or missing (%s s, max %.1f)" % (
+            "?" if inp.odom_age_s is None else "%.2f" % inp.odom_age_s,
+            self.cfg.max_odometry_age_s), inp)
+        return True
+
+    def _tick_wait_match(self, now, out, inp):
+        """WAIT_MATCH: once the match, odometry and tracker are good and the turbine holds
+        still, make the plan (continuing an interrupted run's progress) and fly to the first
+        undone station."""
+        why = self.why_not(inp)
+        if why:
+            # a new kind of reason is a transition; its changing figures (ages) are not
+            if why.split(":")[0].split("(")[0] != self.reason.split(":")[0].split("(")[0]:
+                self._to(State.WAIT_MATCH, why, now, out)
+            return
+        if self.yawing():
+            why = "the turbine is yawing (%s): waiting until it holds still" % (
+                self._yaw_text(now))
+            if why.split("(")[0] != self.reason.split("(")[0]:
+                self._to(State.WAIT_MATCH, why, now, out)
+            return
+        if not self.loaded and self.load_progress():
+            out.append(Action("log", text="progress file: stations %s done already, "
+                              "not flown again; start point %s" % (self.done,
+                                                                   self.start_point)))
+        self.plan = self.make_plan(inp.match_pose4)
+        if self.start_point is None:
+            self.start_point = np.asarray(inp.odom_position, float).copy()
+        self._persist()
+        out.append(Action("log", text="plan: %d stations (%d done already), turbine at "
+                          "[%.2f, %.2f, %.2f, %.1f deg], start point (%.1f, %.1f, %.1f)" % (
+                              len(self.plan.stations), len(self.done), *self.plan.pose4[:3],
+                              math.degrees(self.plan.pose4[3]), *self.start_point)))
+        self._continue(now, out, inp, join=True)
+
+    def _react_to_the_match(self, now, out, inp):
+        """TRANSFER / DWELL: the match lost (hold), the turbine yawing (motion retreat), the
+        match moved beyond the replan thresholds (retreat or re-plan) or settled off the plan's
+        pose (re-plan). True when one of them decided this tick."""
+        if not self.match_ok(inp):
+            self.resume_to = self.current
+            self._disarm_hold(now, out, self.why_not(inp), inp)
+            return True
+        if self.yawing() and self._motion_retreat(
+                now, out, inp, "turbine yawing (%s)" % self._yaw_text(now)):
+            return True
+        if self.moved(inp.match_pose4):
+            why = "turbine match moved to [%.2f, %.2f, %.2f, %.1f deg]" % (
+                *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]))
+            if self.cfg.motion_retreat and self._motion_retreat(now, out, inp, why):
+                return True
+            self._replan(now, out, inp, why)
+            return True
+        if self.settled_off_plan(now, inp.match_pose4):
+            self._replan(now, out, inp, "turbine match settled at [%.2f, %.2f, %.2f, %.1f deg]"
+                         " for %.0f s, off the plan's pose" % (
+                             *inp.match_pose4[:3], math.degrees(inp.match_pose4[3]),
+                             now - self.t_anchor))
+            return True
+        return False
+
+    def _tick_transfer(self, now, out, inp):
+        """TRANSFER: arrived and settled at the station: gimbal, arm, DWELL; the leg's time
+        out: hold."""
+        st = self.plan.stations[self.current]
+        arrived, err = self._arrived(now, inp, st.position)
+        if arrived:
+            self.rec = StationRecord(self.current, st.station_id, round(err, 3),
+                                     st.dwell_s, t_armed=now,
+                                     arrived=np.asarray(inp.odom_position, float).copy())
+            out.append(Action("gimbal", value=st.gimbal_pitch))
+            out.append(Action("arm"))
+            self._to(State.DWELL, "at station %d (error %.2f m): gimbal %.1f deg, armed, "
+                     "dwell %.1f s" % (st.station_id, err, math.degrees(st.gimbal_pitch),
+                                       st.dwell_s), now, out)
+        elif now - self.t_leg > self.cfg.transfer_timeout_factor * self.leg.times[-1] + 30:
+            self.resume_to = self.current
+            self._disarm_hold(now, out, "station %d not reached in time (error %.1f m)"
+                              % (st.station_id, err), inp)
+
+    def _tick_dwell(self, now, out, inp):
+        """DWELL: held dwell_s with min_shots (or timed out): disarm, the station done
+        (persisted), on to the next one."""
+        st = self.plan.stations[self.current]
+        held = now - self.rec.t_armed
+        enough = held >= st.dwell_s and inp.shots >= self.cfg.min_shots
+        timeout = held >= self.cfg.dwell_timeout_factor * st.dwell_s
+        if not (enough or timeout):
+            return
+        out.append(Action("disarm"))
+        self.rec.dwell_held_s, self.rec.shots = round(held, 3), inp.shots
+        self.rec.timed_out = not enough
+        self.records.append(self.rec)
+        self.done.append(st.station_id)
+        self._persist()
+        out.append(Action("station_done", value=self.rec))
+        out.append(Action("log", text="station %d done: %d shots in %.2f s (planned "
+                          "%.2f s)%s" % (st.station_id, inp.shots, held, st.dwell_s,
+                                         ", TIMED OUT" if timeout and not enough else "")))
+        self.rec = None
+        self._continue(now, out, inp, join=False)
+
+    def _tick_hold(self, now, out, inp):
+        """HOLD: a yawing turbine: motion retreat; conditions back (or, after failed joins, the
+        re-planned pose confirmed): resume; held hold_timeout_s: retreat to the standoff."""
+        why = self.why_not(inp)
+        if not why and self.yawing() and self._motion_retreat(
+                now, out, inp, "turbine yawing while holding (%s)" % self._yaw_text(now)):
+            return
+        confirmed = (self.join_failures > 0 and not self.retried_confirmed
+                     and self.prev_pose4 is not None and self.t_replan is not None
+                     and now - self.t_replan >= self.cfg.superseded_pose_s)
+        if not why and (self.join_failures == 0 or confirmed):
+            if confirmed:
+                self.retried_confirmed = True
+            self._resume(now, out, inp, "conditions back" if not confirmed else
+                         "the re-planned pose confirmed for %.0f s (the pose before is "
+                         "refuted)" % (now - self.t_replan))
+        elif now - self.t_state >= self.cfg.hold_timeout_s and self.plan is not None \
+                and inp.odom_position is not None:
+            self._retreat_after_hold(now, out, inp, why)
+
+    def _retreat_after_hold(self, now, out, inp, why):
+        """Held hold_timeout_s: retreat to standoff_m (HOLD_SAFE when no retreat exists)."""
+        try:
+            leg = self.plan.retreat_leg(inp.odom_position, self.cfg.standoff_m)
+        except PlanError as e:
+            self._to(State.HOLD_SAFE, "retreat impossible (%s): holding" % e, now, out)
+            return
+        self._send(leg, now, out, inp)
+        self._to(State.RETREAT, "held %.0f s (%s): retreating %.1f m to the standoff "
+                 "%.1f m" % (now - self.t_state, why, leg.length_m(), self.cfg.standoff_m),
+                 now, out)
+
+    def _tick_retreat(self, now, out, inp):
+        """RETREAT: from a moving turbine, a new retreat when the running one's end is no longer
+        safe; arrived at the standoff: HOLD_SAFE."""
+        if self.motion_wait and self.match_ok(inp) and self._retreat_again_if_end_unsafe(
+                now, out, inp):
+            return
+        arrived, _ = self._arrived(now, inp, self.leg.end)
+        if arrived:
+            self.leg = None
+            self._to(State.HOLD_SAFE, "at the standoff distance: holding until the match "
+                     "is back (%s)" % (self.why_not(inp) or "ok"), now, out)
+
+    def _retreat_again_if_end_unsafe(self, now, out, inp):
+        """The running retreat is NOT replaced while its end stays safe (a new trajectory
+        restarts the tracker from rest, from the UAV's lagging position: replaced every 2 s, the
+        retreat of the full demo made 4 m in 17 s): its end against every plane reachable until
+        the UAV is there plus the reaction time. True when a new retreat was sent."""
+        left = max(0.0, float(self.leg.times[-1]) - (now - self.t_leg))
+        offs = self.sweep(now, self.plan, self.cfg.yaw_reaction_s,
+                          left + self.cfg.yaw_reaction_s)
+        c_end = self.plan.clearance_swept(self.leg.end, offs)
+        return c_end < self._motion_bar() and self._motion_retreat(
+            now, out, inp, "retreat end %.1f m from the planes the disc reaches in "
+            "%.0f s (%s)" % (c_end, left + self.cfg.yaw_reaction_s, self._yaw_text(now)))
+
+    def _tick_hold_safe(self, now, out, inp):
+        """HOLD_SAFE: after a motion retreat, wait until the turbine has held still; otherwise
+        resume as soon as the conditions are back."""
+        if self.motion_wait:
+            self._wait_until_still(now, out, inp)
+        elif not self.why_not(inp):
+            self._resume(now, out, inp, "conditions back after the retreat")
+
+    def _wait_until_still(self, now, out, inp):
+        """At the standoff from a moving turbine: retreat further when the planes the disc can
+        reach come closer than the bar; once the match has held still (replan band, no yaw
+        rate) for superseded_pose_s, re-plan around it and resume."""
+        if not self.match_ok(inp):
+            return
+        if inp.odom_position is not None:
+            offs = self.sweep(now, self.plan, self.cfg.yaw_reaction_s)
+            c_here = self.plan.clearance_swept(inp.odom_position, offs)
+            if c_here < self._motion_bar() and self._motion_retreat(
+                    now, out, inp, "at the standoff, %.1f m from the planes the disc "
+                    "reaches in %.0f s (%s)" % (c_here, self.cfg.yaw_reaction_s,
+                                                self._yaw_text(now))):
+                return
+        if self.still_pose4 is None or self.yaw.moving or self._differs(
+                self.still_pose4, inp.match_pose4, self.cfg.replan_translation_m,
+                self.cfg.replan_yaw_deg):
+            self.still_pose4, self.t_still = list(inp.match_pose4), now
+            return
+        if now - self.t_still < self.cfg.superseded_pose_s:
+            return
+        self._replan_after_still(now, out, inp)
+
+    def _replan_after_still(self, now, out, inp):
+        """Held still: the poses before (the one the retreat was planned around included) are
+        refuted; re-plan around the newest one and continue from there."""
+        self.motion_wait = False
+        was_pose = self.plan.pose4
+        self.prev_pose4, self.plan = None, self.make_plan(inp.match_pose4)
+        self.t_replan, self.retried_confirmed = now, False
+        self._persist()
+        k = self.next_undone()
+        why = "the turbine held still for %.0f s at the standoff" % (now - self.t_still)
+        self.replans.append(replan_record(
+            now, why + ": re-planned around its newest pose (the poses before refuted)",
+            self.state, None, was_pose, self.plan.pose4, inp.odom_position,
+            list(self.done), None if k is None else self.plan.stations[k].station_id))
+        out.append(Action("replan", value=self.replans[-1]))
+        self._resume(now, out, inp, why)
+
+    def _tick_return(self, now, out, inp):
+        """RETURN / ABORT: at the start point: DONE / ABORTED (landing hand-over)."""
+        arrived, err = self._arrived(now, inp, self.leg.end)
+        if arrived:
+            self.leg = None
+            self._to(State.DONE if self.state == State.RETURN else State.ABORTED,
+                     "at the start point (error %.2f m): landing hand-over" % err, now, out)
 
     def _motion_retreat(self, now, out, inp, why):
         """The turbine moves (yaws faster than yaw_rate_threshold_deg_s, or its match moved
