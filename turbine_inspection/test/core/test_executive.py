@@ -10,8 +10,9 @@ import pytest
 
 from trajectory_gen.params import InspectionParams, TurbineParams
 from trajectory_gen.trajectory import generate
+from executive_loop import execute, shots_since_arm
 from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
-from turbine_inspection.flight_plan import FlightPlan, PlanError, resample_by_time
+from turbine_inspection.flight_plan import FlightPlan, PlanError
 from turbine_inspection.progress import ProgressStore
 from turbine_inspection.uav_sim import (SimulatedUav, ToppEmulator, ToppParams, UavParams,
                                         retime)
@@ -49,26 +50,16 @@ class Flight:
         self.now += dt
         pos = self.uav.step(self.now)
         self.flown.append(pos.copy())
-        shots = 0 if self.armed_t is None else int((self.now - self.armed_t) / 0.3)
         inp = Inputs(self.match_ok, 0.2 if self.match_ok else 9.0, self.pose,
                      "TRACKING" if self.match_ok else "STALE", pos.copy(),
                      float(np.linalg.norm(self.uav.model.vel)), 0.02,
-                     self.uav.tracker.status(), True, shots, self.commands)
+                     self.uav.tracker.status(), True, shots_since_arm(self), self.commands)
         self.commands = []
-        acts = self.ex.tick(self.now, inp)
-        for a in acts:
-            if a.kind == "send_leg":
-                assert a.leg.kind in ("return", "abort", "retreat") or self.match_ok, \
-                    "inspection leg without a fresh match (seed %d)" % self.seed
-                self.legs.append((self.now, a.leg))
-                self.uav.tracker.input_trajectory(*resample_by_time(a.leg, 0.01))
-            elif a.kind == "hold":
-                self.uav.tracker.reset()
-            elif a.kind == "arm":
-                self.armed_t = self.now
-            elif a.kind == "disarm":
-                self.armed_t = None
-        return acts
+        return execute(self, self.ex.tick(self.now, inp), self.check_leg)
+
+    def check_leg(self, leg):
+        assert leg.kind in ("return", "abort", "retreat") or self.match_ok, \
+            "inspection leg without a fresh match (seed %d)" % self.seed
 
     def until(self, pred, max_s=900.0):
         t_end = self.now + max_s

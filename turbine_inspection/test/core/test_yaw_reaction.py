@@ -23,8 +23,9 @@ from trajectory_gen import cli as tg_cli
 from trajectory_gen.params import InspectionParams, TurbineParams, inspection_from_dict
 from trajectory_gen.geometry import TurbineGeometry
 from trajectory_gen.trajectory import generate, pose4_to_matrix
+from executive_loop import execute, shots_since_arm
 from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
-from turbine_inspection.flight_plan import FlightPlan, resample_by_time
+from turbine_inspection.flight_plan import FlightPlan
 from turbine_inspection.uav_sim import SimulatedUav, ToppParams, UavParams
 from turbine_inspection.yaw_track import YawTrack
 
@@ -124,20 +125,10 @@ class YawFlight:
         self.t_flown.append(self.now)
         self.flown.append(pos.copy())
         self.st_flown.append(self.ex.state.name)
-        shots = 0 if self.armed_t is None else int((self.now - self.armed_t) / 0.3)
         inp = Inputs(True, self.now - self.t_ev, POSE[:3] + [self.match_yaw], "TRACKING",
                      pos.copy(), float(np.linalg.norm(self.uav.model.vel)), 0.02,
-                     self.uav.tracker.status(), True, shots, [])
-        for a in self.ex.tick(self.now, inp):
-            if a.kind == "send_leg":
-                self.legs.append((self.now, a.leg))
-                self.uav.tracker.input_trajectory(*resample_by_time(a.leg, 0.01))
-            elif a.kind == "hold":
-                self.uav.tracker.reset()
-            elif a.kind == "arm":
-                self.armed_t = self.now
-            elif a.kind == "disarm":
-                self.armed_t = None
+                     self.uav.tracker.status(), True, shots_since_arm(self), [])
+        execute(self, self.ex.tick(self.now, inp))
 
     def run(self, max_s=1500.0):
         while self.ex.state not in (State.DONE, State.FAILED, State.ABORTED):
