@@ -217,9 +217,9 @@ class StationRunner:
         board is reactive."""
         import time
         t0 = time.monotonic()
-        cfg, w = self.cfg, self.world
+        cfg = self.cfg
         T_wb = transform(st["position"], st["q_xyzw"])
-        geo = rangefinder.station_geometry(self.turbine, w.T_world_turbine_phys, T_wb,
+        geo = rangefinder.station_geometry(self.turbine, self.world.T_world_turbine_phys, T_wb,
                                            st["gimbal_pitch_rad"], self.tagging)
         res = {"index": k, "id": st["id"], "side": st["side"], "level": st["level"],
                "radial_m_planned": round(st["radial_m"], 3), "dwell_s": round(st["dwell_s"], 3),
@@ -233,124 +233,154 @@ class StationRunner:
         wd = os.path.join(self.work_dir, "station_%02d" % k if session is None else
                           "station_%02d_b%03d" % (k, session))
         os.makedirs(wd, exist_ok=True)
-        phase = w.rotor_angle_deg(t_mission_start_s)
-        sc = os.path.join(wd, "scenario.yaml")
-        rangefinder.write_scenario_overlay(sc, cfg.scenario, phase)
-        rf_bin, rf_csv = os.path.join(wd, "rf.bin"), os.path.join(wd, "rf.csv")
-        rangefinder.make_stream(self.tools.make_rangefinder_stream, sc, geo, w.rpm, st["dwell_s"],
-                                rf_bin, rf_csv, cfg.seed + k, cfg.rangefinder_rate_hz)
-        stream = rangefinder.read_stream_csv(rf_csv)
-        present = np.asarray(stream["blade_present"]) > 0.5
+        rf_bin, stream, present = self._range_finder_stream(k, st, geo, t_mission_start_s, wd)
         passes = int(np.count_nonzero(np.diff(present.astype(int)) == 1) + int(present[0]))
-        win = rangefinder.trigger_window_cm(geo.distance_m, geo.cos_incidence, w.rotor_width_m,
-                                            cfg.window_margin_m)
+        win = rangefinder.trigger_window_cm(geo.distance_m, geo.cos_incidence,
+                                            self.world.rotor_width_m, cfg.window_margin_m)
         seed = self.seed_plan(T_wb, st, t_mission_start_s, rotor_estimate)
-        fw = rangefinder.run_firmware(self.tools.fw_sim, self.tools.elf, rf_bin, win,
-                                      st["dwell_s"], wd, cfg.uart1_start_s,
-                                      cfg.rangefinder_rate_hz, self.tools.fw_host,
-                                      self.tools.backend, extra_host_lines=seed["lines"])
-        drops = [t for t, line in fw.lines if line.startswith("SEED dropped")]
-        if seed["used"] and drops:
-            # The host stops seeding when the board drops the seed (CONTRACTS 6): `SEED OFF` and
-            # `MODE R` HOST_REACTION_S after the drop line, no SEED after it. The file-fed board
-            # cannot hear that during the run, so it runs again with those lines: it is
-            # deterministic, so everything before the drop is the same run.
-            t_drop = drops[0] / 1e6
-            seed["lines"] = [(t, line) for t, line in seed["lines"]
-                             if not (line.startswith("SEED") and t > t_drop)]
-            seed["lines"] += [(t_drop + HOST_REACTION_S, "SEED OFF"),
-                              (t_drop + HOST_REACTION_S + 0.01, "MODE R")]
-            seed["stopped_after_drop_at_s"] = t_drop - cfg.uart1_start_s
-            seed["first_run_drops"] = [line for _, line in fw.lines
-                                       if line.startswith("SEED dropped")]
-            fw = rangefinder.run_firmware(self.tools.fw_sim, self.tools.elf, rf_bin, win,
-                                          st["dwell_s"], wd, cfg.uart1_start_s,
-                                          cfg.rangefinder_rate_hz, self.tools.fw_host,
-                                          self.tools.backend, extra_host_lines=seed["lines"],
-                                          tag="_after_drop")
+        fw = self._run_board(st, rf_bin, win, wd, seed)
         t_fw = time.monotonic()
         if on_pulses is not None:
             on_pulses([(p.seq, t_mission_start_s + p.t_sim_s - cfg.uart1_start_s,
                         p.distance_cm / 100.0, p.mode) for p in fw.pulses])
-        lag_s = cfg.shutter_lag_ms / 1000.0
         res.update({"window_cm": list(win), "blade_passes_in_stream": passes,
                     "firmware_backend": fw.backend,
                     "frames": int(len(present)), "firmware_status": fw.status,
                     "firmware_errors": fw.errors})
         boot = session or k + 1  # every dwell is a fresh board session in simavr
         for p in fw.pulses:
-            t_stream = p.t_sim_s - cfg.uart1_start_s
-            t_m = t_mission_start_s + t_stream
-            t_exp = t_m + lag_s  # the camera exposes shutter_lag_ms after the pulse
-            rotor = w.rotor_angle_deg(t_exp)
-            img = self.renderer.render(st["position"], T_wb[:3, :3], st["gimbal_pitch_rad"], rotor)
-            sharp = self.tagging.laplacian_variance(img)
-            vis = visible_sections(cfg.camera, w.rotor, w.T_world_turbine_phys, st["position"],
-                                   T_wb[:3, :3], st["gimbal_pitch_rad"], rotor,
-                                   self.grid.section_edges_m)
-            face = "front" if geo.front_side else "back"
-            self.grid.add(face, st["level"], vis)
-            blade, off = blade_nearest(w.rotor, rotor, geo.aim_angle_deg)
-            in_image = seeding.blade_offset_in_image(cfg.camera, w.rotor, w.T_world_turbine_phys,
-                                                     st["position"], T_wb[:3, :3],
-                                                     st["gimbal_pitch_rad"], rotor, blade, w.rpm)
-            stamp = self.stamp_base + t_m
-            shot = {"seq": p.seq, "boot_count": boot, "stamp": round(stamp, 6),
-                    "board_time_us": p.board_time_us, "distance_m": p.distance_cm / 100.0,
-                    "mode": p.mode, "stamp_uncertainty_s": 0.0}
-            o, d = self.tagging.gimbal_ray(T_wb, [0, 0, 0], 0.0, st["gimbal_pitch_rad"])
-            hit = self.tagging.intersect_disc(self.turbine, w.T_world_turbine_match, o, d)
-            station = {"station_id": st["id"], "side": st["side"], "level": st["level"],
-                       "radial_m": st["radial_m"]}
-            base = shot_files.base_name(self.run_id, boot, p.seq)
-            sidecar = self.tagging.make_sidecar(
-                shot=shot, image_file=base + ".jpg", image_stamp_s=stamp + lag_s, sharpness=sharp,
-                blur_threshold=cfg.blur_threshold, T_world_base=T_wb,
-                T_world_turbine=w.T_world_turbine_match, turbine=self.turbine, hit=hit,
-                level_tolerance_m=cfg.level_tolerance_m,
-                blade_index=self.indexer.index(st["id"], stamp), station=station)
-            sidecar["sim_truth"] = {"mission_time_s": round(t_m, 4),
-                                    "exposure_mission_time_s": round(t_exp, 4),
-                                    "rotor_angle_deg": round(rotor % 360.0, 2),
-                                    "blade_in_beam": blade,
-                                    "blade_offset_from_aim_deg": round(off, 2),
-                                    "blade_offset_from_aim_at_pulse_deg": round(blade_nearest(
-                                        w.rotor, w.rotor_angle_deg(t_m), geo.aim_angle_deg)[1],
-                                        2),
-                                    "blade_offset_in_image": in_image,
-                                    "sections_visible": {str(b): s for b, s in vis.items()}}
-            geo_tag = None
-            if self.georef is not None:
-                T_tb = np.linalg.inv(w.T_world_turbine_match) @ T_wb
-                geo_tag = geotag.geo_block(georef=self.georef, p_camera_world=T_wb[:3, 3],
-                                       R_world_base=T_wb[:3, :3], gimbal_yaw_rad=0.0,
-                                       gimbal_pitch_rad=st["gimbal_pitch_rad"],
-                                       relative_altitude_m=float(T_tb[2, 3]),
-                                       relative_altitude_basis="turbine ground")
-            n_failed = len(self.ledger.not_stored)
-            sidecar = shot_files.save_shot(folder=self.img_dir, base=base, image=img,
-                                           jpeg_quality=cfg.jpeg_quality, sidecar=sidecar,
-                                           geo=geo_tag, camera=self.camera_info, run_id=self.run_id,
-                                           ledger=self.ledger)
-            for e in self.ledger.not_stored[n_failed:]:
-                self.log("NOT STORED %s: %s" % (e["file"], e["error"]))
-            if sidecar["image"] is None:
-                res.setdefault("images_not_stored", []).append(
-                    {"base": base, "seq": p.seq, "boot_count": boot, "stamp": shot["stamp"],
-                     "error": sidecar.get("image_not_stored")})
-                continue
-            res["images"].append({"file": "images/" + sidecar["image"], "seq": p.seq,
-                                  "t_mission_s": round(t_m, 3), "blade": blade, "mode": p.mode,
-                                  "blade_offset_deg": round(off, 2),
-                                  "blade_offset_in_image": in_image,
-                                  "sharpness": round(sharp, 1),
-                                  "distance_m": p.distance_cm / 100.0})
+            self._shoot(p, boot, st, T_wb, geo, t_mission_start_s, res)
         res["shots"] = len(fw.pulses)  # fired; images stored: len(res["images"])
         res["prediction"] = self.prediction_figures(st, T_wb, geo, t_mission_start_s, stream,
                                                     win, fw, seed, rf_bin, wd)
         res["wall_s"] = {"stream_and_firmware": round(t_fw - t0, 3),
                          "render_and_tag": round(time.monotonic() - t_fw, 3)}
         return res
+
+    def _range_finder_stream(self, k, st, geo, t_mission_start_s, wd):
+        """The simulator's range-finder stream of the dwell (rotor phase at the arrival, noise
+        seed cfg.seed + k) into wd: (binary file for the board, the stream's columns, the
+        frames with a blade in the beam)."""
+        w = self.world
+        sc = os.path.join(wd, "scenario.yaml")
+        rangefinder.write_scenario_overlay(sc, self.cfg.scenario,
+                                           w.rotor_angle_deg(t_mission_start_s))
+        rf_bin, rf_csv = os.path.join(wd, "rf.bin"), os.path.join(wd, "rf.csv")
+        rangefinder.make_stream(self.tools.make_rangefinder_stream, sc, geo, w.rpm, st["dwell_s"],
+                                rf_bin, rf_csv, self.cfg.seed + k, self.cfg.rangefinder_rate_hz)
+        stream = rangefinder.read_stream_csv(rf_csv)
+        return rf_bin, stream, np.asarray(stream["blade_present"]) > 0.5
+
+    def _run_board(self, st, rf_bin, win, wd, seed):
+        """The trigger firmware on the stream with the host's lines (seed["lines"]); when the
+        board drops a seed, the run again as the host would have reacted (seed updated)."""
+        cfg, tools = self.cfg, self.tools
+        fw = rangefinder.run_firmware(tools.fw_sim, tools.elf, rf_bin, win, st["dwell_s"], wd,
+                                      cfg.uart1_start_s, cfg.rangefinder_rate_hz, tools.fw_host,
+                                      tools.backend, extra_host_lines=seed["lines"])
+        drops = [t for t, line in fw.lines if line.startswith("SEED dropped")]
+        if not (seed["used"] and drops):
+            return fw
+        # The host stops seeding when the board drops the seed (CONTRACTS 6): `SEED OFF` and
+        # `MODE R` HOST_REACTION_S after the drop line, no SEED after it. The file-fed board
+        # cannot hear that during the run, so it runs again with those lines: it is
+        # deterministic, so everything before the drop is the same run.
+        t_drop = drops[0] / 1e6
+        seed["lines"] = [(t, line) for t, line in seed["lines"]
+                         if not (line.startswith("SEED") and t > t_drop)]
+        seed["lines"] += [(t_drop + HOST_REACTION_S, "SEED OFF"),
+                          (t_drop + HOST_REACTION_S + 0.01, "MODE R")]
+        seed["stopped_after_drop_at_s"] = t_drop - cfg.uart1_start_s
+        seed["first_run_drops"] = [line for _, line in fw.lines
+                                   if line.startswith("SEED dropped")]
+        return rangefinder.run_firmware(tools.fw_sim, tools.elf, rf_bin, win, st["dwell_s"], wd,
+                                        cfg.uart1_start_s, cfg.rangefinder_rate_hz, tools.fw_host,
+                                        tools.backend, extra_host_lines=seed["lines"],
+                                        tag="_after_drop")
+
+    def _shoot(self, p, boot, st, T_wb, geo, t_mission_start_s, res):
+        """One pulse of the board: the still the camera exposes shutter_lag_ms later (rendered,
+        its sections on the coverage grid), tagged and stored; listed in res["images"], or in
+        res["images_not_stored"] when it could not be stored."""
+        cfg, w = self.cfg, self.world
+        t_m = t_mission_start_s + p.t_sim_s - cfg.uart1_start_s
+        lag_s = cfg.shutter_lag_ms / 1000.0
+        t_exp = t_m + lag_s  # the camera exposes shutter_lag_ms after the pulse
+        rotor = w.rotor_angle_deg(t_exp)
+        img = self.renderer.render(st["position"], T_wb[:3, :3], st["gimbal_pitch_rad"], rotor)
+        sharp = self.tagging.laplacian_variance(img)
+        vis = visible_sections(cfg.camera, w.rotor, w.T_world_turbine_phys, st["position"],
+                               T_wb[:3, :3], st["gimbal_pitch_rad"], rotor,
+                               self.grid.section_edges_m)
+        face = "front" if geo.front_side else "back"
+        self.grid.add(face, st["level"], vis)
+        blade, off = blade_nearest(w.rotor, rotor, geo.aim_angle_deg)
+        in_image = seeding.blade_offset_in_image(cfg.camera, w.rotor, w.T_world_turbine_phys,
+                                                 st["position"], T_wb[:3, :3],
+                                                 st["gimbal_pitch_rad"], rotor, blade, w.rpm)
+        stamp = self.stamp_base + t_m
+        shot = {"seq": p.seq, "boot_count": boot, "stamp": round(stamp, 6),
+                "board_time_us": p.board_time_us, "distance_m": p.distance_cm / 100.0,
+                "mode": p.mode, "stamp_uncertainty_s": 0.0}
+        base = shot_files.base_name(self.run_id, boot, p.seq)
+        sidecar = self._sidecar(shot, stamp, base, lag_s, sharp, st, T_wb)
+        sidecar["sim_truth"] = {"mission_time_s": round(t_m, 4),
+                                "exposure_mission_time_s": round(t_exp, 4),
+                                "rotor_angle_deg": round(rotor % 360.0, 2),
+                                "blade_in_beam": blade,
+                                "blade_offset_from_aim_deg": round(off, 2),
+                                "blade_offset_from_aim_at_pulse_deg": round(blade_nearest(
+                                    w.rotor, w.rotor_angle_deg(t_m), geo.aim_angle_deg)[1], 2),
+                                "blade_offset_in_image": in_image,
+                                "sections_visible": {str(b): s for b, s in vis.items()}}
+        sidecar = self._store(base, img, sidecar, st, T_wb)
+        if sidecar["image"] is None:
+            res.setdefault("images_not_stored", []).append(
+                {"base": base, "seq": p.seq, "boot_count": boot, "stamp": shot["stamp"],
+                 "error": sidecar.get("image_not_stored")})
+            return
+        res["images"].append({"file": "images/" + sidecar["image"], "seq": p.seq,
+                              "t_mission_s": round(t_m, 3), "blade": blade, "mode": p.mode,
+                              "blade_offset_deg": round(off, 2),
+                              "blade_offset_in_image": in_image,
+                              "sharpness": round(sharp, 1),
+                              "distance_m": p.distance_cm / 100.0})
+
+    def _sidecar(self, shot, stamp, base, lag_s, sharp, st, T_wb):
+        """The tagger's sidecar of one shot (stamp: its pulse, s; the image lag_s later): where
+        the gimbal ray meets the matched disc, the station, the blade index."""
+        w = self.world
+        o, d = self.tagging.gimbal_ray(T_wb, [0, 0, 0], 0.0, st["gimbal_pitch_rad"])
+        hit = self.tagging.intersect_disc(self.turbine, w.T_world_turbine_match, o, d)
+        station = {"station_id": st["id"], "side": st["side"], "level": st["level"],
+                   "radial_m": st["radial_m"]}
+        return self.tagging.make_sidecar(
+            shot=shot, image_file=base + ".jpg", image_stamp_s=stamp + lag_s, sharpness=sharp,
+            blur_threshold=self.cfg.blur_threshold, T_world_base=T_wb,
+            T_world_turbine=w.T_world_turbine_match, turbine=self.turbine, hit=hit,
+            level_tolerance_m=self.cfg.level_tolerance_m,
+            blade_index=self.indexer.index(st["id"], stamp), station=station)
+
+    def _store(self, base, img, sidecar, st, T_wb):
+        """The still and its sidecar (geotagged when the world is georeferenced) into the
+        images folder, never overwriting one; a file that could not be stored is logged.
+        Returns the stored sidecar (its "image" None when the still was not stored)."""
+        geo_tag = None
+        if self.georef is not None:
+            T_tb = np.linalg.inv(self.world.T_world_turbine_match) @ T_wb
+            geo_tag = geotag.geo_block(georef=self.georef, p_camera_world=T_wb[:3, 3],
+                                       R_world_base=T_wb[:3, :3], gimbal_yaw_rad=0.0,
+                                       gimbal_pitch_rad=st["gimbal_pitch_rad"],
+                                       relative_altitude_m=float(T_tb[2, 3]),
+                                       relative_altitude_basis="turbine ground")
+        n_failed = len(self.ledger.not_stored)
+        sidecar = shot_files.save_shot(folder=self.img_dir, base=base, image=img,
+                                       jpeg_quality=self.cfg.jpeg_quality, sidecar=sidecar,
+                                       geo=geo_tag, camera=self.camera_info, run_id=self.run_id,
+                                       ledger=self.ledger)
+        for e in self.ledger.not_stored[n_failed:]:
+            self.log("NOT STORED %s: %s" % (e["file"], e["error"]))
+        return sidecar
 
     # -------------------------------------------------------------- issue 15: seeded prediction
     def seed_plan(self, T_wb, st, t_arrival_s, est):
