@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 
 import trajectory_gen as tg
+from trajectory_gen.cli import default_inspection
 from trajectory_gen import csv_io, safety
 from trajectory_gen.geometry import TurbineGeometry
 from trajectory_gen.planner import Planner
 from trajectory_gen.timing import Trapezoid
 
 TURBINE = tg.TurbineParams()
-INSP = tg.InspectionParams()
+INSP = default_inspection()  # config/trajectory.yaml's, as the nodes and the CLI fly
 EPS = 1e-6
 
 
@@ -413,9 +414,13 @@ def test_lists_every_problem_at_once():
 def test_rejects_bad_dicts():
     with pytest.raises(tg.InfeasibleParameters, match="unknown turbine parameter"):
         tg.turbine_from_dict({"hub_heigth": 45.0})
+    full = {k: getattr(INSP, k) for k in INSP.__dataclass_fields__}
     with pytest.raises(tg.InfeasibleParameters, match="must be a number"):
-        tg.inspection_from_dict({"v_max": "fast"})
-    assert tg.inspection_from_dict({"v_max": "1.5"}).v_max == 1.5
+        tg.inspection_from_dict(dict(full, v_max="fast"))
+    assert tg.inspection_from_dict(dict(full, v_max="1.5")).v_max == 1.5
+    # no default in the code: a key the YAML lacks is refused, named
+    with pytest.raises(tg.InfeasibleParameters, match="missing inspection parameter.*: margin$"):
+        tg.inspection_from_dict({k: v for k, v in full.items() if k != "margin"})
 
 
 def test_back_line_stops_short_of_the_nacelle(traj):

@@ -4,11 +4,13 @@ The assertions are independent of the planner's own check: clearances are recomp
 emitted world samples against the new and the old pose.
 """
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import trajectory_gen as tg
+from trajectory_gen.cli import default_inspection
 from trajectory_gen import safety
 from trajectory_gen.geometry import TurbineGeometry
 from trajectory_gen.guard import MatchInfo, StationProgress, TurbineGuard
@@ -16,7 +18,10 @@ from trajectory_gen.replan import ReplanError, replan
 from trajectory_gen.trajectory import pose4_to_matrix
 
 TURBINE = tg.TurbineParams()
-INSP = tg.InspectionParams()
+# config/trajectory.yaml's inspection parameters with the 1 m margin these cases were worked out
+# on (the stations and the positions named in test_replan_after_45_deg; with the YAML's 3 m the
+# -45 deg re-plan from station index 10 finds no safe transfer, the +45 deg one from 0 does)
+INSP = replace(default_inspection(), margin=1.0)
 T_OLD = pose4_to_matrix(10.0, -5.0, 0.0, 0.3)
 TOL = 1e-6
 

@@ -65,8 +65,14 @@ def defaults(turbine_file):
     """The flags' defaults, once, from the files the nodes load: the turbine file (every
     dimension, turbine_description's strict reader and validator) and trajectory_gen's
     config/trajectory.yaml `inspection:` (every InspectionParams key, no other)."""
-    import yaml
     turbine = td.load_yaml(turbine_file)
+    return {**td.to_dict(turbine), **_values(default_inspection())}
+
+
+def default_inspection():
+    """InspectionParams from trajectory_gen's config/trajectory.yaml `inspection:` (every key,
+    no other): the one place its defaults live (the CLI's flags, the tests)."""
+    import yaml
     path = config_file("trajectory_gen", __file__, "config", "trajectory.yaml")
     with open(path) as f:
         insp = (yaml.safe_load(f) or {}).get("inspection")
@@ -74,7 +80,7 @@ def defaults(turbine_file):
     if not isinstance(insp, dict) or set(insp) != names:
         raise InfeasibleParameters([f"{path}: inspection must hold exactly the keys "
                                     f"{', '.join(sorted(names))}"])
-    return {**td.to_dict(turbine), **_values(inspection_from_dict(insp))}
+    return inspection_from_dict(insp)
 
 
 def _values(params):

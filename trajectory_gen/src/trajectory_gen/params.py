@@ -5,7 +5,7 @@ metres, every angle whose name ends in ``_deg`` in degrees, speeds in m/s, accel
 times in seconds.
 """
 import math
-from dataclasses import dataclass, fields, asdict
+from dataclasses import MISSING, asdict, dataclass, fields
 
 from turbine_description import TurbineDimensions, problems as turbine_problems
 
@@ -34,25 +34,27 @@ TURBINE_KEYS = ("hub_height", "rotor_radius", "rotor_width", "rotor_overhang", "
 
 @dataclass
 class InspectionParams:
-    """How the UAV inspects: distances, camera, dynamics, dwell, checks."""
+    """How the UAV inspects: distances, camera, dynamics, dwell, checks. No defaults here: they
+    live once, in config/trajectory.yaml `inspection:` (the loaders read every key from it:
+    params.load_params for the nodes, cli.default_inspection for the CLI and the tests)."""
 
-    safe_distance: float = 15.0  # m, required clearance from rotor slab, hub, tower, nacelle
-    margin: float = 1.0  # m, planning buffer on top of safe_distance (the check needs safe_distance)
-    camera_hfov_deg: float = 40.0  # deg, horizontal field of view (along the inspected line)
-    camera_vfov_deg: float = 30.0  # deg, vertical field of view (across the blade chord)
-    overlap: float = 0.3  # fraction in [0, 1) of the footprint shared by neighbouring stations
-    gimbal_angle_deg: float = 45.0  # deg, |pitch| on the above/below levels
-    level_offset: float = 0.0  # m, vertical offset of above/below lines; 0: derived from gimbal
-    v_max: float = 2.0  # m/s, speed limit
-    a_max: float = 1.0  # m/s^2, acceleration limit (tangential and centripetal together)
-    dwell_s: float = 0.0  # s, hold at each station; 0: derived from min_rpm and dwell_factor
-    dwell_factor: float = 1.5  # dwell = dwell_factor * one blade passage at min_rpm (at least)
-    min_rpm: float = 5.0  # rpm, lowest expected rotor speed
-    blades: int = 3  # number of blades (passage period 60 / (blades * rpm) s)
-    min_altitude: float = 5.0  # m, lowest allowed height above the ground (turbine z = 0)
-    approach_distance: float = 10.0  # m, start this far out in front of the first station
-    sample_step: float = 0.1  # m, safety-check sampling step, (0, 0.1]
-    output_dt: float = 0.01  # s, time step of the emitted samples (LARICS tracker runs at 100 Hz)
+    safe_distance: float  # m, required clearance from rotor slab, hub, tower, nacelle
+    margin: float  # m, planning buffer on top of safe_distance (the check needs safe_distance)
+    camera_hfov_deg: float  # deg, horizontal field of view (along the inspected line)
+    camera_vfov_deg: float  # deg, vertical field of view (across the blade chord)
+    overlap: float  # fraction in [0, 1) of the footprint shared by neighbouring stations
+    gimbal_angle_deg: float  # deg, |pitch| on the above/below levels
+    level_offset: float  # m, vertical offset of above/below lines; 0: derived from gimbal
+    v_max: float  # m/s, speed limit
+    a_max: float  # m/s^2, acceleration limit (tangential and centripetal together)
+    dwell_s: float  # s, hold at each station; 0: derived from min_rpm and dwell_factor
+    dwell_factor: float  # dwell = dwell_factor * one blade passage at min_rpm (at least)
+    min_rpm: float  # rpm, lowest expected rotor speed
+    blades: int  # number of blades (passage period 60 / (blades * rpm) s)
+    min_altitude: float  # m, lowest allowed height above the ground (turbine z = 0)
+    approach_distance: float  # m, start this far out in front of the first station
+    sample_step: float  # m, safety-check sampling step, (0, 0.1]
+    output_dt: float  # s, time step of the emitted samples (LARICS tracker runs at 100 Hz)
 
     def passage_period_s(self):
         """Time between two blades crossing the inspected line at min_rpm."""
@@ -118,6 +120,10 @@ def _from_dict(cls, values, what):
     unknown = sorted(set(values) - set(known))
     if unknown:
         raise InfeasibleParameters([f"unknown {what} parameter(s): {', '.join(unknown)}"])
+    missing = [f.name for f in fields(cls) if f.name not in values
+               and f.default is MISSING and f.default_factory is MISSING]
+    if missing:
+        raise InfeasibleParameters([f"missing {what} parameter(s): {', '.join(missing)}"])
     kwargs = {}
     bad = []
     for k, v in values.items():

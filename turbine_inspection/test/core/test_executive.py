@@ -4,11 +4,13 @@ file, and the emulator's TOPP behaviour. Seeds are fixed (UavParams.seed) and pr
 import json
 import math
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from trajectory_gen.params import InspectionParams, TurbineParams
+from trajectory_gen.cli import default_inspection
+from trajectory_gen.params import TurbineParams
 from trajectory_gen.trajectory import generate
 from executive_loop import execute, shots_since_arm
 from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
@@ -19,7 +21,8 @@ from turbine_inspection.uav_sim import (SimulatedUav, ToppEmulator, ToppParams, 
 
 POSE = [10.0, -5.0, 0.0, 0.5]
 TP = TurbineParams()
-IP = InspectionParams(min_rpm=30.0)  # 1 s dwell: short runs
+# config/trajectory.yaml's inspection parameters (the demo's 3 m margin), a 1 s dwell: short runs
+IP = replace(default_inspection(), min_rpm=30.0)
 BASE = generate(TP, IP)
 
 
