@@ -53,6 +53,9 @@ TERMINAL = (State.DONE, State.ABORTED, State.FAILED)
 
 @dataclass
 class ExecutiveConfig:
+    """The executive's parameters. No defaults here: they live once, in config/executive.yaml
+    (executive_node reads every key from it, strictly; the tests: test/core/executive_loop)."""
+
     max_turbine_age_s: float  # s, evidence older than this: not fresh (contract 8.2)
     max_odometry_age_s: float  # s
     arrival_tolerance_m: float  # m, position error to count as arrived
@@ -66,21 +69,21 @@ class ExecutiveConfig:
     replan_translation_m: float  # m, a match this far from the planned pose: re-plan
     replan_yaw_deg: float  # deg, or turned this much
     tracker_needs_idle: bool  # arrival also needs the tracker idle (TOPP: ACCEPT)
-    max_stations: int = 0  # 0 = every station; N = only the first N of the flight order
+    max_stations: int  # 0 = every station; N = only the first N of the flight order
     # s: once the matcher has held a re-planned pose this long (no further move beyond the
     # thresholds), the pose flown before is refuted and no longer checked against
-    superseded_pose_s: float = 10.0
+    superseded_pose_s: float
     # a match that has stayed within settled_yaw_deg / settled_translation_m of itself for
     # superseded_pose_s but differs from the plan's pose by more than that: re-plan once to it
     # (the residual a moving turbine leaves below replan_yaw_deg: 2 deg at a 30 m lever is more
     # than the plan's margin); 0 = off
-    settled_yaw_deg: float = 0.0
-    settled_translation_m: float = 0.0
+    settled_yaw_deg: float
+    settled_translation_m: float
     # a match that moves beyond the replan thresholds while inspecting (a nacelle yawing with
     # the wind) is a MOVING turbine: retreat to standoff_m against its newest pose and wait there
     # until it has held still (replan thresholds) for superseded_pose_s, then continue. False:
     # re-plan and join at once, following the motion
-    motion_retreat: bool = False
+    motion_retreat: bool
     # the yaw RATE (yaw_track.YawTrack: least-squares slope of the accepted match yaws by
     # evidence time over yaw_rate_window_s): a turbine yawing faster than
     # yaw_rate_threshold_deg_s is MOVING (with motion_retreat: retreat at once, before the
@@ -88,11 +91,11 @@ class ExecutiveConfig:
     # plane the disc can reach: max_yaw_rate_deg_s (the yaw drive's fastest) in either
     # direction within yaw_reaction_s, and in the measured direction within yaw_horizon_s for
     # the retreat's target (see docs/CONTRACTS.md 8.7)
-    yaw_rate_threshold_deg_s: float = 0.2
-    yaw_rate_window_s: float = 2.5
-    max_yaw_rate_deg_s: float = 1.0
-    yaw_reaction_s: float = 4.0
-    yaw_horizon_s: float = 10.0
+    yaw_rate_threshold_deg_s: float
+    yaw_rate_window_s: float
+    max_yaw_rate_deg_s: float
+    yaw_reaction_s: float
+    yaw_horizon_s: float
 
     def problems(self):
         out = []

@@ -12,8 +12,8 @@ import pytest
 from trajectory_gen.cli import default_inspection
 from trajectory_gen.params import TurbineParams
 from trajectory_gen.trajectory import generate
-from executive_loop import execute, shots_since_arm
-from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
+from executive_loop import execute, executive_config, shots_since_arm
+from turbine_inspection.executive import Executive, Inputs, State
 from turbine_inspection.flight_plan import FlightPlan, PlanError
 from turbine_inspection.progress import ProgressStore
 from turbine_inspection.uav_sim import (SimulatedUav, ToppEmulator, ToppParams, UavParams,
@@ -27,12 +27,17 @@ BASE = generate(TP, IP)
 
 
 def config(**kw):
+    """The re-plan-and-join executive (motion_retreat and the settled re-plan off: the yawing
+    nacelle's reaction is test_yaw_reaction's) with short times for short runs; the rest
+    (the yaw_* figures) executive.yaml's."""
     d = dict(max_turbine_age_s=2.0, max_odometry_age_s=0.5, arrival_tolerance_m=1.0,
              arrival_speed_mps=0.3, settle_s=0.5, min_shots=1, dwell_timeout_factor=1.5,
              transfer_timeout_factor=2.0, hold_timeout_s=5.0, standoff_m=22.0,
-             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True)
+             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True,
+             max_stations=0, superseded_pose_s=10.0, motion_retreat=False, settled_yaw_deg=0.0,
+             settled_translation_m=0.0)
     d.update(kw)
-    return ExecutiveConfig(**d)
+    return executive_config(**d)
 
 
 class Flight:

@@ -12,19 +12,16 @@ reaction time (< 3.5 s, before a 2 deg match step) in every case (turbine_inspec
 `test_the_ramps_are_dangerous_without_a_reaction`: an executive that never learns of the yaw
 goes far inside the safe distance on the same ramps (the bar is not vacuous)."""
 import math
-import os
-from dataclasses import fields
 
 import numpy as np
 import pytest
-import yaml
 
+from executive_loop import execute, executive_config, shots_since_arm
 from trajectory_gen import cli as tg_cli
-from trajectory_gen.params import InspectionParams, TurbineParams, inspection_from_dict
+from trajectory_gen.params import TurbineParams
 from trajectory_gen.geometry import TurbineGeometry
-from trajectory_gen.trajectory import generate, pose4_to_matrix
-from executive_loop import execute, shots_since_arm
-from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
+from trajectory_gen.trajectory import generate
+from turbine_inspection.executive import Executive, Inputs, State
 from turbine_inspection.flight_plan import FlightPlan
 from turbine_inspection.uav_sim import SimulatedUav, ToppParams, UavParams
 from turbine_inspection.yaw_track import YawTrack
@@ -33,11 +30,7 @@ POSE = [10.0, -5.0, 0.0, 0.5]
 TP = TurbineParams()
 # the demo's inspection parameters and executive configuration, read from the files the nodes load
 # (trajectory_gen's config/trajectory.yaml: the 3 m margin; config/executive.yaml), not copied here
-_TG = tg_cli.defaults(tg_cli.default_turbine_file())
-IP = inspection_from_dict({f.name: _TG[f.name] for f in fields(InspectionParams)})
-with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
-                       "executive.yaml")) as _f:
-    _EXEC = yaml.safe_load(_f)
+IP = tg_cli.default_inspection()
 BASE = generate(TP, IP)
 SAFE = IP.safe_distance
 GEOM = TurbineGeometry(TP)
@@ -45,10 +38,7 @@ GEOM = TurbineGeometry(TP)
 
 def config(**kw):
     """executive.yaml's values (the TOPP tracker: it needs idle before a new leg), then `kw`."""
-    d = {f.name: _EXEC[f.name] for f in fields(ExecutiveConfig) if f.name in _EXEC}
-    d["tracker_needs_idle"] = True
-    d.update(kw)
-    return ExecutiveConfig(**d)
+    return executive_config(**kw)
 
 
 class YawRamp:
