@@ -16,6 +16,12 @@ if(CATKIN_ENABLE_TESTING)
   # roslaunch-check on every launch file: XML, includes, $(find), every node's executable and this
   # package.xml's dependencies. IGNORE_UNSET_ARGS: replay.launch's bag:= has no default on purpose;
   # the argument combinations are loaded with values by turbine_matching's and turbine_inspection's
-  # test/launch.
-  roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)
+  # test/launch. drone.launch stops without the images' georeference (or geo_source:=fix), so it is
+  # checked through test/drone_check.launch, which gives it one.
+  file(GLOB _launch_files RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} launch/*.launch)
+  list(REMOVE_ITEM _launch_files launch/drone.launch)
+  foreach(f ${_launch_files})
+    roslaunch_add_file_check(${f} IGNORE_UNSET_ARGS)
+  endforeach()
+  roslaunch_add_file_check(test/drone_check.launch)
 endif()

@@ -28,7 +28,8 @@ camera:                     # EXIF Make/Model and optics (tools compute the fiel
   sensor_height_mm: 8.8     # mm, sensor height (EXIF FocalPlaneYResolution)
 geo_source: georeference    # georeference (world frame -> WGS 84 below) | fix (~gps_fix_in NavSatFix)
 fix_max_dt_s: 0.5           # s, a GPS fix further than this from the shot is not used (geo_source fix)
-georeference:               # the world frame's origin on WGS 84 (world is ENU, REP-103/105)
+georeference:               # the world frame's origin on WGS 84 (world is ENU, REP-103/105); an
+                            # EXAMPLE: drone.launch stops unless georeference:= or geo_source:=fix
   latitude_deg: 43.6        # deg, MADE-UP example (Pometeno Brdo area); set the real origin
   longitude_deg: 16.4       # deg, MADE-UP example
   ellipsoidal_height_m: 650.0  # m above the WGS 84 ellipsoid (not MSL)

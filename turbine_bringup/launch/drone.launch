@@ -11,9 +11,11 @@
        the tracker). The drivers (LiDAR, autopilot/odometry, tracker, camera, gimbal) are started
        separately, in the same namespace. With `ns` set, the frames default to `ns/map`,
        `ns/base_link`, `ns/turbine` too; `odom_topic` turns the autopilot's nav_msgs/Odometry into
-       the TF the matcher needs when the autopilot publishes none (odometry_to_tf).
-         roslaunch launch/drone.launch ns:=red tracker:=topp lidar_driver:=velodyne port:=/dev/ttyACM0
-         roslaunch launch/drone.launch lidar_driver:=livox_ros_driver2 ns:=red odom_topic:=/red/odometry
+       the TF the matcher needs when the autopilot publishes none (odometry_to_tf). The images' GPS
+       position needs the world frame's origin (georeference:=) or the autopilot's GPS fix
+       (geo_source:=fix): without either the launch stops.
+         roslaunch launch/drone.launch ns:=red tracker:=topp lidar_driver:=velodyne port:=/dev/ttyACM0 georeference:="43.61 16.47 702.0 0.0"
+         roslaunch launch/drone.launch lidar_driver:=livox_ros_driver2 ns:=red odom_topic:=/red/odometry geo_source:=fix
          roslaunch launch/drone.launch ns:=red farm_file:=FARM.csv turbine_id:=T01 georeference:="43.61 16.47 702.0 0.0"
        (tested command lines per driver: turbine_matching/README.md "LiDAR drivers") -->
   <arg name="ns" default="" doc="the UAV's namespace (LARICS: UAV_NAMESPACE, e.g. red): every topic below is relative to it, and the frames default to ns/map, ns/base_link, ns/turbine; empty = no namespace, frames world, base_link, turbine"/>
@@ -32,7 +34,9 @@
   <arg name="turbine_file" default="$(find turbine_description)/config/turbines/default.yaml" doc="the inspected turbine's dimensions (turbine_description config/turbines/*.yaml: every dimension, units in the file; default the paper's 45 m / 30 m turbine): one file for the matcher, the trajectory node, the executive, the trigger bridge and the tagger"/>
   <arg name="farm_file" default="" doc="farm layout CSV (turbine_inspection config/farms/*.csv: turbine id, WGS 84 position, ground height, dimensions); with turbine_id set, the dimensions come from its row instead of turbine_file and its position is the matcher's prior (a turbine farther than prior/radius_m is refused); empty = no farm"/>
   <arg name="turbine_id" default="" doc="the inspected turbine's id in farm_file (required with farm_file)"/>
-  <arg name="georeference" default="" doc="the world frame's origin on WGS 84 as 'LAT_DEG LON_DEG ELLIPSOIDAL_HEIGHT_M YAW_DEG' (yaw: world +x counter-clockwise from East; the autopilot's local-frame origin): converts the farm position into world_frame for the prior (required with farm_file) and georeferences the tagger's images; empty = image_tagger.yaml's georeference"/>
+  <arg name="georeference" default="" doc="the world frame's origin on WGS 84 as 'LAT_DEG LON_DEG ELLIPSOIDAL_HEIGHT_M YAW_DEG' (yaw: world +x counter-clockwise from East; the autopilot's local-frame origin): converts the farm position into world_frame for the prior (required with farm_file) and georeferences the tagger's images (required with geo_source georeference: a flight never tags its images with an example origin)"/>
+  <arg name="geo_source" default="georeference" doc="where the images' GPS position comes from: georeference (the camera's world position through georeference) or fix (the autopilot's sensor_msgs/NavSatFix on gps_fix_topic nearest the shot)"/>
+  <arg name="gps_fix_topic" default="mavros/global_position/global" doc="sensor_msgs/NavSatFix of the autopilot, relative to ns (used with geo_source fix)"/>
   <arg name="farm_turbine" value="$(eval '' if not arg('farm_file') else find('turbine_inspection') + '/scripts/farm_turbine ' + arg('farm_file') + ' ' + (arg('turbine_id') or 'TURBINE_ID_NOT_SET'))" doc="the farm lookup command (not to be set)"/>
   <arg name="farm_dimensions" value="$(eval arg('farm_turbine') + ' --dimensions' if arg('farm_turbine') else '')" doc="(not to be set)"/>
   <arg name="farm_prior" value="$(eval arg('farm_turbine') + ' --georeference ' + arg('georeference') if arg('farm_turbine') else '')" doc="(not to be set)"/>
@@ -51,6 +55,7 @@
     <param name="base_frame" value="$(arg base_frame)"/>
   </node>
 
+  <remap from="gps_fix_in" to="$(arg gps_fix_topic)"/>
   <include file="$(find turbine_bringup)/launch/matching.launch">
     <arg name="turbine_file" value="$(arg turbine_file)"/>
     <arg name="farm_turbine_cmd" value="$(arg farm_dimensions)"/>
@@ -102,6 +107,7 @@
   </include>
 
   <!-- the georeference of world_frame for the images, the same one the prior is converted with -->
+  <param name="image_tagger/geo_source" value="$(arg geo_source)"/>
   <group unless="$(eval arg('georeference') == '')">
     <param name="image_tagger/georeference/latitude_deg" type="double" value="$(eval arg('georeference').split()[0])"/>
     <param name="image_tagger/georeference/longitude_deg" type="double" value="$(eval arg('georeference').split()[1])"/>
@@ -109,6 +115,11 @@
     <param name="image_tagger/georeference/yaw_deg" type="double" value="$(eval arg('georeference').split()[3])"/>
   </group>
 
+  <!-- No georeference and no GPS fix: the launch stops with one line while roslaunch reads this
+       file (after the farm's own checks), before any node starts; the images would otherwise carry
+       image_tagger.yaml's example origin, kilometres off. -->
+  <param if="$(eval arg('geo_source') == 'georeference' and arg('georeference') == '')" name="georeference_required"
+         command="python3 -c &quot;import sys; sys.exit('drone.launch: the images need the world frame origin: georeference:=\&quot;LAT_DEG LON_DEG ELLIPSOIDAL_HEIGHT_M YAW_DEG\&quot; (the autopilot local origin), or geo_source:=fix (the autopilot NavSatFix on gps_fix_topic)')&quot;"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find turbine_bringup)/rviz/inspection.rviz"/>
   </group>

@@ -11,10 +11,19 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..",
 TI_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
 
-def _load(name, args, root=ROOT):
-    """roslaunch's loader (args, includes, $(find), $(eval)) on a launch file."""
+# drone.launch refuses to start without the world frame's origin for the images (or geo_source:=fix);
+# the tests that are about something else give it this one.
+DRONE_GEOREFERENCE = "georeference:=43.6110 16.4790 700.0 0.0"
+
+
+def _load(name, args, root=ROOT, add_georeference=True):
+    """roslaunch's loader (args, includes, $(find), $(eval)) on a launch file; drone.launch gets
+    DRONE_GEOREFERENCE unless the arguments choose the images' geotag source themselves."""
     import sys
     import roslaunch.config
+    if name == "drone.launch" and add_georeference and \
+            not any(a.startswith(("georeference:=", "geo_source:=")) for a in args):
+        args = args + [DRONE_GEOREFERENCE]
     old = sys.argv
     sys.argv = ["roslaunch"] + args  # roslaunch resolves args from the command line
     try:
@@ -308,10 +317,37 @@ def test_drone_farm_file_without_its_georeference_or_id_stops_the_launch(args, s
     prior: roslaunch stops while reading the file (farm_turbine exits 2), and farm_turbine's one
     line on the console names what is missing."""
     with pytest.raises(Exception) as e:
-        _load("drone.launch", ["farm_file:=" + FARM] + args)
+        _load("drone.launch", ["farm_file:=" + FARM] + args, add_georeference=False)
     assert "farm_turbine" in str(e.value) and "code [2]" in str(e.value), str(e.value)
     err = capfd.readouterr().err
     assert says in err, err
+
+
+def test_drone_without_a_georeference_or_gps_fix_stops_the_launch(capfd):
+    """The images' GPS needs the world frame's origin: without georeference:= (and without
+    geo_source:=fix) drone.launch stops while roslaunch reads it, with one line saying both ways,
+    instead of tagging every image with image_tagger.yaml's example origin."""
+    with pytest.raises(Exception) as e:
+        _load("drone.launch", ["ns:=red"], add_georeference=False)
+    assert "georeference_required" in str(e.value), str(e.value)
+    err = capfd.readouterr().err
+    assert "drone.launch: the images need the world frame origin" in err and \
+        "geo_source:=fix" in err, err
+
+
+def test_drone_geo_source_fix_tags_from_the_autopilots_navsatfix():
+    """geo_source:=fix needs no georeference: the tagger takes the position from the autopilot's
+    NavSatFix (mavros/global_position/global in ns by default, gps_fix_topic:= to change it)."""
+    cfg = _load("drone.launch", ["ns:=red", "geo_source:=fix"])
+    assert cfg.params["/red/image_tagger/geo_source"].value == "fix"
+    tagger = [n for n in cfg.nodes if n.name == "image_tagger"][0]
+    assert _resolve("gps_fix_in", tagger) == "/red/mavros/global_position/global"
+    cfg = _load("drone.launch", ["ns:=red", "geo_source:=fix", "gps_fix_topic:=/red/gps/fix"])
+    tagger = [n for n in cfg.nodes if n.name == "image_tagger"][0]
+    assert _resolve("gps_fix_in", tagger) == "/red/gps/fix"
+    cfg = _load("drone.launch", ["ns:=red"])  # with DRONE_GEOREFERENCE: the georeference's position
+    assert cfg.params["/red/image_tagger/geo_source"].value == "georeference"
+    assert cfg.params["/red/image_tagger/georeference/latitude_deg"].value == 43.6110
 
 
 def test_demo_prior_refused_without_a_georeference_or_with_a_bad_one(tmp_path):
