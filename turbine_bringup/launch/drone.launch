@@ -108,7 +108,9 @@
 
   <!-- the georeference of world_frame for the images, the same one the prior is converted with -->
   <param name="image_tagger/geo_source" value="$(arg geo_source)"/>
-  <group unless="$(eval arg('georeference') == '')">
+  <param if="$(eval arg('georeference') != '' and len(arg('georeference').split()) != 4)" name="georeference_malformed"
+         command="python3 -c &quot;import sys; sys.exit('drone.launch: georeference:=\&quot;$(arg georeference)\&quot; must be four numbers: LAT_DEG LON_DEG ELLIPSOIDAL_HEIGHT_M YAW_DEG')&quot;"/>
+  <group if="$(eval len(arg('georeference').split()) == 4)">
     <param name="image_tagger/georeference/latitude_deg" type="double" value="$(eval arg('georeference').split()[0])"/>
     <param name="image_tagger/georeference/longitude_deg" type="double" value="$(eval arg('georeference').split()[1])"/>
     <param name="image_tagger/georeference/ellipsoidal_height_m" type="double" value="$(eval arg('georeference').split()[2])"/>

@@ -335,6 +335,15 @@ def test_drone_without_a_georeference_or_gps_fix_stops_the_launch(capfd):
         "geo_source:=fix" in err, err
 
 
+def test_drone_malformed_georeference_stops_the_launch(capfd):
+    """Three numbers instead of four: one line naming the argument and its form."""
+    with pytest.raises(Exception) as e:
+        _load("drone.launch", ["georeference:=43.6 16.4 650"])
+    assert "georeference_malformed" in str(e.value), str(e.value)
+    err = capfd.readouterr().err
+    assert "must be four numbers: LAT_DEG LON_DEG ELLIPSOIDAL_HEIGHT_M YAW_DEG" in err, err
+
+
 def test_drone_geo_source_fix_tags_from_the_autopilots_navsatfix():
     """geo_source:=fix needs no georeference: the tagger takes the position from the autopilot's
     NavSatFix (mavros/global_position/global in ns by default, gps_fix_topic:= to change it)."""
