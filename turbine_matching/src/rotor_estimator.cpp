@@ -258,16 +258,8 @@ void RotorEstimator::trim() {
 
 RotorEstimate RotorEstimator::estimate() {
   RotorEstimate est;
-  // Gather the window's sightings (scan index = position in the window).
-  std::vector<Sighting> g;
-  double t_ref = -1e300, t_first = 1e300;
-  for (std::size_t i = 0; i < sightings_.size(); ++i)
-    for (Sighting s : sightings_[i]) {
-      s.scan = int(i);
-      g.push_back(s);
-      t_ref = std::max(t_ref, s.t);
-      t_first = std::min(t_first, s.t);
-    }
+  double t_first = 0, t_ref = 0;
+  const std::vector<Sighting> g = windowSightings(&t_first, &t_ref);
   est.sightings = std::uint32_t(g.size());
   est.scans = std::uint32_t(scans_.size());
   if (g.size() < 3) {
@@ -281,9 +273,69 @@ RotorEstimate RotorEstimator::estimate() {
     est.why = "window spans only " + std::to_string(span) + " s";
     return est;
   }
-  const double R = dims_.rotor_radius;
+  Eigen::Vector3d x = periodogramStart(g, t_ref, span, &est.peak_ratio);
+  const bool fit_accel = span >= cfg_.accel_min_span_s;
+  double gate_m = cfg_.gate_m;
+  if (!refineFit(g, t_ref, fit_accel, &x, &gate_m)) {
+    est.why = "singular fit";
+    return est;
+  }
+  fillEstimate(g, t_ref, fit_accel, x, gate_m, &est);
+  est.why = invalidBecause(est);
+  est.valid = est.why.empty();
+  return est;
+}
 
-  // ---- 1. phase periodogram over Omega = 3 omega in [-Omega_max, Omega_max]
+std::vector<RotorEstimator::Sighting> RotorEstimator::windowSightings(double* t_first,
+                                                                      double* t_newest) const {
+  std::vector<Sighting> g;
+  double t_ref = -1e300, t_min = 1e300;
+  for (std::size_t i = 0; i < sightings_.size(); ++i)
+    for (Sighting s : sightings_[i]) {
+      s.scan = int(i);
+      g.push_back(s);
+      t_ref = std::max(t_ref, s.t);
+      t_min = std::min(t_min, s.t);
+    }
+  *t_first = t_min;
+  *t_newest = t_ref;
+  return g;
+}
+
+namespace {
+/// Best other local maximum of the periodogram magnitudes `mag` (farther than `excl` bins from
+/// the main peak `kb`) over the main peak; 1 when the main peak is zero.
+double secondPeakRatio(const std::vector<double>& mag, int kb, int excl) {
+  const int K = int(mag.size());
+  double second = 0;
+  for (int k = 0; k < K; ++k) {
+    if (std::abs(k - kb) <= excl) continue;
+    const double l = k > 0 ? mag[std::size_t(k - 1)] : 0,
+                 r = k + 1 < K ? mag[std::size_t(k + 1)] : 0;
+    if (mag[std::size_t(k)] >= l && mag[std::size_t(k)] >= r)
+      second = std::max(second, mag[std::size_t(k)]);
+  }
+  return mag[std::size_t(kb)] > 0 ? second / mag[std::size_t(kb)] : 1.0;
+}
+
+/// Sub-bin offset of the peak `kb` in [-0.5, 0.5] by parabolic interpolation (0 at the edges).
+double parabolicPeakOffset(const std::vector<double>& mag, int kb) {
+  const int K = int(mag.size());
+  double off = 0;
+  if (kb > 0 && kb + 1 < K) {
+    const double a = mag[std::size_t(kb - 1)], b = mag[std::size_t(kb)],
+                 c = mag[std::size_t(kb + 1)];
+    const double den = a - 2 * b + c;
+    if (den < 0) off = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+  }
+  return off;
+}
+}  // namespace
+
+Eigen::Vector3d RotorEstimator::periodogramStart(const std::vector<Sighting>& g, double t_ref,
+                                                 double span, double* peak_ratio) const {
+  const double R = dims_.rotor_radius;
+  // The phase periodogram over Omega = 3 omega in [-Omega_max, Omega_max].
   const double omega_max = 3.0 * cfg_.max_rpm * kTwoPi / 60.0;
   const double step = kTwoPi / (span * cfg_.periodogram_oversampling);
   const int half = int(std::ceil(omega_max / step));
@@ -301,41 +353,30 @@ RotorEstimate RotorEstimator::estimate() {
   std::vector<double> mag(static_cast<std::size_t>(K));
   for (int k = 0; k < K; ++k) mag[std::size_t(k)] = std::abs(P[std::size_t(k)]);
   const int kb = int(std::max_element(mag.begin(), mag.end()) - mag.begin());
-  const int excl = int(std::ceil(cfg_.periodogram_oversampling));
-  double second = 0;
-  for (int k = 0; k < K; ++k) {
-    if (std::abs(k - kb) <= excl) continue;
-    const double l = k > 0 ? mag[std::size_t(k - 1)] : 0,
-                 r = k + 1 < K ? mag[std::size_t(k + 1)] : 0;
-    if (mag[std::size_t(k)] >= l && mag[std::size_t(k)] >= r)
-      second = std::max(second, mag[std::size_t(k)]);
-  }
-  est.peak_ratio = mag[std::size_t(kb)] > 0 ? second / mag[std::size_t(kb)] : 1.0;
-  double off = 0;  // parabolic interpolation of the peak
-  if (kb > 0 && kb + 1 < K) {
-    const double a = mag[std::size_t(kb - 1)], b = mag[std::size_t(kb)],
-                 c = mag[std::size_t(kb + 1)];
-    const double den = a - 2 * b + c;
-    if (den < 0) off = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
-  }
-  double x[3] = {0, (kb - half + off) * step, 0};  // P (phase of psi at t_ref), Omega, A
-  {
-    std::complex<double> z{0, 0};
-    for (const Sighting& s : g) z += std::polar(s.weight * s.r / R, s.psi - x[1] * (s.t - t_ref));
-    x[0] = std::arg(z);
-  }
+  *peak_ratio = secondPeakRatio(mag, kb, int(std::ceil(cfg_.periodogram_oversampling)));
+  Eigen::Vector3d x(0, (kb - half + parabolicPeakOffset(mag, kb)) * step, 0);
+  std::complex<double> z{0, 0};
+  for (const Sighting& s : g) z += std::polar(s.weight * s.r / R, s.psi - x[1] * (s.t - t_ref));
+  x[0] = std::arg(z);  // phase of psi at t_ref
+  return x;
+}
 
-  // ---- 2. iteratively re-weighted least squares on the wrapped residuals
-  const bool fit_accel = span >= cfg_.accel_min_span_s;
-  const int np = fit_accel ? 3 : 2;
+namespace {
+/// psi - model(tau), wrapped into (-pi, pi].
+double wrappedResidual(double psi, double tau, const Eigen::Vector3d& x) {
+  return wrapPi(psi - (x[0] + x[1] * tau + 0.5 * x[2] * tau * tau));
+}
+}  // namespace
+
+bool RotorEstimator::refineFit(const std::vector<Sighting>& g, double t_ref, bool fit_accel,
+                               Eigen::Vector3d* x, double* gate_m) const {
   std::vector<double> e(g.size()), d(g.size());
   std::vector<char> in(g.size(), 0);
   double gate = cfg_.gate_m;
   const int kIterations = 10;
   for (int it = 0; it < kIterations; ++it) {
     for (std::size_t i = 0; i < g.size(); ++i) {
-      const double tau = g[i].t - t_ref;
-      e[i] = wrapPi(g[i].psi - (x[0] + x[1] * tau + 0.5 * x[2] * tau * tau));
+      e[i] = wrappedResidual(g[i].psi, g[i].t - t_ref, *x);
       d[i] = g[i].r * e[i] / 3.0;  // tangential distance [m]
     }
     if (it < 2) {
@@ -365,34 +406,22 @@ RotorEstimate RotorEstimator::estimate() {
       const Eigen::Vector2d d2 = A.topLeftCorner<2, 2>().ldlt().solve(b.head<2>());
       dx.head<2>() = d2;
     }
-    if (!dx.allFinite()) {
-      est.why = "singular fit";
-      return est;
-    }
-    x[0] += dx[0];
-    x[1] += dx[1];
-    x[2] += dx[2];
+    if (!dx.allFinite()) return false;
+    (*x)[0] += dx[0];
+    (*x)[1] += dx[1];
+    (*x)[2] += dx[2];
   }
-  // ---- 3. final residuals, covariance (sandwich, clustered by scan: sightings of one scan share
-  //         its errors), inlier statistics
-  double w_all = 0, w_in = 0, ss = 0;
-  std::uint32_t n_in = 0;
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  std::vector<Eigen::Vector3d> u(scans_.size(), Eigen::Vector3d::Zero());
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    const double tau = g[i].t - t_ref;
-    e[i] = wrapPi(g[i].psi - (x[0] + x[1] * tau + 0.5 * x[2] * tau * tau));
-    d[i] = g[i].r * e[i] / 3.0;
-    w_all += g[i].weight;
-    if (std::fabs(d[i]) > gate) continue;
-    const double w = g[i].weight * g[i].r * g[i].r;
-    const Eigen::Vector3d J(1.0, tau, 0.5 * tau * tau);
-    A += w * J * J.transpose();
-    u[std::size_t(g[i].scan)] += w * e[i] * J;
-    w_in += g[i].weight;
-    ss += g[i].weight * d[i] * d[i];
-    ++n_in;
-  }
+  *gate_m = gate;
+  return true;
+}
+
+namespace {
+/// The sandwich covariance A^-1 meat A^-1 with the small-sample factor clusters / (clusters - np)
+/// from the per-scan scores `u` (sightings of one scan share its errors); 1e6 everywhere when
+/// there are no more scans than parameters. Without the acceleration its row and column are cut.
+Eigen::Matrix3d clusteredCovariance(Eigen::Matrix3d A, const std::vector<Eigen::Vector3d>& u,
+                                    bool fit_accel) {
+  const int np = fit_accel ? 3 : 2;
   Eigen::Matrix3d meat = Eigen::Matrix3d::Zero();
   int clusters = 0;
   for (const auto& v : u)
@@ -411,22 +440,51 @@ RotorEstimate RotorEstimator::estimate() {
     const Eigen::Matrix3d Ai = A.inverse();
     cov = Ai * meat * Ai * (double(clusters) / double(clusters - np));
   }
-  est.have = true;
-  est.angular_velocity_rad_s = x[1] / 3.0;
-  est.angular_acceleration_rad_s2 = x[2] / 3.0;
-  est.rpm = std::fabs(est.angular_velocity_rad_s) * 60.0 / kTwoPi;
-  est.blade_azimuth_rad = wrapBladeAzimuth(wrap2Pi(x[0]) / 3.0);
-  est.angular_velocity_std_rad_s = std::sqrt(std::max(0.0, cov(1, 1))) / 3.0;
-  est.blade_azimuth_std_rad = std::sqrt(std::max(0.0, cov(0, 0))) / 3.0;
-  est.blade_observations = n_in;
-  est.inlier_fraction = w_all > 0 ? w_in / w_all : 0;
-  est.residual_rms_m = w_in > 0 ? std::sqrt(ss / w_in) : 0;
+  return cov;
+}
+}  // namespace
 
+void RotorEstimator::fillEstimate(const std::vector<Sighting>& g, double t_ref, bool fit_accel,
+                                  const Eigen::Vector3d& x, double gate_m,
+                                  RotorEstimate* est) const {
+  double w_all = 0, w_in = 0, ss = 0;
+  std::uint32_t n_in = 0;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  std::vector<Eigen::Vector3d> u(scans_.size(), Eigen::Vector3d::Zero());
+  for (const Sighting& s : g) {
+    const double tau = s.t - t_ref;
+    const double e = wrappedResidual(s.psi, tau, x);
+    const double d = s.r * e / 3.0;
+    w_all += s.weight;
+    if (std::fabs(d) > gate_m) continue;
+    const double w = s.weight * s.r * s.r;
+    const Eigen::Vector3d J(1.0, tau, 0.5 * tau * tau);
+    A += w * J * J.transpose();
+    u[std::size_t(s.scan)] += w * e * J;
+    w_in += s.weight;
+    ss += s.weight * d * d;
+    ++n_in;
+  }
+  const Eigen::Matrix3d cov = clusteredCovariance(A, u, fit_accel);
+  est->have = true;
+  est->angular_velocity_rad_s = x[1] / 3.0;
+  est->angular_acceleration_rad_s2 = x[2] / 3.0;
+  est->rpm = std::fabs(est->angular_velocity_rad_s) * 60.0 / kTwoPi;
+  est->blade_azimuth_rad = wrapBladeAzimuth(wrap2Pi(x[0]) / 3.0);
+  est->angular_velocity_std_rad_s = std::sqrt(std::max(0.0, cov(1, 1))) / 3.0;
+  est->blade_azimuth_std_rad = std::sqrt(std::max(0.0, cov(0, 0))) / 3.0;
+  est->blade_observations = n_in;
+  est->inlier_fraction = w_all > 0 ? w_in / w_all : 0;
+  est->residual_rms_m = w_in > 0 ? std::sqrt(ss / w_in) : 0;
+}
+
+std::string RotorEstimator::invalidBecause(const RotorEstimate& est) const {
   std::ostringstream why;
-  if (span < cfg_.min_span_s)
-    why << "window spans " << span << " s < min_span_s " << cfg_.min_span_s << "; ";
-  if (int(n_in) < cfg_.min_observations)
-    why << n_in << " inlier sightings < min_observations " << cfg_.min_observations << "; ";
+  if (est.span_s < cfg_.min_span_s)
+    why << "window spans " << est.span_s << " s < min_span_s " << cfg_.min_span_s << "; ";
+  if (int(est.blade_observations) < cfg_.min_observations)
+    why << est.blade_observations << " inlier sightings < min_observations "
+        << cfg_.min_observations << "; ";
   if (est.inlier_fraction < cfg_.min_inlier_fraction)
     why << "inlier fraction " << est.inlier_fraction << " < " << cfg_.min_inlier_fraction << "; ";
   if (!(est.angular_velocity_std_rad_s <= cfg_.max_angular_velocity_std_rad_s))
@@ -438,9 +496,7 @@ RotorEstimate RotorEstimator::estimate() {
   if (est.peak_ratio > cfg_.max_peak_ratio)
     why << "ambiguous speed: second periodogram peak " << est.peak_ratio << " of the main > "
         << cfg_.max_peak_ratio << "; ";
-  est.why = why.str();
-  est.valid = est.why.empty();
-  return est;
+  return why.str();
 }
 
 }  // namespace turbine_matching

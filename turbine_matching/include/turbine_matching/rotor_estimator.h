@@ -154,6 +154,23 @@ class RotorEstimator {
   void rebuild();
   void trim();
 
+  // The steps of estimate() (README "Rotor state"); x = (P, Omega, A) of psi = P + Omega tau +
+  // A tau^2 / 2, tau = t - t_ref.
+  /// The window's sightings, each with its scan's position in the window; their time range.
+  std::vector<Sighting> windowSightings(double* t_first, double* t_newest) const;
+  /// 1. the phase periodogram's highest peak: x = (P, Omega, 0); *peak_ratio = best other / main.
+  Eigen::Vector3d periodogramStart(const std::vector<Sighting>& g, double t_ref, double span,
+                                   double* peak_ratio) const;
+  /// 2. iteratively re-weighted least squares on the wrapped residuals from *x, with the
+  /// tangential gate *gate_m it ends with. False when the normal equations are singular.
+  bool refineFit(const std::vector<Sighting>& g, double t_ref, bool fit_accel, Eigen::Vector3d* x,
+                 double* gate_m) const;
+  /// 3. the estimate of x: final residuals, covariance (sandwich, clustered by scan), inliers.
+  void fillEstimate(const std::vector<Sighting>& g, double t_ref, bool fit_accel,
+                    const Eigen::Vector3d& x, double gate_m, RotorEstimate* est) const;
+  /// The validity rule (RotorEstimatorConfig): "" when every condition holds, else each failure.
+  std::string invalidBecause(const RotorEstimate& est) const;
+
   RotorEstimatorConfig cfg_;
   TurbineDimensions dims_;
   bool have_pose_ = false;
