@@ -157,6 +157,127 @@ std::vector<T> readList(MapReader* parent, const char* key, F read_one) {
   return out;
 }
 
+/// The `turbine:` section.
+void readTurbine(MapReader* root, TurbineParams* p) {
+  MapReader t(root->sub("turbine"), "turbine");
+  for (const turbine_description::FieldSpec& f : turbine_description::fields()) {
+    if (f.real) t.num(f.name, &(p->*f.real));  // `blades` is not a scenario key: 3 are drawn
+  }
+  t.num("blade_pitch_deg", &p->blade_pitch_deg);
+  t.num("rpm", &p->rpm);
+  t.num("blade_angle_at_start_deg", &p->blade_angle_at_start_deg);
+  t.num("yaw_world_deg", &p->yaw_world_deg);
+  t.num("nacelle_yaw_start_s", &p->nacelle_yaw_start_s);
+  t.num("nacelle_yaw_rate_deg_s", &p->nacelle_yaw_rate_deg_s);
+  t.num("nacelle_yaw_total_deg", &p->nacelle_yaw_total_deg);
+  t.finish();
+}
+
+/// The `ground:` section.
+void readGround(MapReader* root, GroundParams* p) {
+  MapReader g(root->sub("ground"), "ground");
+  g.num("slope_deg", &p->slope_deg);
+  g.num("slope_direction_deg", &p->slope_direction_deg);
+  g.num("roughness_m", &p->roughness_m);
+  g.num("roughness_wavelength_m", &p->roughness_wavelength_m);
+  g.finish();
+}
+
+/// The `clutter:` section.
+void readClutter(MapReader* root, ClutterParams* p) {
+  MapReader c(root->sub("clutter"), "clutter");
+  p->trees = readList<Tree>(&c, "trees", [](MapReader* m, Tree* o) {
+    m->num("x", &o->x);
+    m->num("y", &o->y);
+    m->num("height", &o->height);
+    m->num("crown_radius", &o->crown_radius);
+    m->num("trunk_radius", &o->trunk_radius);
+  });
+  p->bushes = readList<Bush>(&c, "bushes", [](MapReader* m, Bush* o) {
+    m->num("x", &o->x);
+    m->num("y", &o->y);
+    m->num("radius", &o->radius);
+  });
+  p->buildings = readList<Building>(&c, "buildings", [](MapReader* m, Building* o) {
+    m->num("x", &o->x);
+    m->num("y", &o->y);
+    m->num("yaw_deg", &o->yaw_deg);
+    m->num("length", &o->length);
+    m->num("width", &o->width);
+    m->num("height", &o->height);
+  });
+  p->masts = readList<Mast>(&c, "masts", [](MapReader* m, Mast* o) {
+    m->str("type", &o->type);
+    m->num("x", &o->x);
+    m->num("y", &o->y);
+    m->num("height", &o->height);
+    m->num("face_width", &o->face_width);
+    m->num("diameter", &o->diameter);
+  });
+  c.finish();
+}
+
+/// The `lidar:` section.
+void readLidar(MapReader* root, LidarParams* p) {
+  MapReader l(root->sub("lidar"), "lidar");
+  l.str("model", &p->model);
+  l.str("driver", &p->driver);
+  l.num("range_noise_m", &p->range_noise_m);
+  l.num("dropout_prob", &p->dropout_prob);
+  l.num("mount_x", &p->mount_x);
+  l.num("mount_y", &p->mount_y);
+  l.num("mount_z", &p->mount_z);
+  l.num("mount_pitch_deg", &p->mount_pitch_deg);
+  l.finish();
+}
+
+/// The `flight:` section.
+void readFlight(MapReader* root, FlightParams* p) {
+  MapReader f(root->sub("flight"), "flight");
+  f.num("distance_m", &p->distance_m);
+  f.num("bearing_deg", &p->bearing_deg);
+  f.num("start_height_agl_m", &p->start_height_agl_m);
+  f.num("hold_s", &p->hold_s);
+  f.num("climb_rate_mps", &p->climb_rate_mps);
+  f.num("climb_accel_mps2", &p->climb_accel_mps2);
+  f.num("final_height_above_hub_m", &p->final_height_above_hub_m);
+  f.num("hover_s", &p->hover_s);
+  f.num("sway_m", &p->sway_m);
+  f.num("vertical_sway_m", &p->vertical_sway_m);
+  f.num("yaw_wobble_deg", &p->yaw_wobble_deg);
+  f.num("tilt_wobble_deg", &p->tilt_wobble_deg);
+  f.num("climb_yaw_rate_deg_s", &p->climb_yaw_rate_deg_s);
+  f.finish();
+}
+
+/// The `odometry:` section.
+void readOdometry(MapReader* root, OdometryParams* p) {
+  MapReader o(root->sub("odometry"), "odometry");
+  o.boolean("enabled", &p->enabled);
+  o.num("rate_hz", &p->rate_hz);
+  o.num("position_random_walk_m_per_sqrt_s", &p->position_random_walk_m_per_sqrt_s);
+  o.num("vertical_random_walk_m_per_sqrt_s", &p->vertical_random_walk_m_per_sqrt_s);
+  o.num("yaw_random_walk_deg_per_sqrt_s", &p->yaw_random_walk_deg_per_sqrt_s);
+  o.num("yaw_bias_deg", &p->yaw_bias_deg);
+  o.num("position_noise_m", &p->position_noise_m);
+  o.num("yaw_noise_deg", &p->yaw_noise_deg);
+  o.finish();
+}
+
+/// The `rangefinder:` section.
+void readRangefinder(MapReader* root, RangefinderParams* p) {
+  MapReader g(root->sub("rangefinder"), "rangefinder");
+  g.num("rate_hz", &p->rate_hz);
+  g.num("max_range_m", &p->max_range_m);
+  g.num("min_range_m", &p->min_range_m);
+  g.num("noise_m", &p->noise_m);
+  g.num("dropout_prob", &p->dropout_prob);
+  g.num("temperature_c", &p->temperature_c);
+  g.num("beam_divergence_deg", &p->beam_divergence_deg);
+  g.num("min_strength", &p->min_strength);
+  g.finish();
+}
+
 Scenario fromNode(const YAML::Node& root, const std::string& origin) {
   Scenario s;
   try {
@@ -164,117 +285,13 @@ Scenario fromNode(const YAML::Node& root, const std::string& origin) {
     r.str("name", &s.name);
     r.integer("seed", &s.seed);
     r.num("start_time", &s.start_time);
-    {
-      MapReader t(r.sub("turbine"), "turbine");
-      TurbineParams& p = s.turbine;
-      for (const turbine_description::FieldSpec& f : turbine_description::fields()) {
-        if (f.real) t.num(f.name, &(p.*f.real));  // `blades` is not a scenario key: 3 are drawn
-      }
-      t.num("blade_pitch_deg", &p.blade_pitch_deg);
-      t.num("rpm", &p.rpm);
-      t.num("blade_angle_at_start_deg", &p.blade_angle_at_start_deg);
-      t.num("yaw_world_deg", &p.yaw_world_deg);
-      t.num("nacelle_yaw_start_s", &p.nacelle_yaw_start_s);
-      t.num("nacelle_yaw_rate_deg_s", &p.nacelle_yaw_rate_deg_s);
-      t.num("nacelle_yaw_total_deg", &p.nacelle_yaw_total_deg);
-      t.finish();
-    }
-    {
-      MapReader g(r.sub("ground"), "ground");
-      g.num("slope_deg", &s.ground.slope_deg);
-      g.num("slope_direction_deg", &s.ground.slope_direction_deg);
-      g.num("roughness_m", &s.ground.roughness_m);
-      g.num("roughness_wavelength_m", &s.ground.roughness_wavelength_m);
-      g.finish();
-    }
-    {
-      MapReader c(r.sub("clutter"), "clutter");
-      s.clutter.trees = readList<Tree>(&c, "trees", [](MapReader* m, Tree* o) {
-        m->num("x", &o->x);
-        m->num("y", &o->y);
-        m->num("height", &o->height);
-        m->num("crown_radius", &o->crown_radius);
-        m->num("trunk_radius", &o->trunk_radius);
-      });
-      s.clutter.bushes = readList<Bush>(&c, "bushes", [](MapReader* m, Bush* o) {
-        m->num("x", &o->x);
-        m->num("y", &o->y);
-        m->num("radius", &o->radius);
-      });
-      s.clutter.buildings = readList<Building>(&c, "buildings", [](MapReader* m, Building* o) {
-        m->num("x", &o->x);
-        m->num("y", &o->y);
-        m->num("yaw_deg", &o->yaw_deg);
-        m->num("length", &o->length);
-        m->num("width", &o->width);
-        m->num("height", &o->height);
-      });
-      s.clutter.masts = readList<Mast>(&c, "masts", [](MapReader* m, Mast* o) {
-        m->str("type", &o->type);
-        m->num("x", &o->x);
-        m->num("y", &o->y);
-        m->num("height", &o->height);
-        m->num("face_width", &o->face_width);
-        m->num("diameter", &o->diameter);
-      });
-      c.finish();
-    }
-    {
-      MapReader l(r.sub("lidar"), "lidar");
-      l.str("model", &s.lidar.model);
-      l.str("driver", &s.lidar.driver);
-      l.num("range_noise_m", &s.lidar.range_noise_m);
-      l.num("dropout_prob", &s.lidar.dropout_prob);
-      l.num("mount_x", &s.lidar.mount_x);
-      l.num("mount_y", &s.lidar.mount_y);
-      l.num("mount_z", &s.lidar.mount_z);
-      l.num("mount_pitch_deg", &s.lidar.mount_pitch_deg);
-      l.finish();
-    }
-    {
-      MapReader f(r.sub("flight"), "flight");
-      FlightParams& p = s.flight;
-      f.num("distance_m", &p.distance_m);
-      f.num("bearing_deg", &p.bearing_deg);
-      f.num("start_height_agl_m", &p.start_height_agl_m);
-      f.num("hold_s", &p.hold_s);
-      f.num("climb_rate_mps", &p.climb_rate_mps);
-      f.num("climb_accel_mps2", &p.climb_accel_mps2);
-      f.num("final_height_above_hub_m", &p.final_height_above_hub_m);
-      f.num("hover_s", &p.hover_s);
-      f.num("sway_m", &p.sway_m);
-      f.num("vertical_sway_m", &p.vertical_sway_m);
-      f.num("yaw_wobble_deg", &p.yaw_wobble_deg);
-      f.num("tilt_wobble_deg", &p.tilt_wobble_deg);
-      f.num("climb_yaw_rate_deg_s", &p.climb_yaw_rate_deg_s);
-      f.finish();
-    }
-    {
-      MapReader o(r.sub("odometry"), "odometry");
-      OdometryParams& p = s.odometry;
-      o.boolean("enabled", &p.enabled);
-      o.num("rate_hz", &p.rate_hz);
-      o.num("position_random_walk_m_per_sqrt_s", &p.position_random_walk_m_per_sqrt_s);
-      o.num("vertical_random_walk_m_per_sqrt_s", &p.vertical_random_walk_m_per_sqrt_s);
-      o.num("yaw_random_walk_deg_per_sqrt_s", &p.yaw_random_walk_deg_per_sqrt_s);
-      o.num("yaw_bias_deg", &p.yaw_bias_deg);
-      o.num("position_noise_m", &p.position_noise_m);
-      o.num("yaw_noise_deg", &p.yaw_noise_deg);
-      o.finish();
-    }
-    {
-      MapReader g(r.sub("rangefinder"), "rangefinder");
-      RangefinderParams& p = s.rangefinder;
-      g.num("rate_hz", &p.rate_hz);
-      g.num("max_range_m", &p.max_range_m);
-      g.num("min_range_m", &p.min_range_m);
-      g.num("noise_m", &p.noise_m);
-      g.num("dropout_prob", &p.dropout_prob);
-      g.num("temperature_c", &p.temperature_c);
-      g.num("beam_divergence_deg", &p.beam_divergence_deg);
-      g.num("min_strength", &p.min_strength);
-      g.finish();
-    }
+    readTurbine(&r, &s.turbine);
+    readGround(&r, &s.ground);
+    readClutter(&r, &s.clutter);
+    readLidar(&r, &s.lidar);
+    readFlight(&r, &s.flight);
+    readOdometry(&r, &s.odometry);
+    readRangefinder(&r, &s.rangefinder);
     r.finish();
   } catch (const ScenarioError& e) {
     throw ScenarioError(origin + ": " + e.what());
@@ -291,6 +308,134 @@ Scenario fromNode(const YAML::Node& root, const std::string& origin) {
 
 void require(bool ok, const std::string& msg) {
   if (!ok) throw ScenarioError(msg);
+}
+
+// validateScenario, one section each (the first violated rule throws, in the file's order).
+void validateTurbine(const TurbineParams& t) {
+  const std::string dims = turbine_description::validate(t);
+  require(dims.empty(), "turbine: " + dims);
+  require(t.blades == 3, "turbine.blades must be 3 (the simulator draws three blades)");
+  require(t.blade_pitch_deg >= 0 && t.blade_pitch_deg <= 60, "blade_pitch_deg must be in [0, 60]");
+  require(std::fabs(t.rpm) <= 40, "|rpm| must be <= 40");
+  require(t.nacelle_yaw_start_s >= 0, "turbine.nacelle_yaw_start_s must be >= 0 s");
+  require(t.nacelle_yaw_rate_deg_s > 0 && t.nacelle_yaw_rate_deg_s <= 20,
+          "turbine.nacelle_yaw_rate_deg_s must be in (0, 20] deg/s");
+  require(std::fabs(t.nacelle_yaw_total_deg) <= 360,
+          "turbine.nacelle_yaw_total_deg must be in [-360, 360] deg");
+}
+
+void validateGround(const GroundParams& g) {
+  require(g.slope_deg >= 0 && g.slope_deg <= 20, "ground.slope_deg must be in [0, 20]");
+  require(g.roughness_m >= 0 && g.roughness_m <= 1.0, "ground.roughness_m must be in [0, 1]");
+  require(g.roughness_wavelength_m >= 0.5, "ground.roughness_wavelength_m must be >= 0.5 m");
+}
+
+/// Trees, bushes, buildings and masts must keep clear of the tower and the rotor of `t`.
+void validateClutter(const ClutterParams& clutter, const TurbineParams& t) {
+  const double keep_out = t.rotor_radius + 5.0;  // clutter must not touch the turbine
+  auto clear_of_turbine = [&](double x, double y, double radius, const std::string& what) {
+    require(std::hypot(x, y) - radius > t.tower_diameter_foot / 2 + 2.0,
+            what + " must not touch the tower");
+  };
+  for (size_t i = 0; i < clutter.trees.size(); ++i) {
+    const Tree& c = clutter.trees[i];
+    const std::string n = "clutter.trees[" + std::to_string(i) + "]";
+    require(c.height > 0 && c.height <= 40, n + ".height must be in (0, 40] m");
+    require(c.crown_radius > 0 && 2 * c.crown_radius <= c.height,
+            n + ".crown_radius must be > 0 and <= height/2");
+    require(c.trunk_radius > 0 && c.trunk_radius < c.crown_radius,
+            n + ".trunk_radius must be in (0, crown_radius)");
+    require(c.height < t.hub_height - t.rotor_radius - 0.5 || std::hypot(c.x, c.y) > keep_out,
+            n + " is so tall and close that it would touch the rotor");
+    clear_of_turbine(c.x, c.y, c.crown_radius, n);
+  }
+  for (size_t i = 0; i < clutter.bushes.size(); ++i) {
+    const Bush& c = clutter.bushes[i];
+    const std::string n = "clutter.bushes[" + std::to_string(i) + "]";
+    require(c.radius > 0 && c.radius <= 5, n + ".radius must be in (0, 5] m");
+    clear_of_turbine(c.x, c.y, c.radius, n);
+  }
+  for (size_t i = 0; i < clutter.buildings.size(); ++i) {
+    const Building& c = clutter.buildings[i];
+    const std::string n = "clutter.buildings[" + std::to_string(i) + "]";
+    require(c.length > 0 && c.width > 0 && c.height > 0, n + " dimensions must be > 0 m");
+    require(c.height < t.hub_height - t.rotor_radius - 0.5 ||
+                std::hypot(c.x, c.y) > keep_out + std::hypot(c.length, c.width) / 2,
+            n + " would touch the rotor");
+    clear_of_turbine(c.x, c.y, std::hypot(c.length, c.width) / 2, n);
+  }
+  for (size_t i = 0; i < clutter.masts.size(); ++i) {
+    const Mast& c = clutter.masts[i];
+    const std::string n = "clutter.masts[" + std::to_string(i) + "]";
+    require(c.type == "lattice" || c.type == "pole", n + ".type must be 'lattice' or 'pole'");
+    require(c.height > 0 && c.height <= 200, n + ".height must be in (0, 200] m");
+    require(c.face_width > 0 && c.diameter > 0, n + ".face_width and .diameter must be > 0 m");
+    require(std::hypot(c.x, c.y) > keep_out + c.face_width,
+            n + " must stand outside the rotor radius + 5 m");
+  }
+}
+
+void validateLidar(const LidarParams& l) {
+  require(l.model == "os1-64" || l.model == "os1-32" || l.model == "vlp16" || l.model == "mid360",
+          "lidar.model must be one of os1-64, os1-32, vlp16, mid360 (got '" + l.model + "')");
+  {
+    const std::string d = lidarDriver(l);
+    const bool ouster = l.model == "os1-64" || l.model == "os1-32";
+    require((ouster && (d == "ouster_example1" || d == "ouster_example2" || d == "ouster_ros")) ||
+                (l.model == "vlp16" && d == "velodyne") ||
+                (l.model == "mid360" && d == "livox_ros_driver2"),
+            "lidar.driver '" + l.driver + "' does not publish a " + l.model +
+                " (os1-*: ouster_example1 | ouster_example2 | ouster_ros, vlp16: velodyne, "
+                "mid360: livox_ros_driver2, or default)");
+  }
+  require(l.range_noise_m >= 0 && l.range_noise_m <= 1.0, "lidar.range_noise_m must be in [0, 1]");
+  require(l.dropout_prob >= 0 && l.dropout_prob < 1, "lidar.dropout_prob must be in [0, 1)");
+  require(std::fabs(l.mount_pitch_deg) <= 60, "lidar.mount_pitch_deg must be in [-60, 60]");
+}
+
+/// The flight around the turbine `t`.
+void validateFlight(const FlightParams& f, const TurbineParams& t) {
+  require(f.distance_m > t.rotor_radius + t.rotor_overhang + 5.0,
+          "flight.distance_m must exceed rotor_radius + rotor_overhang + 5 m (safe distance)");
+  require(f.distance_m <= 500, "flight.distance_m must be <= 500 m");
+  require(std::fabs(f.bearing_deg) <= 180, "flight.bearing_deg must be in [-180, 180]");
+  require(f.start_height_agl_m > 0.2, "flight.start_height_agl_m must be > 0.2 m");
+  require(f.hold_s >= 0 && f.hover_s >= 0, "flight.hold_s and flight.hover_s must be >= 0 s");
+  require(f.climb_rate_mps > 0.1 && f.climb_rate_mps <= 10,
+          "flight.climb_rate_mps must be in (0.1, 10] m/s");
+  require(f.climb_accel_mps2 > 0.05 && f.climb_accel_mps2 <= 10,
+          "flight.climb_accel_mps2 must be in (0.05, 10] m/s^2");
+  require(t.hub_height + f.final_height_above_hub_m > f.start_height_agl_m + 1.0,
+          "the final height must be above the take-off height");
+  require(f.sway_m >= 0 && f.sway_m <= 5 && f.vertical_sway_m >= 0 && f.vertical_sway_m <= 5,
+          "flight.sway_m / vertical_sway_m must be in [0, 5] m");
+  require(f.yaw_wobble_deg >= 0 && f.yaw_wobble_deg <= 30 && f.tilt_wobble_deg >= 0 &&
+              f.tilt_wobble_deg <= 15,
+          "flight.yaw_wobble_deg must be in [0, 30] and tilt_wobble_deg in [0, 15]");
+  require(std::fabs(f.climb_yaw_rate_deg_s) <= 180,
+          "flight.climb_yaw_rate_deg_s must be in [-180, 180] deg/s");
+}
+
+void validateOdometry(const OdometryParams& o) {
+  require(o.rate_hz >= 1 && o.rate_hz <= 1000, "odometry.rate_hz must be in [1, 1000]");
+  require(o.position_random_walk_m_per_sqrt_s >= 0 && o.vertical_random_walk_m_per_sqrt_s >= 0 &&
+              o.yaw_random_walk_deg_per_sqrt_s >= 0 && o.position_noise_m >= 0 &&
+              o.yaw_noise_deg >= 0,
+          "odometry noise and random-walk densities must be >= 0");
+  require(std::fabs(o.yaw_bias_deg) <= 30, "odometry.yaw_bias_deg must be in [-30, 30]");
+}
+
+void validateRangefinder(const RangefinderParams& r) {
+  require(r.rate_hz >= 1 && r.rate_hz <= 10000, "rangefinder.rate_hz must be in [1, 10000]");
+  require(r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 600,
+          "rangefinder ranges must satisfy 0 <= min_range_m < max_range_m <= 600 (655.35 m is "
+          "the protocol's limit)");
+  require(r.beam_divergence_deg >= 0 && r.beam_divergence_deg <= 10,
+          "rangefinder.beam_divergence_deg must be in [0, 10]");
+  require(r.min_strength >= 0 && r.min_strength < 65535,
+          "rangefinder.min_strength must be in [0, 65535)");
+  require(r.noise_m >= 0 && r.dropout_prob >= 0 && r.dropout_prob < 1,
+          "rangefinder.noise_m must be >= 0 and dropout_prob in [0, 1)");
 }
 
 }  // namespace
@@ -331,123 +476,14 @@ std::string lidarDriver(const LidarParams& l) {
 }
 
 void validateScenario(const Scenario& s) {
-  const TurbineParams& t = s.turbine;
-  const std::string dims = turbine_description::validate(t);
-  require(dims.empty(), "turbine: " + dims);
-  require(t.blades == 3, "turbine.blades must be 3 (the simulator draws three blades)");
-  require(t.blade_pitch_deg >= 0 && t.blade_pitch_deg <= 60, "blade_pitch_deg must be in [0, 60]");
-  require(std::fabs(t.rpm) <= 40, "|rpm| must be <= 40");
-  require(t.nacelle_yaw_start_s >= 0, "turbine.nacelle_yaw_start_s must be >= 0 s");
-  require(t.nacelle_yaw_rate_deg_s > 0 && t.nacelle_yaw_rate_deg_s <= 20,
-          "turbine.nacelle_yaw_rate_deg_s must be in (0, 20] deg/s");
-  require(std::fabs(t.nacelle_yaw_total_deg) <= 360,
-          "turbine.nacelle_yaw_total_deg must be in [-360, 360] deg");
+  validateTurbine(s.turbine);
   require(s.start_time > 1.0, "start_time must be a positive bag time in s");
-
-  const GroundParams& g = s.ground;
-  require(g.slope_deg >= 0 && g.slope_deg <= 20, "ground.slope_deg must be in [0, 20]");
-  require(g.roughness_m >= 0 && g.roughness_m <= 1.0, "ground.roughness_m must be in [0, 1]");
-  require(g.roughness_wavelength_m >= 0.5, "ground.roughness_wavelength_m must be >= 0.5 m");
-
-  const double keep_out = t.rotor_radius + 5.0;  // clutter must not touch the turbine
-  auto clear_of_turbine = [&](double x, double y, double radius, const std::string& what) {
-    require(std::hypot(x, y) - radius > t.tower_diameter_foot / 2 + 2.0,
-            what + " must not touch the tower");
-  };
-  for (size_t i = 0; i < s.clutter.trees.size(); ++i) {
-    const Tree& c = s.clutter.trees[i];
-    const std::string n = "clutter.trees[" + std::to_string(i) + "]";
-    require(c.height > 0 && c.height <= 40, n + ".height must be in (0, 40] m");
-    require(c.crown_radius > 0 && 2 * c.crown_radius <= c.height,
-            n + ".crown_radius must be > 0 and <= height/2");
-    require(c.trunk_radius > 0 && c.trunk_radius < c.crown_radius,
-            n + ".trunk_radius must be in (0, crown_radius)");
-    require(c.height < t.hub_height - t.rotor_radius - 0.5 || std::hypot(c.x, c.y) > keep_out,
-            n + " is so tall and close that it would touch the rotor");
-    clear_of_turbine(c.x, c.y, c.crown_radius, n);
-  }
-  for (size_t i = 0; i < s.clutter.bushes.size(); ++i) {
-    const Bush& c = s.clutter.bushes[i];
-    const std::string n = "clutter.bushes[" + std::to_string(i) + "]";
-    require(c.radius > 0 && c.radius <= 5, n + ".radius must be in (0, 5] m");
-    clear_of_turbine(c.x, c.y, c.radius, n);
-  }
-  for (size_t i = 0; i < s.clutter.buildings.size(); ++i) {
-    const Building& c = s.clutter.buildings[i];
-    const std::string n = "clutter.buildings[" + std::to_string(i) + "]";
-    require(c.length > 0 && c.width > 0 && c.height > 0, n + " dimensions must be > 0 m");
-    require(c.height < t.hub_height - t.rotor_radius - 0.5 ||
-                std::hypot(c.x, c.y) > keep_out + std::hypot(c.length, c.width) / 2,
-            n + " would touch the rotor");
-    clear_of_turbine(c.x, c.y, std::hypot(c.length, c.width) / 2, n);
-  }
-  for (size_t i = 0; i < s.clutter.masts.size(); ++i) {
-    const Mast& c = s.clutter.masts[i];
-    const std::string n = "clutter.masts[" + std::to_string(i) + "]";
-    require(c.type == "lattice" || c.type == "pole", n + ".type must be 'lattice' or 'pole'");
-    require(c.height > 0 && c.height <= 200, n + ".height must be in (0, 200] m");
-    require(c.face_width > 0 && c.diameter > 0, n + ".face_width and .diameter must be > 0 m");
-    require(std::hypot(c.x, c.y) > keep_out + c.face_width,
-            n + " must stand outside the rotor radius + 5 m");
-  }
-
-  const LidarParams& l = s.lidar;
-  require(l.model == "os1-64" || l.model == "os1-32" || l.model == "vlp16" || l.model == "mid360",
-          "lidar.model must be one of os1-64, os1-32, vlp16, mid360 (got '" + l.model + "')");
-  {
-    const std::string d = lidarDriver(l);
-    const bool ouster = l.model == "os1-64" || l.model == "os1-32";
-    require((ouster && (d == "ouster_example1" || d == "ouster_example2" || d == "ouster_ros")) ||
-                (l.model == "vlp16" && d == "velodyne") ||
-                (l.model == "mid360" && d == "livox_ros_driver2"),
-            "lidar.driver '" + l.driver + "' does not publish a " + l.model +
-                " (os1-*: ouster_example1 | ouster_example2 | ouster_ros, vlp16: velodyne, "
-                "mid360: livox_ros_driver2, or default)");
-  }
-  require(l.range_noise_m >= 0 && l.range_noise_m <= 1.0, "lidar.range_noise_m must be in [0, 1]");
-  require(l.dropout_prob >= 0 && l.dropout_prob < 1, "lidar.dropout_prob must be in [0, 1)");
-  require(std::fabs(l.mount_pitch_deg) <= 60, "lidar.mount_pitch_deg must be in [-60, 60]");
-
-  const FlightParams& f = s.flight;
-  require(f.distance_m > t.rotor_radius + t.rotor_overhang + 5.0,
-          "flight.distance_m must exceed rotor_radius + rotor_overhang + 5 m (safe distance)");
-  require(f.distance_m <= 500, "flight.distance_m must be <= 500 m");
-  require(std::fabs(f.bearing_deg) <= 180, "flight.bearing_deg must be in [-180, 180]");
-  require(f.start_height_agl_m > 0.2, "flight.start_height_agl_m must be > 0.2 m");
-  require(f.hold_s >= 0 && f.hover_s >= 0, "flight.hold_s and flight.hover_s must be >= 0 s");
-  require(f.climb_rate_mps > 0.1 && f.climb_rate_mps <= 10,
-          "flight.climb_rate_mps must be in (0.1, 10] m/s");
-  require(f.climb_accel_mps2 > 0.05 && f.climb_accel_mps2 <= 10,
-          "flight.climb_accel_mps2 must be in (0.05, 10] m/s^2");
-  require(t.hub_height + f.final_height_above_hub_m > f.start_height_agl_m + 1.0,
-          "the final height must be above the take-off height");
-  require(f.sway_m >= 0 && f.sway_m <= 5 && f.vertical_sway_m >= 0 && f.vertical_sway_m <= 5,
-          "flight.sway_m / vertical_sway_m must be in [0, 5] m");
-  require(f.yaw_wobble_deg >= 0 && f.yaw_wobble_deg <= 30 && f.tilt_wobble_deg >= 0 &&
-              f.tilt_wobble_deg <= 15,
-          "flight.yaw_wobble_deg must be in [0, 30] and tilt_wobble_deg in [0, 15]");
-  require(std::fabs(f.climb_yaw_rate_deg_s) <= 180,
-          "flight.climb_yaw_rate_deg_s must be in [-180, 180] deg/s");
-
-  const OdometryParams& o = s.odometry;
-  require(o.rate_hz >= 1 && o.rate_hz <= 1000, "odometry.rate_hz must be in [1, 1000]");
-  require(o.position_random_walk_m_per_sqrt_s >= 0 && o.vertical_random_walk_m_per_sqrt_s >= 0 &&
-              o.yaw_random_walk_deg_per_sqrt_s >= 0 && o.position_noise_m >= 0 &&
-              o.yaw_noise_deg >= 0,
-          "odometry noise and random-walk densities must be >= 0");
-  require(std::fabs(o.yaw_bias_deg) <= 30, "odometry.yaw_bias_deg must be in [-30, 30]");
-
-  const RangefinderParams& r = s.rangefinder;
-  require(r.rate_hz >= 1 && r.rate_hz <= 10000, "rangefinder.rate_hz must be in [1, 10000]");
-  require(r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 600,
-          "rangefinder ranges must satisfy 0 <= min_range_m < max_range_m <= 600 (655.35 m is "
-          "the protocol's limit)");
-  require(r.beam_divergence_deg >= 0 && r.beam_divergence_deg <= 10,
-          "rangefinder.beam_divergence_deg must be in [0, 10]");
-  require(r.min_strength >= 0 && r.min_strength < 65535,
-          "rangefinder.min_strength must be in [0, 65535)");
-  require(r.noise_m >= 0 && r.dropout_prob >= 0 && r.dropout_prob < 1,
-          "rangefinder.noise_m must be >= 0 and dropout_prob in [0, 1)");
+  validateGround(s.ground);
+  validateClutter(s.clutter, s.turbine);
+  validateLidar(s.lidar);
+  validateFlight(s.flight, s.turbine);
+  validateOdometry(s.odometry);
+  validateRangefinder(s.rangefinder);
 }
 
 std::string scenarioToYaml(const Scenario& s) {
