@@ -163,23 +163,36 @@ inline void packOusterExample2(const Scan& scan, bool ring16, bool lidar_frame,
     }
 }
 
+/// The head shared by the unorganized drivers' clouds (velodyne, livox): returns only, one row,
+/// `point_step` bytes packed, starting with x y z intensity (float32 0,4,8,12); the caller adds
+/// its other fields and appends the points.
+inline void beginPackedReturns(const Scan& scan, uint32_t point_step, sensor_msgs::PointCloud2* c) {
+  using sensor_msgs::PointField;
+  addField(c, "x", 0, PointField::FLOAT32);
+  addField(c, "y", 4, PointField::FLOAT32);
+  addField(c, "z", 8, PointField::FLOAT32);
+  addField(c, "intensity", 12, PointField::FLOAT32);
+  c->point_step = point_step;
+  c->height = 1;
+  c->is_dense = true;
+  c->data.clear();
+  c->data.reserve(scan.valid_count * point_step);
+}
+/// width and row_step of such a cloud once its points are appended.
+inline void endPackedReturns(sensor_msgs::PointCloud2* c) {
+  c->width = static_cast<uint32_t>(c->data.size() / c->point_step);
+  c->row_step = static_cast<uint32_t>(c->data.size());
+}
+
 /// velodyne: unorganized, returns only, firing order, point_step 22 packed: x y z intensity
 /// (float32 0,4,8,12), ring uint16 16, time float32 18 (s from the stamp: negative).
 inline void packVelodyne(const LidarModel& lidar, const Scan& scan, double stamp_s,
                          sensor_msgs::PointCloud2* c) {
   using sensor_msgs::PointField;
   const int W = scan.width, H = scan.height;
-  addField(c, "x", 0, PointField::FLOAT32);
-  addField(c, "y", 4, PointField::FLOAT32);
-  addField(c, "z", 8, PointField::FLOAT32);
-  addField(c, "intensity", 12, PointField::FLOAT32);
+  beginPackedReturns(scan, 22, c);
   addField(c, "ring", 16, PointField::UINT16);
   addField(c, "time", 18, PointField::FLOAT32);
-  c->point_step = 22;
-  c->height = 1;
-  c->is_dense = true;
-  c->data.clear();
-  c->data.reserve(scan.valid_count * 22);
   const double stamp_rel = stamp_s - scan.t_start_s;
   // Firing order: column by column, lasers in the sensor's firing (time) order.
   std::vector<int> ring_order(static_cast<size_t>(H));
@@ -200,8 +213,7 @@ inline void packVelodyne(const LidarModel& lidar, const Scan& scan, double stamp
       c->data.insert(c->data.end(), buf, buf + 22);
     }
   }
-  c->width = static_cast<uint32_t>(c->data.size() / 22);
-  c->row_step = static_cast<uint32_t>(c->data.size());
+  endPackedReturns(c);
 }
 
 /// livox_ros_driver2 (xfer_format 0): unorganized, returns only, point_step 26 packed: x y z
@@ -209,18 +221,10 @@ inline void packVelodyne(const LidarModel& lidar, const Scan& scan, double stamp
 inline void packLivox(const Scan& scan, double t0_s, sensor_msgs::PointCloud2* c) {
   using sensor_msgs::PointField;
   const int W = scan.width, H = scan.height;
-  addField(c, "x", 0, PointField::FLOAT32);
-  addField(c, "y", 4, PointField::FLOAT32);
-  addField(c, "z", 8, PointField::FLOAT32);
-  addField(c, "intensity", 12, PointField::FLOAT32);
+  beginPackedReturns(scan, 26, c);
   addField(c, "tag", 16, PointField::UINT8);
   addField(c, "line", 17, PointField::UINT8);
   addField(c, "timestamp", 18, PointField::FLOAT64);
-  c->point_step = 26;
-  c->height = 1;
-  c->is_dense = true;
-  c->data.clear();
-  c->data.reserve(scan.valid_count * 26);
   uint8_t buf[26];
   for (int col = 0; col < W; ++col)
     for (int line = 0; line < H; ++line) {
@@ -235,8 +239,7 @@ inline void packLivox(const Scan& scan, double t0_s, sensor_msgs::PointCloud2* c
       putAt(buf + 18, (t0_s + scan.t_start_s) * 1e9 + static_cast<double>(p.t_ns));
       c->data.insert(c->data.end(), buf, buf + 26);
     }
-  c->width = static_cast<uint32_t>(c->data.size() / 26);
-  c->row_step = static_cast<uint32_t>(c->data.size());
+  endPackedReturns(c);
 }
 
 }  // namespace detail
