@@ -97,6 +97,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_turbine_model test/test_turbine_model.cpp)
   target_link_libraries(test_turbine_model turbine_matching_core ${PCL_LIBRARIES})
 
+  catkin_add_gtest(test_map_pairing test/test_map_pairing.cpp)
+  target_link_libraries(test_map_pairing ${PCL_LIBRARIES})
+
   # launch/*.launch at the repository root: roslaunch's loader (roslaunch_add_file_check fails on
   # files outside a package with Debian's roslaunch-check)
   catkin_run_tests_target("pytest" "launch_files" "pytest-launch_files.xml"

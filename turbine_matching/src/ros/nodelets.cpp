@@ -30,6 +30,7 @@
 #include "deskewed_cloud.h"
 #include "stage_nodelet.h"
 #include "turbine_matching/config_keys.h"
+#include "turbine_matching/map_pairing.h"
 #include "turbine_matching/pipeline.h"
 
 namespace turbine_matching {
@@ -297,10 +298,10 @@ class ClusterNodelet : public StageNodelet {
 //
 // Threading (README "Threads"): the subscriber callbacks and the state timer run on the manager's
 // worker threads and never wait for an evaluation. callback() only stores the newest map's
-// clusters (with its ground and recent points) in `pending_` and wakes the evaluation thread; a
+// clusters (with its ground and recent points) in `pairing_` and wakes the evaluation thread; a
 // map not yet evaluated when the next one arrives is replaced (counted: maps_skipped). The
 // evaluation thread owns the core while it evaluates:
-//   - `input_mutex_` (held for microseconds): pending_, ground_, recent_, pending_scan_s_;
+//   - `input_mutex_` (held for microseconds): pairing_, pending_scan_s_;
 //   - `matcher_mutex_` (held for a whole evaluation): matcher_ and everything published from it.
 // The scan callback records the newest scan stamp under input_mutex_ only; whoever next holds
 // matcher_mutex_ (the evaluation thread, or the state timer) hands it to the core first. The state
@@ -370,15 +371,12 @@ class MatcherNodelet : public StageNodelet {
 
   void groundCallback(const boost::shared_ptr<const CloudXYZ>& in) {
     std::lock_guard<std::mutex> lock(input_mutex_);
-    ground_ = in;
+    pairing_.setGround(in);
   }
 
   void recentCallback(const boost::shared_ptr<const CloudXYZ>& in) {
     std::lock_guard<std::mutex> lock(input_mutex_);
-    // kept for a few maps: the clusters of a map arrive after ground removal and clustering, when
-    // the map builder may already have published the next map's recent points
-    recent_.push_back(in);
-    while (recent_.size() > 5) recent_.pop_front();
+    pairing_.addRecent(in);  // kept for a few maps (map_pairing.h)
   }
 
   void scanCallback(const std_msgs::HeaderConstPtr& h) {
@@ -396,26 +394,16 @@ class MatcherNodelet : public StageNodelet {
     if (t > -1e299) matcher_->noteScan(t);  // the core keeps the newest
   }
 
-  /// One map to evaluate: the clusters and, looked up when it arrived, its ground and recent
-  /// points.
-  struct PendingMap {
-    boost::shared_ptr<const CloudXYZL> clusters;
-    boost::shared_ptr<const CloudXYZ> ground, recent;
-  };
+  /// One map to evaluate: the clusters and, looked up when they arrived, the ground and recent
+  /// points of the same map (the core's MapPairing).
+  using Pairing = MapPairing<boost::shared_ptr<const CloudXYZL>, boost::shared_ptr<const CloudXYZ>>;
+  using PendingMap = Pairing::Map;
 
   /// Subscriber callback: stores the newest map and returns (no evaluation here).
   void callback(const boost::shared_ptr<const CloudXYZL>& in) {
     {
       std::lock_guard<std::mutex> lock(input_mutex_);
-      PendingMap m;
-      m.clusters = in;
-      // The ground of the same map (published just before the clusters).
-      if (ground_ && ground_->header.stamp == in->header.stamp) m.ground = ground_;
-      // The recent points of the same map: rotor and nacelle as they are now.
-      for (const auto& r : recent_)
-        if (r->header.stamp == in->header.stamp) m.recent = r;
-      if (pending_.clusters) ++maps_skipped_;  // not evaluated in time: replaced by this one
-      pending_ = std::move(m);
+      pairing_.addClusters(in);  // a map not yet evaluated is replaced (maps_skipped)
     }
     input_cv_.notify_one();
   }
@@ -425,10 +413,9 @@ class MatcherNodelet : public StageNodelet {
       PendingMap m;
       {
         std::unique_lock<std::mutex> lock(input_mutex_);
-        input_cv_.wait(lock, [this] { return stop_ || pending_.clusters; });
+        input_cv_.wait(lock, [this] { return stop_ || pairing_.hasPending(); });
         if (stop_) return;
-        m = std::move(pending_);
-        pending_ = PendingMap();
+        m = pairing_.take();
       }
       std::lock_guard<std::mutex> lock(matcher_mutex_);
       try {
@@ -562,8 +549,7 @@ class MatcherNodelet : public StageNodelet {
     last_tf_stamp_ = -1e300;
     {
       std::lock_guard<std::mutex> lock(input_mutex_);
-      recent_.clear();
-      pending_ = PendingMap();  // a map of the old timeline is never evaluated after the reset
+      pairing_.reset();  // a map of the old timeline is never evaluated after the reset
       pending_scan_s_ = -1e300;
     }
     last_msg_ = turbine_matching::TurbineMatch();  // nothing of the old map survives
@@ -643,7 +629,7 @@ class MatcherNodelet : public StageNodelet {
   MatcherConfig cfg_;
   std::size_t maps_skipped() {
     std::lock_guard<std::mutex> lock(input_mutex_);
-    return maps_skipped_;
+    return pairing_.mapsSkipped();
   }
 
   // guarded by matcher_mutex_ (the evaluation thread, or the state timer when it gets the lock)
@@ -657,11 +643,8 @@ class MatcherNodelet : public StageNodelet {
   std::mutex input_mutex_;
   std::condition_variable input_cv_;
   bool stop_ = false;
-  PendingMap pending_;
-  std::size_t maps_skipped_ = 0;
+  Pairing pairing_;  // the newest map's clusters with its ground and recent points
   double pending_scan_s_ = -1e300;
-  boost::shared_ptr<const CloudXYZ> ground_;
-  std::deque<boost::shared_ptr<const CloudXYZ>> recent_;
   std::thread worker_;  // the evaluation thread (last member: joined in the destructor)
   ros::Subscriber sub_, ground_sub_, scans_sub_, recent_sub_;
   ros::Publisher match_pub_, best_pub_, model_pub_;
