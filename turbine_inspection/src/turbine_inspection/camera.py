@@ -17,9 +17,12 @@ import turbine_description as td
 
 @dataclass
 class CameraModel:
-    width_px: int = 640
-    height_px: int = 480
-    hfov_deg: float = 40.0  # horizontal field of view; square pixels
+    """The gimbal camera's image. No defaults here: they live once, in config/mission.yaml
+    `camera:` (mission.mission_config reads them; the tests: mission.default_config().camera)."""
+
+    width_px: int  # px
+    height_px: int  # px
+    hfov_deg: float  # deg, horizontal field of view; square pixels
 
     def validate(self):
         if not (isinstance(self.width_px, int) and isinstance(self.height_px, int)

@@ -4,7 +4,7 @@ turbine, and the work at every station (range-finder stream -> real firmware -> 
 rendered stills -> tagged images). The node only paces it, publishes and logs."""
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from typing import Any, Dict, List, Optional
 
 import numpy as np
@@ -20,26 +20,28 @@ from camera_trigger import geotag, shot_files
 
 @dataclass
 class MissionConfig:
-    scenario: str = "paper_os1_64"   # turbine_sim scenario (name or YAML path)
-    seed: int = 1                    # range-finder noise seed base (station k uses seed + k)
-    max_stations: int = 0            # 0 = every station; N = stop after the first N (short tests)
-    coverage_sections: int = 10      # radial sections from the hub sphere to the tip
-    rangefinder_rate_hz: float = 250.0  # Hz, Benewake frame rate
-    window_margin_m: float = 2.0     # m, trigger window beyond the slab (as trigger_bridge)
-    uart1_start_s: float = 0.5       # s of simulated time before the first range-finder frame
-    jpeg_quality: int = 95           # 1..100, JPEG quality of the stored stills
-    blur_threshold: float = 100.0    # variance of the Laplacian below which a still is "blurred"
-    level_tolerance_m: float = 2.0   # m, tagger's on-level band around hub height
-    safe_distance_m: float = 15.0    # m, required clearance (trajectory_gen's safe_distance)
-    min_altitude_m: float = 5.0      # m, required height above the tower foot
-    camera: CameraModel = field(default_factory=CameraModel)
+    """The station work's parameters. No defaults here: they live once, in config/mission.yaml
+    (mission_config reads every key from a param_loader.StrictLoader: mission_node from its
+    private namespace, the tests through default_config: the YAML, then their own values)."""
+
+    scenario: str                # turbine_sim scenario (name or YAML path)
+    seed: int                    # range-finder noise seed base (station k uses seed + k)
+    max_stations: int            # 0 = every station; N = stop after the first N (short tests)
+    coverage_sections: int       # radial sections from the hub sphere to the tip
+    rangefinder_rate_hz: float   # Hz, Benewake frame rate
+    window_margin_m: float       # m, trigger window beyond the slab (as trigger_bridge)
+    uart1_start_s: float         # s of simulated time before the first range-finder frame
+    jpeg_quality: int            # 1..100, JPEG quality of the stored stills
+    blur_threshold: float        # variance of the Laplacian below which a still is "blurred"
+    level_tolerance_m: float     # m, tagger's on-level band around hub height
+    camera: CameraModel
     # issue 15: the camera exposes shutter_lag_ms after the pulse (the board is told `LAG`); with
     # use_rotor_state the station seeds the firmware's prediction from the rotor state
-    shutter_lag_ms: int = 80         # ms, pulse -> exposure (0..2000: the firmware's LAG range)
-    use_rotor_state: bool = True     # seed the board (SEED) from a valid, fresh rotor state
-    rotor_state_max_age_s: float = 2.0  # s, an older rotor state at the arrival is not used
-    seed_resend_period_s: float = 0.5   # s, SEED re-sent this often (>= 2 Hz: CONTRACTS 6)
-    reactive_baseline: bool = True   # also run the reactive mode on the same stream (report figure)
+    shutter_lag_ms: int          # ms, pulse -> exposure (0..2000: the firmware's LAG range)
+    use_rotor_state: bool        # seed the board (SEED) from a valid, fresh rotor state
+    rotor_state_max_age_s: float  # s, an older rotor state at the arrival is not used
+    seed_resend_period_s: float  # s, SEED re-sent this often (>= 2 Hz: CONTRACTS 6)
+    reactive_baseline: bool      # also run the reactive mode on the same stream (report figure)
 
     def validate(self):
         problems = []
@@ -58,11 +60,11 @@ class MissionConfig:
             problems.append("max_stations must be >= 0, got %r" % self.max_stations)
         if not 1 <= self.coverage_sections <= 100:
             problems.append("coverage_sections must be in [1, 100], got %r" % self.coverage_sections)
-        for name in ("rangefinder_rate_hz", "safe_distance_m", "uart1_start_s"):
+        for name in ("rangefinder_rate_hz", "uart1_start_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 problems.append("%s must be a finite number > 0, got %r" % (name, v))
-        for name in ("window_margin_m", "blur_threshold", "level_tolerance_m", "min_altitude_m"):
+        for name in ("window_margin_m", "blur_threshold", "level_tolerance_m"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 problems.append("%s must be a finite number >= 0, got %r" % (name, v))
@@ -74,6 +76,67 @@ class MissionConfig:
             problems.append(str(e))
         if problems:
             raise ValueError("invalid mission parameters: " + "; ".join(problems))
+
+
+def mission_config(p):
+    """MissionConfig from a param_loader.StrictLoader over config/mission.yaml's keys (every key
+    required and typed; validate()'s problems become the loader's). The one mapping from the
+    YAML: mission_node (its private namespace) and default_config (the file) call it. None when
+    a key was missing or bad (the problems are the loader's, each naming its key)."""
+    cam = dict(width_px=p.int("camera/width_px", above=0),
+               height_px=p.int("camera/height_px", above=0),
+               hfov_deg=p.float("camera/hfov_deg", above=0.0, below=180.0))
+    values = dict(
+        scenario=p.str("scenario", non_empty=True), seed=p.int("seed"),
+        max_stations=p.int("max_stations", minimum=0),
+        coverage_sections=p.int("coverage_sections", minimum=1, maximum=100),
+        rangefinder_rate_hz=p.float("rangefinder_rate_hz", above=0.0),
+        window_margin_m=p.float("window_margin_m", minimum=0.0),
+        uart1_start_s=p.float("uart1_start_s", above=0.0),
+        jpeg_quality=p.int("jpeg_quality", minimum=1, maximum=100),
+        blur_threshold=p.float("blur_threshold", minimum=0.0),
+        level_tolerance_m=p.float("level_tolerance_m", minimum=0.0),
+        shutter_lag_ms=p.int("camera/shutter_lag_ms", minimum=0, maximum=2000),
+        use_rotor_state=p.bool("rotor_state/use"),
+        rotor_state_max_age_s=p.float("rotor_state/max_age_s", above=0.0),
+        seed_resend_period_s=p.float("rotor_state/seed_resend_period_s", minimum=0.05,
+                                     maximum=0.5),
+        reactive_baseline=p.bool("rotor_state/reactive_baseline"))
+    if any(v is None for v in list(cam.values()) + list(values.values())):
+        return None
+    cfg = MissionConfig(camera=CameraModel(**cam), **values)
+    try:
+        cfg.validate()
+    except ValueError as e:
+        p.check(False, str(e))
+        return None
+    return cfg
+
+
+def mission_yaml():
+    """turbine_inspection's config/mission.yaml (beside the sources or the installed share/)."""
+    from trajectory_gen.cli import config_file
+    return config_file("turbine_inspection", __file__, "config", "mission.yaml")
+
+
+def default_config(**overrides):
+    """config/mission.yaml's MissionConfig (the values mission_node starts with), then
+    `overrides` (MissionConfig fields; camera=CameraModel(...)), validated. A key the YAML lacks
+    or holds badly raises param_loader.ParamError naming it. The YAML's other keys are
+    mission_node's own (output_dir, the timeouts, the node names ...), not read here."""
+    import yaml
+    from param_loader import StrictLoader
+    path = mission_yaml()
+    with open(path) as f:
+        tree = yaml.safe_load(f) or {}
+    p = StrictLoader(tree, "turbine_inspection.mission.default_config", path + ": ")
+    cfg = mission_config(p)
+    for k in p.unknown_keys():  # mission_node's keys
+        p.ignore(k)
+    p.finish()
+    cfg = replace(cfg, **overrides)
+    cfg.validate()
+    return cfg
 
 
 # ------------------------------------------------------------------------------ trajectory

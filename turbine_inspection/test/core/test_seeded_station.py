@@ -17,8 +17,8 @@ import pytest
 
 from camera_trigger import tagging
 from turbine_inspection import seeding
-from turbine_inspection.camera import CameraModel, RotorModel
-from turbine_inspection.mission import MissionConfig, StationRunner, Tools, World
+from turbine_inspection.camera import RotorModel
+from turbine_inspection.mission import StationRunner, Tools, World, default_config
 
 RPM = 15.0
 ANGLE0 = 37.0
@@ -57,8 +57,9 @@ def _estimate(world, t_arrival, azimuth_error_deg=1.2):
 
 
 def _run(tmp_path, use_rotor_state, azimuth_error_deg=1.2, stations=None):
-    cfg = MissionConfig(seed=5, camera=CameraModel(), shutter_lag_ms=LAG_MS,
-                        use_rotor_state=use_rotor_state)
+    # config/mission.yaml's station work (its 640 x 480 px, 40 deg camera), this test's seed, lag
+    # and mode
+    cfg = default_config(seed=5, shutter_lag_ms=LAG_MS, use_rotor_state=use_rotor_state)
     world = World(np.eye(4), np.eye(4), RotorModel(), 2.0, RPM, ANGLE0, rotor_time_offset_s=3.7)
     runner = StationRunner(cfg, world, _tools(), str(tmp_path), tagging, stamp_base_s=1000.0)
     results = []

@@ -89,7 +89,9 @@ def test_blade_offset_in_image_known_geometry():
     # blade angle grows) its centre line is 20 m x sin(1 deg) = 0.349 m below the centre, seen
     # from 17 m: f * 0.349 / 17 px, in the direction the blade moves (+); the line is horizontal,
     # so the half extent is the half height (240 px)
-    cam, rotor = CameraModel(), RotorModel(rotor_tilt_deg=0.0)
+    # the camera stated (the 240 px below is its half height): 640 x 480 px, 40 deg
+    cam = CameraModel(width_px=640, height_px=480, hfov_deg=40.0)
+    rotor = RotorModel(rotor_tilt_deg=0.0)
     T_wb = transform([4.0 + 17.0, 20.0, 45.0], [0.0, 0.0, 1.0, 0.0])
     o = seeding.blade_offset_in_image(cam, rotor, np.eye(4), T_wb[:3, 3], T_wb[:3, :3], 0.0,
                                       90.0, 0, 12.0)
