@@ -28,10 +28,10 @@ CXX_EXT = {".h", ".hpp", ".cpp", ".c", ".ino"}
 REASON = re.compile(r"(//|#)\s*one piece:\s*\S")
 
 
-def tracked_files():
-    out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True)
+def tracked_files(root):
+    out = subprocess.run(["git", "ls-files"], cwd=root, capture_output=True, text=True, check=True)
     for rel in out.stdout.splitlines():
-        p = ROOT / rel
+        p = root / rel
         if SKIP_PARTS & set(Path(rel).parts) or not p.is_file() or p.is_symlink():
             continue
         yield p
@@ -61,13 +61,13 @@ def python_functions(p: Path):
             yield node.name, node.lineno, node.end_lineno - node.lineno + 1
 
 
-def cxx_functions(paths):
+def cxx_functions(paths, root):
     """(path, name, first line, length) from pmccabe's default columns:
     modified CC, CC, statements, first line, lines, `file(line): name`."""
     if not paths:
         return
     try:
-        out = subprocess.run(["pmccabe"] + [str(p) for p in paths], cwd=ROOT, capture_output=True,
+        out = subprocess.run(["pmccabe"] + [str(p) for p in paths], cwd=root, capture_output=True,
                              text=True)
     except FileNotFoundError:
         sys.exit("function_lengths.py: pmccabe is not installed (apt-get install pmccabe)")
@@ -84,22 +84,22 @@ def has_reason(lines, first):
     return any(REASON.search(l) for l in lines[lo:first])
 
 
-def scan(limit):
+def scan(limit, root=ROOT):
     found = []  # (length, rel, line, name, explained)
     cxx = []
-    for p in tracked_files():
+    for p in tracked_files(root):
         if p.suffix in CXX_EXT:
             cxx.append(p)
         elif is_python(p):
             lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
             for name, first, n in python_functions(p):
                 if n > limit:
-                    found.append((n, p.relative_to(ROOT), first, name, has_reason(lines, first)))
-    for path, name, first, n in cxx_functions(cxx):
+                    found.append((n, p.relative_to(root), first, name, has_reason(lines, first)))
+    for path, name, first, n in cxx_functions(cxx, root):
         if n > limit:
-            full = path if path.is_absolute() else ROOT / path
+            full = path if path.is_absolute() else root / path
             lines = full.read_text(encoding="utf-8", errors="replace").splitlines()
-            found.append((n, full.relative_to(ROOT), first, name, has_reason(lines, first)))
+            found.append((n, full.relative_to(root), first, name, has_reason(lines, first)))
     return sorted(found, key=lambda f: -f[0])
 
 
@@ -107,8 +107,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--limit", type=int, default=100, help="longest allowed function, lines")
     ap.add_argument("--all", action="store_true", help="also list the explained ones")
+    ap.add_argument("--root", type=Path, default=ROOT, help="git checkout to scan (default: this one)")
     args = ap.parse_args()
-    found = scan(args.limit)
+    found = scan(args.limit, args.root.resolve())
     bad = [f for f in found if not f[4]]
     for n, rel, first, name, explained in found:
         if explained and not args.all:
