@@ -112,14 +112,18 @@ std::size_t countValidPoints(const pcl::PointCloud<pcl::PointXYZ>& points) {
   return n;
 }
 
-bool RecentPoints::CellSet::insert(std::uint64_t k) {
+std::size_t RecentPoints::CellSet::home(std::uint64_t k) const {
   // splitmix64's finalizer (every key bit reaches the slot bits: a tower's cells differ only in
-  // z, the top bits of the key), then linear probing
+  // z, the top bits of the key)
   std::uint64_t h = k;
   h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
   h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
   h ^= h >> 31;
-  for (std::size_t i = std::size_t(h) & mask;; i = (i + 1) & mask) {
+  return std::size_t(h) & mask;
+}
+
+bool RecentPoints::CellSet::insert(std::uint64_t k) {
+  for (std::size_t i = home(k);; i = (i + 1) & mask) {  // linear probing
     if (slots[i] == kEmpty) {
       slots[i] = k;
       return true;
@@ -177,10 +181,26 @@ void RecentPoints::extract(pcl::PointCloud<pcl::PointXYZ>* out) const {
   for (const auto& s : scans_) n += s.second.size();
   cells_.reset(n);
   out->reserve(n);
-  std::uint64_t k;
+  // Queued like VoxelMap::insertScan: the home slots of kBatch points are prefetched before they
+  // are inserted in order (the 4 MiB set misses the caches; one miss per point stalled each
+  // insertion in turn). The order, and so the output, is the unqueued one's.
+  constexpr std::size_t kBatch = 16;
+  std::uint64_t keys[kBatch];
+  const pcl::PointXYZ* queued[kBatch];
+  std::size_t nq = 0;
+  const auto insertQueued = [&] {
+    for (std::size_t j = 0; j < nq; ++j)
+      if (cells_.insert(keys[j])) out->push_back(*queued[j]);
+    nq = 0;
+  };
   for (auto it = scans_.rbegin(); it != scans_.rend(); ++it)  // newest first: they win
-    for (const auto& p : it->second)
-      if (voxelKey(p.getVector3fMap(), inv, &k) && cells_.insert(k)) out->push_back(p);
+    for (const auto& p : it->second) {
+      if (!voxelKey(p.getVector3fMap(), inv, &keys[nq])) continue;
+      __builtin_prefetch(&cells_.slots[cells_.home(keys[nq])], 1);
+      queued[nq++] = &p;
+      if (nq == kBatch) insertQueued();
+    }
+  insertQueued();
   out->width = std::uint32_t(out->size());
   out->height = 1;
   out->is_dense = true;

@@ -48,6 +48,8 @@ class RecentPoints {
     std::vector<std::uint64_t> slots;
     std::size_t mask = 0;
     void reset(std::size_t n);
+    /// The key's first probe slot (splitmix64's finalizer of k, masked).
+    std::size_t home(std::uint64_t k) const;
     bool insert(std::uint64_t k);  ///< true when k was not in the set
   };
   double window_s_, leaf_m_;
