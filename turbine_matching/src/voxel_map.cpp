@@ -99,104 +99,156 @@ bool VoxelMap::insertPoint(const Eigen::Vector3f& p, std::uint64_t k) {
   return first;
 }
 
-ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f) {
-  DeskewedScan* const deskewed = deskewed_out_;
-  if (deskewed) deskewed->clear();
-  ScanStats st;
-  ++scans_;
-  if (scan.points == nullptr) return st;
-  const auto& pts = *scan.points;
-  st.input_points = pts.size();
-  const bool have_time = scan.point_time_s != nullptr && scan.point_time_s->size() == pts.size();
-  const float span = scan.time_end_s - scan.time_start_s;
-  const bool deskew = have_time && span > 0.f;
-  const float min_r2 = float(f.min_range_m * f.min_range_m);
-  const float max_r2 = float(f.max_range_m * f.max_range_m);
-  const Eigen::Isometry3f T_sensor_body_inv = scan.T_body_sensor;  // body <- sensor
-  // De-skewing: the pose is interpolated linearly in translation and by quaternion slerp over the
-  // scan; done on a small table of time bins so the per-point cost stays a table lookup.
-  constexpr int kBins = 64;
-  Eigen::Isometry3f poses[kBins];
-  if (deskew) {
+namespace {
+/// What insertScan does with one point of the scan.
+enum class PointFate : std::uint8_t {
+  kKeep,
+  kInvalid,     ///< NaN / inf / exact zero
+  kOutOfRange,  ///< outside [min_range_m, max_range_m]
+  kInSelfBox,   ///< inside the self-filter box (body frame)
+  kBadTime,     ///< time NaN (outside the scan window, convertCloud) or outside the de-skew span
+};
+
+/// The scan's set-up for the per-point decision: the range bounds, the time span and the
+/// de-skewing table (the pose interpolated linearly in translation and by quaternion slerp over
+/// the scan, on kBins time bins, so the per-point cost stays a table lookup).
+class PointPlacer {
+ public:
+  PointPlacer(const ScanInput& scan, const ScanFilterConfig& f)
+      : scan_(scan),
+        f_(f),
+        have_time_(scan.point_time_s != nullptr &&
+                   scan.point_time_s->size() == scan.points->size()),
+        span_(scan.time_end_s - scan.time_start_s),
+        deskew_(have_time_ && span_ > 0.f),
+        min_r2_(float(f.min_range_m * f.min_range_m)),
+        max_r2_(float(f.max_range_m * f.max_range_m)) {
+    if (!deskew_) return;
     const Eigen::Quaternionf q0(scan.T_world_sensor_start.linear());
     const Eigen::Quaternionf q1(scan.T_world_sensor_end.linear());
     for (int b = 0; b < kBins; ++b) {
       const float a = (float(b) + 0.5f) / float(kBins);
-      poses[b].setIdentity();
-      poses[b].linear() = q0.slerp(a, q1).toRotationMatrix();
-      poses[b].translation() = (1.f - a) * scan.T_world_sensor_start.translation() +
-                               a * scan.T_world_sensor_end.translation();
+      poses_[b].setIdentity();
+      poses_[b].linear() = q0.slerp(a, q1).toRotationMatrix();
+      poses_[b].translation() = (1.f - a) * scan.T_world_sensor_start.translation() +
+                                a * scan.T_world_sensor_end.translation();
     }
   }
-  struct Pending {
-    Eigen::Vector3f pw;
-    std::uint64_t key;
-    float time_s;
-  };
-  constexpr std::size_t kBatch = 16;
-  Pending batch[kBatch];
-  std::size_t queued = 0;
-  const auto flush = [&] {
-    for (std::size_t j = 0; j < queued; ++j) {
-      const Eigen::Vector3f& pw = batch[j].pw;
-      const bool first = insertPoint(pw, batch[j].key);
-      if (first && scan.first_in_voxel_out)
-        scan.first_in_voxel_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
-      if (scan.world_points_out)
-        scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
-      if (deskewed) {
-        deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
-        deskewed->time_s.push_back(batch[j].time_s);
-      }
-    }
-    st.inserted += queued;
-    queued = 0;
-  };
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const pcl::PointXYZ& p = pts[i];
-    if (!isValid(p)) {
-      ++st.invalid_points;
-      continue;
-    }
+
+  /// The fate of point i; kKeep with its de-skewed world position in *pw.
+  PointFate place(std::size_t i, Eigen::Vector3f* pw) const {
+    const pcl::PointXYZ& p = (*scan_.points)[i];
+    if (!isValid(p)) return PointFate::kInvalid;
     const Eigen::Vector3f ps(p.x, p.y, p.z);
     const float r2 = ps.squaredNorm();
-    if (r2 < min_r2 || r2 > max_r2) {
-      ++st.range_rejected;
-      continue;
-    }
-    const Eigen::Vector3f pb = T_sensor_body_inv * ps;
-    if ((pb.array() >= f.self_box_min_m.array()).all() &&
-        (pb.array() <= f.self_box_max_m.array()).all()) {
-      ++st.self_rejected;
-      continue;
-    }
-    Eigen::Vector3f pw;
-    if (have_time && !std::isfinite((*scan.point_time_s)[i])) {
-      ++st.time_rejected;  // outside the scan window (convertCloud): never clamped
-      continue;
-    }
-    if (deskew) {
-      const float a = ((*scan.point_time_s)[i] - scan.time_start_s) / span;
-      if (!(a >= -1e-4f && a <= 1.0001f)) {
-        ++st.time_rejected;
-        continue;
-      }
-      pw = poses[std::min(kBins - 1, std::max(0, int(a * kBins)))] * ps;
+    if (r2 < min_r2_ || r2 > max_r2_) return PointFate::kOutOfRange;
+    const Eigen::Vector3f pb = scan_.T_body_sensor * ps;  // body <- sensor
+    if ((pb.array() >= f_.self_box_min_m.array()).all() &&
+        (pb.array() <= f_.self_box_max_m.array()).all())
+      return PointFate::kInSelfBox;
+    if (have_time_ && !std::isfinite((*scan_.point_time_s)[i]))
+      return PointFate::kBadTime;  // outside the scan window (convertCloud): never clamped
+    if (deskew_) {
+      const float a = ((*scan_.point_time_s)[i] - scan_.time_start_s) / span_;
+      if (!(a >= -1e-4f && a <= 1.0001f)) return PointFate::kBadTime;
+      *pw = poses_[std::min(kBins - 1, std::max(0, int(a * kBins)))] * ps;
     } else {
-      pw = scan.T_world_sensor_start * ps;
+      *pw = scan_.T_world_sensor_start * ps;
+    }
+    return PointFate::kKeep;
+  }
+
+  /// The point's own time relative to the stamp [s] (0 without per-point times).
+  float time(std::size_t i) const { return have_time_ ? (*scan_.point_time_s)[i] : 0.f; }
+
+ private:
+  static constexpr int kBins = 64;
+  const ScanInput& scan_;
+  const ScanFilterConfig& f_;
+  const bool have_time_;
+  const float span_;
+  const bool deskew_;
+  const float min_r2_, max_r2_;
+  Eigen::Isometry3f poses_[kBins];
+};
+
+void countRejection(PointFate fate, ScanStats* st) {
+  switch (fate) {
+    case PointFate::kInvalid:
+      ++st->invalid_points;
+      break;
+    case PointFate::kOutOfRange:
+      ++st->range_rejected;
+      break;
+    case PointFate::kInSelfBox:
+      ++st->self_rejected;
+      break;
+    case PointFate::kBadTime:
+      ++st->time_rejected;
+      break;
+    case PointFate::kKeep:
+      break;
+  }
+}
+}  // namespace
+
+struct VoxelMap::PendingPoint {
+  Eigen::Vector3f pw;
+  std::uint64_t key;
+  float time_s;
+};
+
+void VoxelMap::insertQueued(const PendingPoint* queued, std::size_t n, const ScanInput& scan) {
+  DeskewedScan* const deskewed = deskewed_out_;
+  for (std::size_t j = 0; j < n; ++j) {
+    const Eigen::Vector3f& pw = queued[j].pw;
+    const bool first = insertPoint(pw, queued[j].key);
+    if (first && scan.first_in_voxel_out)
+      scan.first_in_voxel_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+    if (scan.world_points_out)
+      scan.world_points_out->push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+    if (deskewed) {
+      deskewed->points_world.push_back(pcl::PointXYZ(pw.x(), pw.y(), pw.z()));
+      deskewed->time_s.push_back(queued[j].time_s);
+    }
+  }
+}
+
+ScanStats VoxelMap::insertScan(const ScanInput& scan, const ScanFilterConfig& f) {
+  if (deskewed_out_) deskewed_out_->clear();
+  ScanStats st;
+  ++scans_;
+  if (scan.points == nullptr) return st;
+  const std::size_t n = scan.points->size();
+  st.input_points = n;
+  const PointPlacer placer(scan, f);
+  // Queued: the slots of kBatch points are prefetched before they are inserted (one DRAM miss per
+  // new voxel otherwise stalls every insertion in turn); the order is kept.
+  constexpr std::size_t kBatch = 16;
+  PendingPoint queue[kBatch];
+  std::size_t queued = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3f pw;
+    const PointFate fate = placer.place(i, &pw);
+    if (fate != PointFate::kKeep) {
+      countRejection(fate, &st);
+      continue;
     }
     std::uint64_t k;
     if (!key(pw, &k)) {
       ++st.out_of_map;
       continue;
     }
-    // Queued: the slots of a batch are prefetched before the batch is inserted (one DRAM miss
-    // per new voxel otherwise stalls every insertion in turn); the order is kept.
     __builtin_prefetch(&slots_[home(k)], 1);
-    batch[queued++] = Pending{pw, k, have_time ? (*scan.point_time_s)[i] : 0.f};
-    if (queued == kBatch) flush();
+    queue[queued++] = PendingPoint{pw, k, placer.time(i)};
+    if (queued == kBatch) {
+      insertQueued(queue, queued, scan);
+      st.inserted += queued;
+      queued = 0;
+    }
   }
-  flush();
+  insertQueued(queue, queued, scan);
+  st.inserted += queued;
   if (scans_ % std::size_t(cfg_.prune_every_scans) == 0 || size_ > cfg_.max_voxels)
     prune(scan.T_world_sensor_start.translation());
   return st;

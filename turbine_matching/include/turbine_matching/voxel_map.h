@@ -164,6 +164,10 @@ class VoxelMap {
     std::int32_t count = 0;
     std::uint32_t last_scan = 0;
   };
+  /// A filtered, de-skewed world point of insertScan waiting (its slot prefetched) to be inserted.
+  struct PendingPoint;
+  /// Inserts the queued points in order and hands them to the scan's outputs.
+  void insertQueued(const PendingPoint* queued, std::size_t n, const ScanInput& scan);
   /// True when this is the scan's first point in the voxel.
   bool insertPoint(const Eigen::Vector3f& p, std::uint64_t k);
   Voxel& findOrInsert(std::uint64_t k);
