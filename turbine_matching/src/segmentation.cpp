@@ -129,103 +129,139 @@ GroundPlane removeGround(const pcl::PointCloud<pcl::PointXYZ>& in, const GroundR
   return best;
 }
 
-namespace {}  // namespace
+namespace {
+/// The clustering grid: cells of edge tol / sqrt(3) (a hair less), so any two points of one cell
+/// are within tol: a cell is connected by itself and two cells are joined by the FIRST pair within
+/// tol found between them (no all-pairs test); a neighbour within tol is at most 2 cells away per
+/// axis. A flat open-addressing table key -> cell id (no node allocation per cell); each cell's
+/// points in index order (counting sort).
+class CellGrid {
+ public:
+  CellGrid(const pcl::PointCloud<pcl::PointXYZ>& in, float tol)
+      : in_(in), edge_(tol / std::sqrt(3.0f) * 0.999f), cell_of_(in.size(), -1) {
+    std::size_t cap = 64;
+    while (cap < 2 * in.size()) cap <<= 1;
+    mask_ = cap - 1;
+    keys_.assign(cap, kEmpty);
+    ids_.assign(cap, -1);
+    assignCells();
+    groupByCell();
+  }
 
-std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::PointXYZ>& in,
-                                                const ClusteringConfig& cfg) {
-  const std::size_t n = in.size();
-  std::vector<std::vector<int>> clusters;
-  if (n == 0) return clusters;
-  const float tol = float(cfg.tolerance_m);
-  const float tol2 = tol * tol;
-  // Cells of edge tol / sqrt(3) (a hair less): any two points of one cell are within tol, so a
-  // cell is connected by itself and two cells are joined by the FIRST pair within tol found
-  // between them (no all-pairs test); a neighbour within tol is at most 2 cells away per axis.
-  const float edge = tol / std::sqrt(3.0f) * 0.999f;
-  const float inv = 1.0f / edge;
-  // Flat open-addressing table key -> cell id (no node allocation per cell).
-  std::size_t cap = 64;
-  while (cap < 2 * n) cap <<= 1;
-  const std::size_t mask = cap - 1;
-  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  std::vector<std::uint64_t> keys(cap, kEmpty);
-  std::vector<int> ids(cap, -1);
-  const auto slotOf = [&](std::uint64_t k) {
+  std::size_t cells() const { return coord_.size(); }
+  float edge() const { return edge_; }
+  /// Cell id of point i; -1 for a non-finite point or one beyond +-2^20 cells (no cluster).
+  int cellOf(std::size_t i) const { return cell_of_[i]; }
+  std::size_t points() const { return cell_of_.size(); }
+  /// Id of the cell at offset (dx, dy, dz) from cell a; -1 when that cell holds no point.
+  int neighbour(std::size_t a, int dx, int dy, int dz) const {
+    const auto& c = coord_[a];
+    std::uint64_t k;
+    if (!voxelKey(c[0] + dx, c[1] + dy, c[2] + dz, &k)) return -1;
+    const std::size_t s = slotOf(k);
+    return keys_[s] == kEmpty ? -1 : ids_[s];
+  }
+  /// True when some point of cell a is within sqrt(tol2) of some point of cell b.
+  bool touch(std::size_t a, std::size_t b, float tol2) const {
+    for (int ia = start_[a]; ia < start_[a + 1]; ++ia) {
+      const auto& pa = in_[std::size_t(members_[std::size_t(ia)])];
+      for (int ib = start_[b]; ib < start_[b + 1]; ++ib) {
+        const auto& pb = in_[std::size_t(members_[std::size_t(ib)])];
+        const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
+        if (ex * ex + ey * ey + ez * ez <= tol2) return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::size_t slotOf(std::uint64_t k) const {
     std::uint64_t h = k;
     h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
     h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
     h ^= h >> 31;
-    std::size_t i = std::size_t(h) & mask;
-    while (keys[i] != kEmpty && keys[i] != k) i = (i + 1) & mask;
+    std::size_t i = std::size_t(h) & mask_;
+    while (keys_[i] != kEmpty && keys_[i] != k) i = (i + 1) & mask_;
     return i;
-  };
-  std::vector<int> cell_of(n, -1);
-  std::vector<std::array<std::int64_t, 3>> coord;  // per cell
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& p = in[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-    const std::array<std::int64_t, 3> c = {std::int64_t(std::floor(p.x * inv)),
-                                           std::int64_t(std::floor(p.y * inv)),
-                                           std::int64_t(std::floor(p.z * inv))};
-    std::uint64_t k;
-    if (!voxelKey(c[0], c[1], c[2], &k)) continue;  // beyond +-2^20 cells: no key, no cluster
-    const std::size_t s = slotOf(k);
-    if (keys[s] == kEmpty) {
-      keys[s] = k;
-      ids[s] = int(coord.size());
-      coord.push_back(c);
+  }
+  void assignCells() {
+    const float inv = 1.0f / edge_;
+    for (std::size_t i = 0; i < in_.size(); ++i) {
+      const auto& p = in_[i];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      const std::array<std::int64_t, 3> c = {std::int64_t(std::floor(p.x * inv)),
+                                             std::int64_t(std::floor(p.y * inv)),
+                                             std::int64_t(std::floor(p.z * inv))};
+      std::uint64_t k;
+      if (!voxelKey(c[0], c[1], c[2], &k)) continue;  // beyond +-2^20 cells: no key, no cluster
+      const std::size_t s = slotOf(k);
+      if (keys_[s] == kEmpty) {
+        keys_[s] = k;
+        ids_[s] = int(coord_.size());
+        coord_.push_back(c);
+      }
+      cell_of_[i] = ids_[s];
     }
-    cell_of[i] = ids[s];
   }
-  // Points grouped by cell (counting sort: each cell's points in index order).
-  const std::size_t cells = coord.size();
-  std::vector<int> start(cells + 1, 0), members(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (cell_of[i] >= 0) ++start[std::size_t(cell_of[i]) + 1];
-  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
+  void groupByCell() {
+    const std::size_t n = in_.size();
+    start_.assign(cells() + 1, 0);
+    members_.resize(n);
     for (std::size_t i = 0; i < n; ++i)
-      if (cell_of[i] >= 0) members[std::size_t(fill[std::size_t(cell_of[i])]++)] = int(i);
+      if (cell_of_[i] >= 0) ++start_[std::size_t(cell_of_[i]) + 1];
+    for (std::size_t c = 0; c < cells(); ++c) start_[c + 1] += start_[c];
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (cell_of_[i] >= 0) members_[std::size_t(fill[std::size_t(cell_of_[i])]++)] = int(i);
   }
-  UnionFind uf(cells);
-  for (std::size_t a = 0; a < cells; ++a) {
-    const auto& c = coord[a];
+
+  const pcl::PointCloud<pcl::PointXYZ>& in_;
+  const float edge_;
+  std::size_t mask_ = 0;
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> ids_;
+  std::vector<int> cell_of_;
+  std::vector<std::array<std::int64_t, 3>> coord_;  // per cell
+  std::vector<int> start_, members_;
+};
+
+/// Whether a cell at offset (dx, dy, dz) can hold a point within tol of the cell at the origin
+/// (the closest two points of the two cells are gap cells apart per axis).
+bool mayTouch(int dx, int dy, int dz, float edge, float tol2) {
+  const auto gap = [edge](int d) { return float(std::max(0, std::abs(d) - 1)) * edge; };
+  const float gx = gap(dx), gy = gap(dy), gz = gap(dz);
+  return gx * gx + gy * gy + gz * gz <= tol2;
+}
+
+/// Union-find over the cells: every two touching cells end in one set.
+UnionFind joinTouchingCells(const CellGrid& grid, float tol2) {
+  UnionFind uf(grid.cells());
+  for (std::size_t a = 0; a < grid.cells(); ++a)
     for (int dx = -2; dx <= 2; ++dx)
       for (int dy = -2; dy <= 2; ++dy)
         for (int dz = -2; dz <= 2; ++dz) {
           // each unordered pair of cells once: the lexicographically positive offsets
           if (dx < 0 || (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))) continue;
-          // the closest two points of the two cells can be: skip cells farther than tol
-          const auto gap = [edge](int d) { return float(std::max(0, std::abs(d) - 1)) * edge; };
-          const float gx = gap(dx), gy = gap(dy), gz = gap(dz);
-          if (gx * gx + gy * gy + gz * gz > tol2) continue;
-          std::uint64_t nk;
-          if (!voxelKey(c[0] + dx, c[1] + dy, c[2] + dz, &nk)) continue;
-          const std::size_t s = slotOf(nk);
-          if (keys[s] == kEmpty) continue;
-          const int b = ids[s];
+          if (!mayTouch(dx, dy, dz, grid.edge(), tol2)) continue;
+          const int b = grid.neighbour(a, dx, dy, dz);
+          if (b < 0) continue;
           if (uf.find(int(a)) == uf.find(b)) continue;  // already one cluster
-          bool joined = false;
-          for (int ia = start[a]; ia < start[a + 1] && !joined; ++ia) {
-            const auto& pa = in[std::size_t(members[std::size_t(ia)])];
-            for (int ib = start[std::size_t(b)]; ib < start[std::size_t(b) + 1]; ++ib) {
-              const auto& pb = in[std::size_t(members[std::size_t(ib)])];
-              const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
-              if (ex * ex + ey * ey + ez * ez <= tol2) {
-                joined = true;
-                break;
-              }
-            }
-          }
-          if (joined) uf.unite(int(a), b);
+          if (grid.touch(a, std::size_t(b), tol2)) uf.unite(int(a), b);
         }
-  }
-  // Cluster ids in the order of their first point (as before), then sorted by size.
-  std::vector<int> cluster_of_root(cells, -1);
+  return uf;
+}
+
+/// The points of each set, cluster ids in the order of their first point; then those outside
+/// [min_points, max_points] dropped and the rest sorted by size (stable).
+std::vector<std::vector<int>> collectClusters(const CellGrid& grid, UnionFind& uf,
+                                              const ClusteringConfig& cfg) {
+  std::vector<std::vector<int>> clusters;
+  std::vector<int> cluster_of_root(grid.cells(), -1);
+  const std::size_t n = grid.points();
   for (std::size_t i = 0; i < n; ++i) {
-    if (cell_of[i] < 0) continue;
-    const int r = uf.find(cell_of[i]);
+    if (grid.cellOf(i) < 0) continue;
+    const int r = uf.find(grid.cellOf(i));
     if (cluster_of_root[std::size_t(r)] < 0) {
       cluster_of_root[std::size_t(r)] = int(clusters.size());
       clusters.emplace_back();
@@ -242,6 +278,16 @@ std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::Point
       clusters.begin(), clusters.end(),
       [](const std::vector<int>& a, const std::vector<int>& b) { return a.size() > b.size(); });
   return clusters;
+}
+}  // namespace
+
+std::vector<std::vector<int>> euclideanClusters(const pcl::PointCloud<pcl::PointXYZ>& in,
+                                                const ClusteringConfig& cfg) {
+  if (in.empty()) return {};
+  const float tol = float(cfg.tolerance_m);
+  const CellGrid grid(in, tol);
+  UnionFind uf = joinTouchingCells(grid, tol * tol);
+  return collectClusters(grid, uf, cfg);
 }
 
 }  // namespace turbine_matching
