@@ -255,82 +255,66 @@ std::string toString(TimeUnit u) {
   return "?";
 }
 
-ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::size_t data_size,
-                           double stamp_s, const ConvertOptions& opt,
-                           pcl::PointCloud<pcl::PointXYZ>* points, std::vector<float>* times_s) {
-  ConvertResult r;
-  points->clear();
-  times_s->clear();
-  r.error = validateLayout(l, data_size);
-  if (!r.error.empty()) return r;
-  if (l.width > 0 && l.height > 0 && data == nullptr) {
-    r.error = "no data";
-    return r;
+namespace {
+/// Calls f(i, bytes of point i) row by row (no division per point: point i = row i / width,
+/// column i % width).
+template <typename F>
+void forEachPoint(const CloudLayout& l, const std::uint8_t* data, F&& f) {
+  std::size_t i = 0;
+  for (std::uint32_t r = 0; r < l.height; ++r) {
+    const std::uint8_t* p = data + std::size_t(r) * l.row_step;
+    for (std::uint32_t c = 0; c < l.width; ++c, ++i, p += l.point_step) f(i, p);
   }
-  const std::size_t n = std::size_t(l.width) * l.height;
-  r.points = n;
-  const CloudField& fx = l.fields[std::size_t(findField(l, "x"))];
-  const CloudField& fy = l.fields[std::size_t(findField(l, "y"))];
-  const CloudField& fz = l.fields[std::size_t(findField(l, "z"))];
-  // Row by row (no division per point): point i = row i / width, column i % width.
-  const auto forEachPoint = [&](auto&& f) {
-    std::size_t i = 0;
-    for (std::uint32_t r = 0; r < l.height; ++r) {
-      const std::uint8_t* p = data + std::size_t(r) * l.row_step;
-      for (std::uint32_t c = 0; c < l.width; ++c, ++i, p += l.point_step) f(i, p);
-    }
-  };
-  points->resize(n);
+}
+
+void copyXyz(const CloudLayout& l, const std::uint8_t* data,
+             pcl::PointCloud<pcl::PointXYZ>* points) {
+  points->resize(std::size_t(l.width) * l.height);
   points->width = l.width;
   points->height = l.height;
   points->is_dense = false;
   pcl::PointXYZ* const out = points->points.data();
-  const std::size_t ox = fx.offset, oy = fy.offset, oz = fz.offset;
-  forEachPoint([&](std::size_t i, const std::uint8_t* p) {
+  const std::size_t ox = l.fields[std::size_t(findField(l, "x"))].offset;
+  const std::size_t oy = l.fields[std::size_t(findField(l, "y"))].offset;
+  const std::size_t oz = l.fields[std::size_t(findField(l, "z"))].offset;
+  forEachPoint(l, data, [&](std::size_t i, const std::uint8_t* p) {
     std::memcpy(&out[i].x, p + ox, 4);
     std::memcpy(&out[i].y, p + oy, 4);
     std::memcpy(&out[i].z, p + oz, 4);
   });
+}
 
-  // ---- which field holds the time, and in which unit
-  int tf = -1;
+/// The field holding the point times: the driver's own when it is there with its type, else the
+/// first scalar `t`, `time` or `timestamp`; -1 without one. A driver whose field is missing or of
+/// another type is noted in r->profile_note.
+int chooseTimeField(const CloudLayout& l, LidarDriver driver, ConvertResult* r) {
   Expectation ex{};
-  const bool explicit_profile = expectationOf(opt.driver, &ex);
-  if (explicit_profile) {
+  if (expectationOf(driver, &ex)) {
     const int i = findField(l, ex.field);
     if (i >= 0 && l.fields[std::size_t(i)].datatype == ex.type &&
         l.fields[std::size_t(i)].count == 1)
-      tf = i;
-    else
-      r.profile_note = "lidar_driver " + toString(opt.driver) + " expects " + typeName(ex.type) +
-                       " `" + ex.field + "`, the cloud has " + describeTimeFields(l) +
-                       ": the time is decided from the cloud instead (lidar_driver auto)";
+      return i;
+    r->profile_note = "lidar_driver " + toString(driver) + " expects " + typeName(ex.type) + " `" +
+                      ex.field + "`, the cloud has " + describeTimeFields(l) +
+                      ": the time is decided from the cloud instead (lidar_driver auto)";
   }
-  if (tf < 0)
-    for (const char* name : {"t", "time", "timestamp"}) {
-      const int i = findField(l, name);
-      if (i >= 0 && l.fields[std::size_t(i)].count == 1) {
-        tf = i;
-        break;
-      }
-    }
-  if (tf < 0 || n == 0) {
-    if (explicit_profile && r.profile_note.empty() && n > 0)
-      r.profile_note = "no usable time field: scans are not de-skewed";
-    return r;
+  for (const char* name : {"t", "time", "timestamp"}) {
+    const int i = findField(l, name);
+    if (i >= 0 && l.fields[std::size_t(i)].count == 1) return i;
   }
-  const CloudField& ft = l.fields[std::size_t(tf)];
-  r.time_field = ft.name;
-  // The raw values (reused buffer of the calling thread: no allocation per scan).
-  static thread_local std::vector<double> raw;
-  raw.resize(n);
-  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin, vfirst = 0;
-  bool have_first = false;
+  return -1;
+}
+
+/// The raw time values of every point (one loop per type, not a switch per point).
+void readRawTimes(const CloudLayout& l, const std::uint8_t* data, const CloudField& ft,
+                  std::vector<double>* raw) {
+  raw->resize(std::size_t(l.width) * l.height);
+  double* const out = raw->data();
   const std::size_t ot = ft.offset;
   const auto readAll = [&](auto read) {
-    forEachPoint([&](std::size_t i, const std::uint8_t* p) { raw[i] = read(p + ot); });
+    forEachPoint(l, data, [&](std::size_t i, const std::uint8_t* p) { out[i] = read(p + ot); });
   };
-  switch (ft.datatype) {  // one loop per type, not a switch per point
+  switch (ft.datatype) {
     case kUint32:
       readAll([](const std::uint8_t* p) {
         std::uint32_t v;
@@ -357,75 +341,70 @@ ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::
       readAll([type](const std::uint8_t* p) { return readScalar(p, type); });
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = raw[i];
-    if (std::isfinite(v)) {
-      vmin = std::min(vmin, v);
-      vmax = std::max(vmax, v);
-      if (!have_first) vfirst = v, have_first = true;
-    }
-  }
-  const bool is_float = ft.datatype == kFloat32 || ft.datatype == kFloat64;
-  if (ft.name == "t" && ft.datatype == kUint32) {
-    r.unit = TimeUnit::kRelativeNanoseconds;
-  } else if (ft.name == "t" && ft.datatype == kFloat32) {
-    // ouster_example 2018 stores the fraction of the scan, Jan 2019 the ns as a float.
-    r.unit = vmax <= 1.0 + 1e-6 ? TimeUnit::kScanFraction : TimeUnit::kRelativeNanoseconds;
-  } else if (ft.name == "time" && is_float) {
-    r.unit = TimeUnit::kRelativeSeconds;
-  } else if (ft.name == "timestamp" && is_float && have_first) {
-    // Absolute ns (livox_ros_driver2), absolute s (e.g. Hesai), or s from the stamp.
-    if (std::abs(vfirst * 1e-9 - stamp_s) < 10.0)
-      r.unit = TimeUnit::kAbsoluteNanoseconds;
-    else if (std::abs(vfirst - stamp_s) < 10.0)
-      r.unit = TimeUnit::kAbsoluteSeconds;
-    else
-      r.unit = TimeUnit::kRelativeSeconds;
-  } else {
-    if (r.profile_note.empty())
-      r.profile_note = std::string("time field ") + typeName(ft.datatype) + " `" + ft.name +
-                       "` has no known meaning: scans are not de-skewed";
-    r.time_field.clear();
-    return r;
-  }
-  if (explicit_profile && r.profile_note.empty()) {
-    const bool livox_ok =
-        opt.driver != LidarDriver::kLivox2 || r.unit == TimeUnit::kAbsoluteNanoseconds;
-    if (!livox_ok)
-      r.profile_note =
-          "lidar_driver livox_ros_driver2: `timestamp` values are not absolute ns near the "
-          "stamp; read as " +
-          toString(r.unit);
-  }
+}
 
-  // ---- to seconds from the stamp; outside the scan window: NaN and counted
-  const double lo = -opt.scan_period_s - opt.time_margin_s,
-               hi = opt.scan_period_s + opt.time_margin_s;
-  times_s->resize(n);
-  double tmin = std::numeric_limits<double>::infinity(), tmax = -tmin;
-  for (std::size_t i = 0; i < n; ++i) {
-    double t;
-    switch (r.unit) {
-      case TimeUnit::kRelativeSeconds:
-        t = raw[i];
-        break;
-      case TimeUnit::kRelativeNanoseconds:
-        t = raw[i] * 1e-9;
-        break;
-      case TimeUnit::kScanFraction:
-        t = raw[i] * opt.scan_period_s;
-        break;
-      case TimeUnit::kAbsoluteNanoseconds:
-        t = (raw[i] - stamp_s * 1e9) * 1e-9;
-        break;
-      case TimeUnit::kAbsoluteSeconds:
-        t = raw[i] - stamp_s;
-        break;
-      default:
-        t = std::numeric_limits<double>::quiet_NaN();
+/// The finite raw values' range and the first of them.
+struct RawTimeRange {
+  double min = std::numeric_limits<double>::infinity(), max = -min, first = 0;
+  bool have_first = false;
+};
+RawTimeRange rangeOf(const std::vector<double>& raw) {
+  RawTimeRange t;
+  for (const double v : raw)
+    if (std::isfinite(v)) {
+      t.min = std::min(t.min, v);
+      t.max = std::max(t.max, v);
+      if (!t.have_first) t.first = v, t.have_first = true;
     }
+  return t;
+}
+
+/// The unit of the time field from its name, type and values; kNone when the field has no known
+/// meaning.
+TimeUnit unitOf(const CloudField& ft, const RawTimeRange& v, double stamp_s) {
+  const bool is_float = ft.datatype == kFloat32 || ft.datatype == kFloat64;
+  if (ft.name == "t" && ft.datatype == kUint32) return TimeUnit::kRelativeNanoseconds;
+  // ouster_example 2018 stores the fraction of the scan, Jan 2019 the ns as a float.
+  if (ft.name == "t" && ft.datatype == kFloat32)
+    return v.max <= 1.0 + 1e-6 ? TimeUnit::kScanFraction : TimeUnit::kRelativeNanoseconds;
+  if (ft.name == "time" && is_float) return TimeUnit::kRelativeSeconds;
+  if (ft.name == "timestamp" && is_float && v.have_first) {
+    // Absolute ns (livox_ros_driver2), absolute s (e.g. Hesai), or s from the stamp.
+    if (std::abs(v.first * 1e-9 - stamp_s) < 10.0) return TimeUnit::kAbsoluteNanoseconds;
+    if (std::abs(v.first - stamp_s) < 10.0) return TimeUnit::kAbsoluteSeconds;
+    return TimeUnit::kRelativeSeconds;
+  }
+  return TimeUnit::kNone;
+}
+
+/// A raw value in `unit` as seconds from the stamp.
+double secondsFromStamp(double raw, TimeUnit unit, double stamp_s, double scan_period_s) {
+  switch (unit) {
+    case TimeUnit::kRelativeSeconds:
+      return raw;
+    case TimeUnit::kRelativeNanoseconds:
+      return raw * 1e-9;
+    case TimeUnit::kScanFraction:
+      return raw * scan_period_s;
+    case TimeUnit::kAbsoluteNanoseconds:
+      return (raw - stamp_s * 1e9) * 1e-9;
+    case TimeUnit::kAbsoluteSeconds:
+      return raw - stamp_s;
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+/// Every point's time in seconds from the stamp into *times_s; outside the scan window [lo, hi]:
+/// NaN, counted in r->time_out_of_scan; the in-window range into r->time_min_s / time_max_s.
+void writeTimes(const std::vector<double>& raw, double stamp_s, double scan_period_s, double lo,
+                double hi, std::vector<float>* times_s, ConvertResult* r) {
+  times_s->resize(raw.size());
+  double tmin = std::numeric_limits<double>::infinity(), tmax = -tmin;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const double t = secondsFromStamp(raw[i], r->unit, stamp_s, scan_period_s);
     if (!(t >= lo && t <= hi)) {
-      ++r.time_out_of_scan;
+      ++r->time_out_of_scan;
       (*times_s)[i] = std::numeric_limits<float>::quiet_NaN();
       continue;
     }
@@ -434,13 +413,65 @@ ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::
     tmax = std::max(tmax, t);
   }
   if (tmin <= tmax) {
-    r.time_min_s = tmin;
-    r.time_max_s = tmax;
+    r->time_min_s = tmin;
+    r->time_max_s = tmax;
   }
+}
+}  // namespace
+
+ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::size_t data_size,
+                           double stamp_s, const ConvertOptions& opt,
+                           pcl::PointCloud<pcl::PointXYZ>* points, std::vector<float>* times_s) {
+  ConvertResult r;
+  points->clear();
+  times_s->clear();
+  r.error = validateLayout(l, data_size);
+  if (!r.error.empty()) return r;
+  if (l.width > 0 && l.height > 0 && data == nullptr) {
+    r.error = "no data";
+    return r;
+  }
+  const std::size_t n = std::size_t(l.width) * l.height;
+  r.points = n;
+  copyXyz(l, data, points);
+
+  // ---- which field holds the time, and in which unit
+  Expectation ex{};
+  const bool explicit_profile = expectationOf(opt.driver, &ex);
+  const int tf = chooseTimeField(l, opt.driver, &r);
+  if (tf < 0 || n == 0) {
+    if (explicit_profile && r.profile_note.empty() && n > 0)
+      r.profile_note = "no usable time field: scans are not de-skewed";
+    return r;
+  }
+  const CloudField& ft = l.fields[std::size_t(tf)];
+  r.time_field = ft.name;
+  static thread_local std::vector<double> raw;  // reused by the calling thread: no allocation
+  readRawTimes(l, data, ft, &raw);
+  const RawTimeRange v = rangeOf(raw);
+  r.unit = unitOf(ft, v, stamp_s);
+  if (r.unit == TimeUnit::kNone) {
+    if (r.profile_note.empty())
+      r.profile_note = std::string("time field ") + typeName(ft.datatype) + " `" + ft.name +
+                       "` has no known meaning: scans are not de-skewed";
+    r.time_field.clear();
+    return r;
+  }
+  if (explicit_profile && r.profile_note.empty() && opt.driver == LidarDriver::kLivox2 &&
+      r.unit != TimeUnit::kAbsoluteNanoseconds)
+    r.profile_note =
+        "lidar_driver livox_ros_driver2: `timestamp` values are not absolute ns near the "
+        "stamp; read as " +
+        toString(r.unit);
+
+  // ---- to seconds from the stamp; outside the scan window: NaN and counted
+  const double lo = -opt.scan_period_s - opt.time_margin_s,
+               hi = opt.scan_period_s + opt.time_margin_s;
+  writeTimes(raw, stamp_s, opt.scan_period_s, lo, hi, times_s, &r);
   if (r.time_out_of_scan * 2 > n && r.profile_note.empty()) {
     std::ostringstream s;
     s << r.time_out_of_scan << " of " << n << " point times (" << typeName(ft.datatype) << " `"
-      << ft.name << "` read as " << toString(r.unit) << ", values " << vmin << " .. " << vmax
+      << ft.name << "` read as " << toString(r.unit) << ", values " << v.min << " .. " << v.max
       << ") are outside the scan window [" << lo << ", " << hi << "] s: wrong lidar_driver or "
       << "scan_duration_s?";
     r.profile_note = s.str();
