@@ -4,31 +4,40 @@ file, and the emulator's TOPP behaviour. Seeds are fixed (UavParams.seed) and pr
 import json
 import math
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from trajectory_gen.params import InspectionParams, TurbineParams
+from trajectory_gen.cli import default_inspection
+from trajectory_gen.params import TurbineParams
 from trajectory_gen.trajectory import generate
-from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
-from turbine_inspection.flight_plan import FlightPlan, PlanError, resample_by_time
+from executive_loop import execute, executive_config, shots_since_arm
+from turbine_inspection.executive import Executive, Inputs, State
+from turbine_inspection.flight_plan import FlightPlan, PlanError
 from turbine_inspection.progress import ProgressStore
 from turbine_inspection.uav_sim import (SimulatedUav, ToppEmulator, ToppParams, UavParams,
                                         retime)
 
 POSE = [10.0, -5.0, 0.0, 0.5]
 TP = TurbineParams()
-IP = InspectionParams(min_rpm=30.0)  # 1 s dwell: short runs
+# config/trajectory.yaml's inspection parameters (the demo's 3 m margin), a 1 s dwell: short runs
+IP = replace(default_inspection(), min_rpm=30.0)
 BASE = generate(TP, IP)
 
 
 def config(**kw):
+    """The re-plan-and-join executive (motion_retreat and the settled re-plan off: the yawing
+    nacelle's reaction is test_yaw_reaction's) with short times for short runs; the rest
+    (the yaw_* figures) executive.yaml's."""
     d = dict(max_turbine_age_s=2.0, max_odometry_age_s=0.5, arrival_tolerance_m=1.0,
              arrival_speed_mps=0.3, settle_s=0.5, min_shots=1, dwell_timeout_factor=1.5,
              transfer_timeout_factor=2.0, hold_timeout_s=5.0, standoff_m=22.0,
-             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True)
+             replan_translation_m=0.5, replan_yaw_deg=2.0, tracker_needs_idle=True,
+             max_stations=0, superseded_pose_s=10.0, motion_retreat=False, settled_yaw_deg=0.0,
+             settled_translation_m=0.0)
     d.update(kw)
-    return ExecutiveConfig(**d)
+    return executive_config(**d)
 
 
 class Flight:
@@ -49,26 +58,16 @@ class Flight:
         self.now += dt
         pos = self.uav.step(self.now)
         self.flown.append(pos.copy())
-        shots = 0 if self.armed_t is None else int((self.now - self.armed_t) / 0.3)
         inp = Inputs(self.match_ok, 0.2 if self.match_ok else 9.0, self.pose,
                      "TRACKING" if self.match_ok else "STALE", pos.copy(),
                      float(np.linalg.norm(self.uav.model.vel)), 0.02,
-                     self.uav.tracker.status(), True, shots, self.commands)
+                     self.uav.tracker.status(), True, shots_since_arm(self), self.commands)
         self.commands = []
-        acts = self.ex.tick(self.now, inp)
-        for a in acts:
-            if a.kind == "send_leg":
-                assert a.leg.kind in ("return", "abort", "retreat") or self.match_ok, \
-                    "inspection leg without a fresh match (seed %d)" % self.seed
-                self.legs.append((self.now, a.leg))
-                self.uav.tracker.input_trajectory(*resample_by_time(a.leg, 0.01))
-            elif a.kind == "hold":
-                self.uav.tracker.reset()
-            elif a.kind == "arm":
-                self.armed_t = self.now
-            elif a.kind == "disarm":
-                self.armed_t = None
-        return acts
+        return execute(self, self.ex.tick(self.now, inp), self.check_leg)
+
+    def check_leg(self, leg):
+        assert leg.kind in ("return", "abort", "retreat") or self.match_ok, \
+            "inspection leg without a fresh match (seed %d)" % self.seed
 
     def until(self, pred, max_s=900.0):
         t_end = self.now + max_s

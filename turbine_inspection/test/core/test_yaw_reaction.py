@@ -12,19 +12,17 @@ reaction time (< 3.5 s, before a 2 deg match step) in every case (turbine_inspec
 `test_the_ramps_are_dangerous_without_a_reaction`: an executive that never learns of the yaw
 goes far inside the safe distance on the same ramps (the bar is not vacuous)."""
 import math
-import os
-from dataclasses import fields
 
 import numpy as np
 import pytest
-import yaml
 
+from executive_loop import execute, executive_config, shots_since_arm
 from trajectory_gen import cli as tg_cli
-from trajectory_gen.params import InspectionParams, TurbineParams, inspection_from_dict
+from trajectory_gen.params import TurbineParams
 from trajectory_gen.geometry import TurbineGeometry
-from trajectory_gen.trajectory import generate, pose4_to_matrix
-from turbine_inspection.executive import Executive, ExecutiveConfig, Inputs, State
-from turbine_inspection.flight_plan import FlightPlan, resample_by_time
+from trajectory_gen.trajectory import generate
+from turbine_inspection.executive import Executive, Inputs, State
+from turbine_inspection.flight_plan import FlightPlan
 from turbine_inspection.uav_sim import SimulatedUav, ToppParams, UavParams
 from turbine_inspection.yaw_track import YawTrack
 
@@ -32,11 +30,7 @@ POSE = [10.0, -5.0, 0.0, 0.5]
 TP = TurbineParams()
 # the demo's inspection parameters and executive configuration, read from the files the nodes load
 # (trajectory_gen's config/trajectory.yaml: the 3 m margin; config/executive.yaml), not copied here
-_TG = tg_cli.defaults(tg_cli.default_turbine_file())
-IP = inspection_from_dict({f.name: _TG[f.name] for f in fields(InspectionParams)})
-with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
-                       "executive.yaml")) as _f:
-    _EXEC = yaml.safe_load(_f)
+IP = tg_cli.default_inspection()
 BASE = generate(TP, IP)
 SAFE = IP.safe_distance
 GEOM = TurbineGeometry(TP)
@@ -44,10 +38,7 @@ GEOM = TurbineGeometry(TP)
 
 def config(**kw):
     """executive.yaml's values (the TOPP tracker: it needs idle before a new leg), then `kw`."""
-    d = {f.name: _EXEC[f.name] for f in fields(ExecutiveConfig) if f.name in _EXEC}
-    d["tracker_needs_idle"] = True
-    d.update(kw)
-    return ExecutiveConfig(**d)
+    return executive_config(**kw)
 
 
 class YawRamp:
@@ -124,20 +115,10 @@ class YawFlight:
         self.t_flown.append(self.now)
         self.flown.append(pos.copy())
         self.st_flown.append(self.ex.state.name)
-        shots = 0 if self.armed_t is None else int((self.now - self.armed_t) / 0.3)
         inp = Inputs(True, self.now - self.t_ev, POSE[:3] + [self.match_yaw], "TRACKING",
                      pos.copy(), float(np.linalg.norm(self.uav.model.vel)), 0.02,
-                     self.uav.tracker.status(), True, shots, [])
-        for a in self.ex.tick(self.now, inp):
-            if a.kind == "send_leg":
-                self.legs.append((self.now, a.leg))
-                self.uav.tracker.input_trajectory(*resample_by_time(a.leg, 0.01))
-            elif a.kind == "hold":
-                self.uav.tracker.reset()
-            elif a.kind == "arm":
-                self.armed_t = self.now
-            elif a.kind == "disarm":
-                self.armed_t = None
+                     self.uav.tracker.status(), True, shots_since_arm(self), [])
+        execute(self, self.ex.tick(self.now, inp))
 
     def run(self, max_s=1500.0):
         while self.ex.state not in (State.DONE, State.FAILED, State.ABORTED):
