@@ -423,14 +423,15 @@ ConvertResult convertCloud(const CloudLayout& l, const std::uint8_t* data, std::
                            double stamp_s, const ConvertOptions& opt,
                            pcl::PointCloud<pcl::PointXYZ>* points, std::vector<float>* times_s) {
   ConvertResult r;
-  points->clear();
   times_s->clear();
   r.error = validateLayout(l, data_size);
-  if (!r.error.empty()) return r;
-  if (l.width > 0 && l.height > 0 && data == nullptr) {
-    r.error = "no data";
+  if (l.width > 0 && l.height > 0 && data == nullptr && r.error.empty()) r.error = "no data";
+  if (!r.error.empty()) {
+    points->clear();
     return r;
   }
+  // not cleared first: a caller's reused cloud (ScanRegistrar's) keeps its constructed points and
+  // copyXyz overwrites x, y, z of every one (no value-initialization of 65k points per scan)
   const std::size_t n = std::size_t(l.width) * l.height;
   r.points = n;
   copyXyz(l, data, points);
