@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""catkin_lint on every package, clang-format on every C/C++ source and no merge-conflict markers in
-any tracked file, as JUnit test cases."""
+"""catkin_lint on every package, clang-format on every C/C++ source, no merge-conflict markers in
+any tracked file and no production function over 100 lines without a reason
+(scripts/function_lengths.py), as JUnit test cases."""
 import argparse
 import subprocess
 import sys
@@ -52,6 +53,9 @@ def main() -> int:
         rc, out = run(["clang-format", "--dry-run", "--Werror", str(src)])
         cases.append((f"clang_format.{src.relative_to(ROOT)}", rc == 0, out[:2000]))
     cases.append(("no_conflict_markers", *conflict_markers()))
+    # issue 13: no production function over ~100 lines unless a `one piece:` comment says why
+    rc, out = run([sys.executable, str(ROOT / "scripts" / "function_lengths.py")])
+    cases.append(("function_lengths", rc == 0, out[:2000]))
     failed = sum(1 for _, ok, _ in cases if not ok)
     with open(out_dir / "static_checks.xml", "w") as f:
         f.write(f'<testsuite name="static_checks" tests="{len(cases)}" failures="{failed}">\n')

@@ -32,7 +32,6 @@
 #include "turbine_matching/config_keys.h"
 #include "turbine_matching/map_pairing.h"
 #include "turbine_matching/pipeline.h"
-#include "uninit_cloud.h"
 
 namespace turbine_matching {
 
@@ -101,7 +100,7 @@ class MapBuilderNodelet : public StageNodelet {
     };
   }
 
-  void cloudCallback(const boost::shared_ptr<const UninitPointCloud2>& msg) {
+  void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
     const double t0 = threadCpuMs();
     std::lock_guard<std::mutex> lock(mutex_);
     const ScanResult r = registrar_->addScan(rawCloudOf(*msg), ros::Time::now().toSec(),
@@ -121,10 +120,7 @@ class MapBuilderNodelet : public StageNodelet {
     if (r.body_tf_missing)
       NODELET_WARN_THROTTLE(10.0, "no TF %s <- %s: self filter box applied in the sensor frame",
                             cfg_.body_frame.c_str(), msg->header.frame_id.c_str());
-    std_msgs::Header h;  // "a scan with this stamp reached the map"
-    h.seq = msg->header.seq;
-    h.stamp = msg->header.stamp;
-    h.frame_id = msg->header.frame_id;
+    std_msgs::Header h = msg->header;  // "a scan with this stamp reached the map"
     scans_pub_.publish(h);
     if (deskewed_pub_.getNumSubscribers() > 0)  // the rotor stage's input: this scan, de-skewed
       deskewed_pub_.publish(deskewedToMsg(deskewed_, msg->header.stamp, cfg_.world_frame));
