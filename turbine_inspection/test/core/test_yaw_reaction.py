@@ -267,3 +267,114 @@ def test_retreat_against_the_sweep_keeps_the_standoff_from_every_plane():
     c = plan.clearances_swept(leg.positions, offs)
     assert c[-1] >= 25.0 and np.all(np.diff(c) > -1e-6), (c[0], c[-1], np.diff(c).min())
     assert plan.clearance(leg.end) >= 25.0
+
+
+class YawSpeedUp(YawRamp):
+    """True yaw: rate1 for switch_s after t0, then rate2 (same sign), until it has turned
+    total_deg: a yaw that keeps going and speeds up while the UAV retreats."""
+
+    def __init__(self, rate1_deg_s, rate2_deg_s, switch_s, total_deg):
+        super().__init__(rate1_deg_s, total_deg)
+        self.rate2, self.switch = math.radians(abs(rate2_deg_s)), switch_s
+
+    def yaw(self, t):
+        if self.t0 is None or t <= self.t0:
+            return POSE[3]
+        dt = t - self.t0
+        d = abs(self.rate) * min(dt, self.switch) + self.rate2 * max(0.0, dt - self.switch)
+        return POSE[3] + math.copysign(min(d, abs(self.total)), self.rate)
+
+
+class RetreatWatch:
+    """Wraps the executive's tick: at every tick taken IN a motion retreat (state RETREAT,
+    motion_wait) it computes, as CONTRACTS 8.7 states it, the running retreat's end clearance
+    against every rotor plane the disc can reach until the UAV is there + yaw_reaction_s
+    (the yaw track's planes at max_yaw_rate_deg_s: the reaction band both ways, the measured
+    direction over the leg's remaining planned time + yaw_reaction_s) and records whether that
+    tick sent a new leg: (t, end clearance m, replaced, the leg's remaining planned s)."""
+
+    def __init__(self, ex):
+        self.ex, self.ticks, self._tick = ex, [], ex.tick
+        ex.tick = self.tick
+
+    def tick(self, now, inp):
+        ex = self.ex
+        st, mw, leg, t_leg, plan = ex.state, ex.motion_wait, ex.leg, ex.t_leg, ex.plan
+        out = self._tick(now, inp)
+        if st == State.RETREAT and mw:
+            c = ex.cfg
+            left = max(0.0, float(leg.times[-1]) - (now - t_leg))
+            offs = ex.yaw.sweep(now, plan.pose4[3], math.radians(c.max_yaw_rate_deg_s),
+                                c.yaw_reaction_s, left + c.yaw_reaction_s,
+                                radius_m=plan.sweep_radius_m())
+            self.ticks.append((round(now, 2), plan.clearance_swept(leg.end, offs),
+                               any(a.kind == "send_leg" for a in out), round(left, 2)))
+        return out
+
+
+# the yaw keeps going and speeds up from 1 to 3 deg/s 6 s after it started (faster than
+# max_yaw_rate_deg_s: the first retreat's end, planned against 10 s at 1 deg/s, stops being safe
+# while the UAV is still on its way); (name, rate1, rate2 deg/s, switch s, total deg, start, n)
+SPEEDUP_CASES = [
+    ("front_tip_dwell_-1_then_-3dps", -1.0, -3.0, 6.0, 30.0, dwelling_at(2), 4),
+    ("back_tip_transfer_+1_then_+3dps", 1.0, 3.0, 6.0, 30.0, transferring_to(3, 8.0), 6),
+]
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize("name,rate1,rate2,switch,total,when,n", SPEEDUP_CASES,
+                         ids=[c[0] for c in SPEEDUP_CASES])
+def test_a_running_retreat_is_replaced_once_when_its_end_becomes_unsafe(
+        name, rate1, rate2, switch, total, when, n, seed):
+    """CONTRACTS 8.7: while a retreat runs and the turbine keeps yawing, the retreat whose end
+    is no longer safe (safe_distance + margin) against every plane reachable until the UAV is
+    there + yaw_reaction_s is replaced, once; it is NOT replaced while its end stays safe.
+    Seen to fail with the re-retreat disabled (Executive._retreat_again_if_end_unsafe returning
+    False): the tick where the end is unsafe sends nothing (and the replacement comes later,
+    from HOLD_SAFE, after the UAV has arrived at the unsafe end)."""
+    f = YawFlight(config(), YawSpeedUp(rate1, rate2, switch, total), when, seed=seed,
+                  max_stations=n)
+    watch = RetreatWatch(f.ex)
+    f.run()
+    ex, bar = f.ex, SAFE + IP.margin
+    assert f.ramp.t0 is not None, "%s: the ramp never started (seed %d)" % (name, seed)
+    retreats = [r for r in ex.replans if r.get("retreat")]
+    what = [(r["t"], r["state"], r["why"][:70]) for r in retreats]
+    # the first retreat from the yaw RATE, from the inspection; then exactly one replacement,
+    # sent while the first retreat was running (not from HOLD_SAFE after arriving)
+    assert len(retreats) == 2 and "yawing" in retreats[0]["why"] and \
+        retreats[0]["state"] in ("DWELL", "TRANSFER") and retreats[1]["state"] == "RETREAT", (
+            "%s: motion retreats %s, expected the first + one replacement during it (seed %d)"
+            % (name, what, seed))
+    n_retreat_legs = sum(1 for _, leg in f.legs if leg.kind == "retreat")
+    assert n_retreat_legs == 2, "%s: %d retreat legs sent (seed %d)" % (
+        name, n_retreat_legs, seed)
+    # at every tick of a running retreat: replaced exactly when its end is below the bar
+    wrong = [(t, round(c, 2), sent, left) for t, c, sent, left in watch.ticks
+             if sent != (c < bar)]
+    assert not wrong, (
+        "%s: ticks in RETREAT where the replacement did not follow 'end clearance < %.1f m "
+        "against the reachable planes' (t, end clearance m, replaced, planned s left): %s; "
+        "motion retreats %s (seed %d)" % (name, bar, wrong[:5], what, seed))
+    replaced = [k for k, tk in enumerate(watch.ticks) if tk[2]]
+    assert len(replaced) == 1, (name, replaced, seed)
+    first = watch.ticks[:replaced[0]]
+    # not vacuous: the first retreat ran >= 2 s with its end safe while the yaw was measured
+    # (its end planned with standoff_m: 25 m), then its end fell below the bar
+    assert len(first) >= 40 and first[0][1] >= bar and watch.ticks[replaced[0]][1] < bar, (
+        "%s: the first retreat ran %d ticks, end clearance %.2f m at its start, %.2f m when "
+        "replaced (bar %.1f m, seed %d)" % (name, len(first), first[0][1] if first else
+                                           float("nan"), watch.ticks[replaced[0]][1], bar, seed))
+    # the replacement's end stayed safe until the UAV was there: not replaced again, and
+    # arrived at the standoff (HOLD_SAFE) with no retreat from there
+    after = watch.ticks[replaced[0] + 1:]
+    assert after and min(c for _, c, _, _ in after) >= bar, (name, after[:3], seed)
+    # the UAV kept safe_distance from the TRUE (yawing) turbine throughout
+    assert f.worst[0] >= SAFE, (
+        "%s: flown %.2f m from the moving rotor (< %.1f m) at %s; motion retreats %s (seed %d)"
+        % (name, f.worst[0], SAFE, f.worst[1], what, seed))
+    # once still: re-planned around the final pose, every station flown
+    still = [r for r in ex.replans if "held still" in r["why"]]
+    assert still and still[-1]["join"] is not None, still
+    assert ex.state == State.DONE and sorted(ex.done) == list(range(n)), (
+        ex.state.name, ex.reason, ex.done)
