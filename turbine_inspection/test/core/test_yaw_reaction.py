@@ -318,6 +318,9 @@ class RetreatWatch:
 SPEEDUP_CASES = [
     ("front_tip_dwell_-1_then_-3dps", -1.0, -3.0, 6.0, 30.0, dwelling_at(2), 4),
     ("back_tip_transfer_+1_then_+3dps", 1.0, 3.0, 6.0, 30.0, transferring_to(3, 8.0), 6),
+    # sooner: the end fails while the retreat still has planned time left (0.6 / 0.65 s):
+    # the planes are those reachable until the UAV is there (+ the reaction), not the reaction's
+    ("front_tip_dwell_-1_then_-3dps_after_3s", -1.0, -3.0, 3.0, 30.0, dwelling_at(2), 4),
 ]
 
 
@@ -331,7 +334,9 @@ def test_a_running_retreat_is_replaced_once_when_its_end_becomes_unsafe(
     there + yaw_reaction_s is replaced, once; it is NOT replaced while its end stays safe.
     Seen to fail with the re-retreat disabled (Executive._retreat_again_if_end_unsafe returning
     False): the tick where the end is unsafe sends nothing (and the replacement comes later,
-    from HOLD_SAFE, after the UAV has arrived at the unsafe end)."""
+    from HOLD_SAFE, after the UAV has arrived at the unsafe end); with the bar at standoff_m
+    instead (replaced at every tick); with the planes of yaw_reaction_s only, not until the UAV
+    is there (the _after_3s case: replaced 0.2 s late)."""
     f = YawFlight(config(), YawSpeedUp(rate1, rate2, switch, total), when, seed=seed,
                   max_stations=n)
     watch = RetreatWatch(f.ex)
