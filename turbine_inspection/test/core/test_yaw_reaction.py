@@ -340,7 +340,7 @@ def test_a_running_retreat_is_replaced_once_when_its_end_becomes_unsafe(
     f = YawFlight(config(), YawSpeedUp(rate1, rate2, switch, total), when, seed=seed,
                   max_stations=n)
     watch = RetreatWatch(f.ex)
-    f.run()
+    f.run(max_s=500.0)  # these flights end at 190-255 s; a retreat replaced every tick never does
     ex, bar = f.ex, SAFE + IP.margin
     assert f.ramp.t0 is not None, "%s: the ramp never started (seed %d)" % (name, seed)
     retreats = [r for r in ex.replans if r.get("retreat")]
