@@ -606,6 +606,14 @@ class Executive:
         except PlanError as e:
             self._to(State.HOLD_SAFE, "retreat impossible (%s): holding" % e, now, out)
             return
+        if leg.length_m() < self.cfg.arrival_tolerance_m:
+            # already at the standoff: a (near) zero-length leg is not sent (the TOPP tracker
+            # emulator retimes it into millions of samples: never idle, never arrived)
+            self._to(State.HOLD_SAFE, "held %.0f s (%s): at the standoff %.1f m already "
+                     "(retreat %.2f m < arrival_tolerance_m): holding" % (
+                         now - self.t_state, why, self.cfg.standoff_m, leg.length_m()),
+                     now, out)
+            return
         self._send(leg, now, out, inp)
         self._to(State.RETREAT, "held %.0f s (%s): retreating %.1f m to the standoff "
                  "%.1f m" % (now - self.t_state, why, leg.length_m(), self.cfg.standoff_m),

@@ -383,3 +383,26 @@ def test_a_running_retreat_is_replaced_once_when_its_end_becomes_unsafe(
     assert still and still[-1]["join"] is not None, still
     assert ex.state == State.DONE and sorted(ex.done) == list(range(n)), (
         ex.state.name, ex.reason, ex.done)
+
+
+def test_a_long_yaw_within_max_rate_ends_in_a_defined_state():
+    """A yaw at -1 deg/s (within executive.yaml's max_yaw_rate_deg_s) that keeps going for
+    60 deg from the front tip dwell: the mission ends in a defined state (DONE, or FAILED with
+    its reason), never stays in RETREAT. Seen to fail without the fix ("timed out in RETREAT
+    (held 20 s (): retreating 0.0 m to the standoff 25.0 m), seed 1"): after two failed joins the
+    hold timed out with the UAV at the standoff already, and the 0 m retreat sent then (2
+    identical points, 0 s) was retimed by the TOPP emulator into ~3.9 million samples: never
+    idle, never arrived. Today's outcome: FAILED, "no safe leg to station 2 after 3 tries"."""
+    f = YawFlight(config(), YawRamp(-1.0, 60.0), dwelling_at(2), seed=1, max_stations=4)
+    f.run(max_s=600.0)  # ends at ~166 s; a hang fails here with the state and its reason
+    ex = f.ex
+    assert f.ramp.t0 is not None, "the ramp never started (seed 1)"
+    short = [(round(t, 2), round(leg.length_m(), 3)) for t, leg in f.legs
+             if leg.kind == "retreat" and leg.length_m() < ex.cfg.arrival_tolerance_m]
+    assert not short, "retreat legs shorter than arrival_tolerance_m %.1f m sent (t, m): %s" % (
+        ex.cfg.arrival_tolerance_m, short)
+    assert ex.state == State.DONE or (
+        ex.state == State.FAILED and "no safe leg to station" in ex.reason), (
+        ex.state.name, ex.reason)
+    assert f.worst[0] >= SAFE, "flown %.2f m from the moving rotor (< %.1f m) at %s (seed 1)" % (
+        f.worst[0], SAFE, f.worst[1])
