@@ -31,6 +31,14 @@ import numpy as np
 from .flight_plan import FlightPlan, PlanError
 from .yaw_track import YawTrack
 
+# The margin budget of trajectory_gen's config/trajectory.yaml (its inspection/margin comment):
+# margin >= the tracking error (0.6 m) + the match's error (0.5 m) + the disc's swing towards the
+# UAV while the executive reacts, max_yaw_rate_deg_s x YAW_SWING_S x the tip's distance from the
+# tower axis (the yaw seen in the 1 Hz match <= 2.4 s after it starts + ~1 s until the
+# retreating UAV outruns the disc)
+MARGIN_WITHOUT_YAW_M = 0.6 + 0.5
+YAW_SWING_S = 3.5
+
 
 class State(enum.IntEnum):
     WAIT_MATCH = 0
@@ -256,6 +264,25 @@ class Executive:
     def yawing(self):
         """The turbine is yawing faster than yaw_rate_threshold_deg_s (and the reaction is on)."""
         return self.cfg.motion_retreat and self.yaw.moving
+
+    def margin_problem(self, plan):
+        """'' when the plan's margin covers the disc's swing at max_yaw_rate_deg_s (the budget
+        above); else why not. Beyond it the reaction cannot keep safe_distance (a true 3 deg/s
+        ramp with max_yaw_rate_deg_s 3 flew 13.6 m) and every new retreat's end fails the next
+        tick's check (replaced at every tick: 212 retreats, 8.8 m from the rotor)."""
+        r = plan.sweep_radius_m()
+        swing = math.radians(self.cfg.max_yaw_rate_deg_s) * YAW_SWING_S * r
+        room = plan.inspection.margin - MARGIN_WITHOUT_YAW_M
+        if swing <= room:
+            return ""
+        return ("max_yaw_rate_deg_s %.2f deg/s swings the tip (%.1f m from the tower axis) "
+                "%.2f m in %.1f s, more than trajectory_gen's inspection/margin %.2f m leaves "
+                "(%.2f m after %.1f m tracking + match error): it covers <= %.2f deg/s, or "
+                "needs a margin >= %.2f m" % (
+                    self.cfg.max_yaw_rate_deg_s, r, swing, YAW_SWING_S, plan.inspection.margin,
+                    room, MARGIN_WITHOUT_YAW_M,
+                    math.degrees(max(0.0, room) / (YAW_SWING_S * r)),
+                    swing + MARGIN_WITHOUT_YAW_M))
 
     def sweep(self, now, plan, reaction_s, horizon_s=0.0):
         """Yaw offsets (rad) relative to plan.pose4 of every rotor plane the disc can reach
@@ -503,6 +530,11 @@ class Executive:
                               "not flown again; start point %s" % (self.done,
                                                                    self.start_point)))
         self.plan = self.make_plan(inp.match_pose4)
+        bad = self.margin_problem(self.plan)
+        if bad:
+            out.append(Action("hold", value=inp.odom_position))
+            self._to(State.FAILED, bad + ": not flying, the pilot takes over", now, out)
+            return
         if self.start_point is None:
             self.start_point = np.asarray(inp.odom_position, float).copy()
         self._persist()

@@ -406,3 +406,37 @@ def test_a_long_yaw_within_max_rate_ends_in_a_defined_state():
         ex.state.name, ex.reason)
     assert f.worst[0] >= SAFE, "flown %.2f m from the moving rotor (< %.1f m) at %s (seed 1)" % (
         f.worst[0], SAFE, f.worst[1])
+
+
+def test_a_max_yaw_rate_the_margin_cannot_cover_is_refused_before_flying():
+    """trajectory.yaml's margin budget covers the disc's swing at max_yaw_rate_deg_s x 3.5 s x
+    the tip's 30.6 m here (1.1 m of the 3.0 m go to tracking + the match): 1 deg/s swings
+    1.87 m <= 1.9 m. At 3 deg/s (5.61 m) the executive refuses in WAIT_MATCH, before any leg,
+    naming both keys and the numbers. Without the refusal that config flew the back tip +1 deg/s ramp with
+    212 retreats (each replaced the next tick) down to 8.78 m from the rotor."""
+    def first_ticks(cfg):
+        ex = Executive(cfg, lambda p4: FlightPlan(TP, IP, p4, BASE))
+        pos = FlightPlan(TP, IP, POSE, BASE).traj.pos[0] + [0, 0, 3.0]
+        acts = []
+        for k in range(1, 21):
+            acts += ex.tick(0.05 * k, Inputs(True, 0.2, list(POSE), "TRACKING", pos.copy(), 0.0,
+                                             0.02, "ACCEPT", True, 0, []))
+        return ex, acts
+
+    ex, acts = first_ticks(config(max_yaw_rate_deg_s=3.0))
+    assert ex.state == State.FAILED, (ex.state.name, ex.reason)
+    assert not [a for a in acts if a.kind == "send_leg"], [a.text for a in acts]
+    for words in ("max_yaw_rate_deg_s 3.00 deg/s", "inspection/margin 3.00 m", "5.61 m",
+                  "covers <= 1.02 deg/s", "margin >= 6.71 m"):
+        assert words in ex.reason, (words, ex.reason)
+    # executive.yaml's 1 deg/s is covered: the same ticks fly
+    ex, acts = first_ticks(config())
+    assert ex.state == State.TRANSFER and ex.margin_problem(ex.plan) == "", (
+        ex.state.name, ex.reason, ex.margin_problem(ex.plan))
+    assert [a for a in acts if a.kind == "send_leg"]
+    # the bound is the budget's (1.9 m / (3.5 s x 30.6 m) = 1.017 deg/s): 1.01 flies, 1.03 not
+    assert ex.margin_problem(FlightPlan(TP, IP, POSE, BASE)) == ""
+    ex3 = Executive(config(max_yaw_rate_deg_s=1.03), None)
+    assert ex3.margin_problem(FlightPlan(TP, IP, POSE, BASE)) != ""
+    ex2 = Executive(config(max_yaw_rate_deg_s=1.01), None)
+    assert ex2.margin_problem(FlightPlan(TP, IP, POSE, BASE)) == ""
