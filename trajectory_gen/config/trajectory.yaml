@@ -23,7 +23,9 @@ inspection:
   # towards the UAV while the executive reacts to a yawing nacelle (turbine_inspection
   # executive.yaml yaw_*): max_yaw_rate_deg_s 1 deg/s x ~3.5 s (the yaw seen in the 1 Hz match
   # 1.4-2.4 s after it starts, then ~1 s until the retreating UAV outruns the disc, rest to rest
-  # at a_max) x 30.4 m (tip from the tower axis) = 1.8 m: 0.6 + 0.5 + 1.8 = 2.9 m, so 3.0 m.
+  # at a_max) x 30.6 m (the plan's sweep radius, the tip from the tower axis) = 1.87 m:
+  # 0.6 + 0.5 + 1.87 = 2.97 m, so 3.0 m. The executive checks this budget at its first plan and
+  # refuses to fly a max_yaw_rate_deg_s (or a larger rotor) it does not cover.
   # Measured: 1.0 m flew 14.85-14.86 m (still demo, two runs); the synthetic 1 deg/s yaw ramps
   # (turbine_inspection test_yaw_reaction.py) keep 16.3-17.5 m with 3.0 m and 15.1 m with 2.0 m.
   margin: 3.0
