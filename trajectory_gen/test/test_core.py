@@ -432,3 +432,13 @@ def test_back_line_stops_short_of_the_nacelle(traj):
     assert g.nacelle_distance(inner)[0] < INSP.safe_distance + INSP.margin
     first, _ = p.line_points(ln, ln.s_min)
     assert g.nacelle_distance(first)[0] >= INSP.safe_distance + INSP.margin - EPS
+
+
+def test_station_rows_are_the_runs_of_one_station_id():
+    """station_rows: each hold is the run of consecutive rows with one station_id >= 0; -1 rows
+    (moving) belong to none; two stations back to back stay two; a hold at either end counts."""
+    from trajectory_gen.trajectory import station_rows
+    assert station_rows([]) == []
+    assert station_rows([-1, -1]) == []
+    assert station_rows([0, 0, -1, -1, 1, 1, 1, 2, -1, 3]) == [(0, 1), (4, 6), (7, 7), (9, 9)]
+    assert station_rows(np.array([-1, 5, 5, 5])) == [(1, 3)]

@@ -191,3 +191,21 @@ def transformed(traj, T_world_turbine, frame="world"):
     out = replace(traj, frame=frame, pos=traj.pos @ Rm.T + tr, vel=traj.vel @ Rm.T,
                   acc=traj.acc @ Rm.T, yaw=traj.yaw + dyaw, stations=stations)
     return out
+
+
+def station_rows(station_id):
+    """(first_row, last_row) of every station's hold, in flight order: the runs of consecutive rows
+    with the same station_id >= 0 (station_id -1 marks moving rows, docs/CONTRACTS.md; the CSV's
+    and Trajectory's column alike)."""
+    sid = np.asarray(station_id, int)
+    out, k, n = [], 0, len(sid)
+    while k < n:
+        if sid[k] < 0:
+            k += 1
+            continue
+        j = k
+        while j + 1 < n and sid[j + 1] == sid[k]:
+            j += 1
+        out.append((k, j))
+        k = j + 1
+    return out

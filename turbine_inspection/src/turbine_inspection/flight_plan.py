@@ -20,7 +20,7 @@ import numpy as np
 
 from trajectory_gen import safety
 from trajectory_gen.geometry import TurbineGeometry
-from trajectory_gen.trajectory import generate, pose4_to_matrix, transformed
+from trajectory_gen.trajectory import generate, pose4_to_matrix, station_rows, transformed
 
 
 class PlanError(RuntimeError):
@@ -124,22 +124,11 @@ class FlightPlan:
 
     # ---- stations -----------------------------------------------------------------------
     def _stations(self):
-        sid = np.asarray(self.traj.station_id, int)
-        out, k, n = [], 0, len(sid)
-        while k < n:
-            if sid[k] < 0:
-                k += 1
-                continue
-            j = k
-            while j + 1 < n and sid[j + 1] == sid[k]:
-                j += 1
-            out.append(StationPlan(len(out), int(sid[k]), str(self.traj.side[k]),
-                                   str(self.traj.level[k]), float(self.traj.radial_m[k]),
-                                   self.traj.pos[k].copy(), float(self.traj.yaw[k]),
-                                   float(self.traj.gimbal_pitch[k]), float(self.traj.dwell_s[k]),
-                                   k, j))
-            k = j + 1
-        return out
+        tr = self.traj
+        return [StationPlan(i, int(tr.station_id[k]), str(tr.side[k]), str(tr.level[k]),
+                            float(tr.radial_m[k]), tr.pos[k].copy(), float(tr.yaw[k]),
+                            float(tr.gimbal_pitch[k]), float(tr.dwell_s[k]), k, j)
+                for i, (k, j) in enumerate(station_rows(tr.station_id))]
 
     def route_rows(self, index):
         """Sample rows of the planned route into station `index` (from the end of the previous

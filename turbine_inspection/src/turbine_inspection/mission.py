@@ -9,6 +9,7 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 import turbine_description as td
+from trajectory_gen.trajectory import station_rows
 
 from . import rangefinder, seeding
 from .camera import CameraModel, Renderer, RotorModel, blade_nearest, visible_sections
@@ -142,18 +143,9 @@ def default_config(**overrides):
 # ------------------------------------------------------------------------------ trajectory
 def extract_stations(cols):
     """Stations in flight order from trajectory_gen CSV columns (csv_io.read_csv)."""
-    sid = np.asarray(cols["station_id"], int)
     out = []
-    k = 0
-    n = len(sid)
-    while k < n:
-        if sid[k] < 0:
-            k += 1
-            continue
-        j = k
-        while j + 1 < n and sid[j + 1] == sid[k]:
-            j += 1
-        out.append({"id": int(sid[k]), "row_first": k, "row_last": j,
+    for k, j in station_rows(cols["station_id"]):
+        out.append({"id": int(cols["station_id"][k]), "row_first": k, "row_last": j,
                     "side": str(cols["side"][k]), "level": str(cols["level"][k]),
                     "radial_m": float(cols["radial_m"][k]), "dwell_s": float(cols["dwell_s"][k]),
                     "t_start_s": float(cols["time_from_start"][k]),
@@ -161,7 +153,6 @@ def extract_stations(cols):
                     "position": [float(cols[c][k]) for c in ("t_x", "t_y", "t_z")],
                     "q_xyzw": [float(cols[c][k]) for c in ("q_x", "q_y", "q_z", "q_w")],
                     "gimbal_pitch_rad": float(cols["gimbal_pitch"][k])})
-        k = j + 1
     return out
 
 
